@@ -1,0 +1,1 @@
+"""calibration: lmfit models that turn canonical lab datasets into fitted datasets."""

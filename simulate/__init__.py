@@ -1,0 +1,1 @@
+"""simulate: the physics of the wet clutch (friction evaluation, thermal models, contact)."""

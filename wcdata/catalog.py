@@ -1,0 +1,166 @@
+"""The SQLite catalog of a store: one row per dataset, with where it came from.
+
+stdlib ``sqlite3`` in WAL mode with a busy timeout, so several processes can ingest at once; every
+change is one transaction. The catalog is the only thing a store trusts: a netCDF file without a
+row is an orphan, never a dataset.
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from .errors import InputError
+from .schema import KINDS
+
+STORE_SCHEMA_VERSION = 1
+BUSY_TIMEOUT_S = 60.0
+# the material-level kinds of DESIGN.md; fitted kinds derived from them are material-level too
+MATERIAL_LEVEL_KINDS = frozenset({k.name for k in KINDS.values() if k.material_level}
+                                 | {"permeability_result", "roughness", "modulus"})
+
+_TABLE = """
+CREATE TABLE IF NOT EXISTS datasets (
+    id TEXT PRIMARY KEY,
+    kind TEXT NOT NULL,
+    material TEXT NOT NULL,
+    fluid TEXT NOT NULL,
+    specimen TEXT,
+    conditions TEXT NOT NULL,
+    source_file TEXT,
+    source_sha256 TEXT,
+    raw_path TEXT,
+    path TEXT NOT NULL,
+    dataset_sha256 TEXT NOT NULL,
+    reader TEXT NOT NULL,
+    versions TEXT NOT NULL,
+    ingest_metadata TEXT NOT NULL,
+    parents TEXT NOT NULL,
+    created TEXT NOT NULL
+);
+CREATE INDEX IF NOT EXISTS by_source ON datasets (source_sha256);
+CREATE INDEX IF NOT EXISTS by_pair ON datasets (material, fluid, kind);
+"""
+
+
+class StoreError(InputError):
+    """A store that cannot be used as asked (wrong version, damaged dataset, conflict)."""
+
+
+@dataclass
+class Record:
+    """One catalog row. ``path`` and ``raw_path`` are absolute."""
+
+    id: str
+    kind: str
+    material: str
+    fluid: str
+    specimen: str | None
+    conditions: dict
+    source_file: str | None
+    source_sha256: str | None
+    raw_path: str | None
+    path: str
+    dataset_sha256: str
+    reader: str
+    versions: dict
+    ingest_metadata: dict
+    parents: list = field(default_factory=list)
+    created: str = ""
+
+    @property
+    def material_level(self) -> bool:
+        return self.kind in MATERIAL_LEVEL_KINDS
+
+    def to_json(self) -> dict:
+        return {**asdict(self), "material_level": self.material_level}
+
+
+_JSON_FIELDS = ("conditions", "versions", "ingest_metadata", "parents")
+
+
+class Catalog:
+    """The catalog database of the store at ``root``."""
+
+    def __init__(self, root: Path):
+        self.root = Path(root)
+        self.path = self.root / "catalog.sqlite"
+
+    def connect(self) -> sqlite3.Connection:
+        """A connection with WAL, a busy timeout and the store schema checked or created."""
+        conn = sqlite3.connect(self.path, timeout=BUSY_TIMEOUT_S, isolation_level=None)
+        conn.row_factory = sqlite3.Row
+        deadline = time.monotonic() + BUSY_TIMEOUT_S
+        while True:
+            try:
+                conn.execute("PRAGMA journal_mode=WAL")
+                break
+            except sqlite3.OperationalError:  # another process is switching the mode
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.05)
+        conn.execute("PRAGMA synchronous=FULL")
+        version = conn.execute("PRAGMA user_version").fetchone()[0]
+        if version == 0:
+            conn.execute("BEGIN IMMEDIATE")
+            if conn.execute("PRAGMA user_version").fetchone()[0] == 0:
+                conn.executescript(_TABLE.replace("\n\n", "\n"))
+                conn.execute(f"PRAGMA user_version={STORE_SCHEMA_VERSION}")
+            conn.execute("COMMIT")
+        elif version != STORE_SCHEMA_VERSION:
+            conn.close()
+            newer = "a newer" if version > STORE_SCHEMA_VERSION else "an older, unsupported"
+            raise StoreError(f"store schema version {version} was written by {newer} wetclutch; "
+                             f"this version reads version {STORE_SCHEMA_VERSION}",
+                             file=str(self.path))
+        return conn
+
+    def _record(self, row: sqlite3.Row) -> Record:
+        data = dict(row)
+        for key in _JSON_FIELDS:
+            data[key] = json.loads(data[key])
+        data["path"] = str(self.root / data["path"])
+        if data["raw_path"]:
+            data["raw_path"] = str(self.root / data["raw_path"])
+        return Record(**data)
+
+    def insert(self, conn: sqlite3.Connection, record: Record) -> None:
+        """Insert ``record`` inside the caller's open transaction."""
+        data = asdict(record)
+        for key in _JSON_FIELDS:
+            data[key] = json.dumps(data[key], sort_keys=True)
+        data["path"] = str(Path(record.path).relative_to(self.root))
+        if record.raw_path:
+            data["raw_path"] = str(Path(record.raw_path).relative_to(self.root))
+        cols = ", ".join(data)
+        conn.execute(f"INSERT INTO datasets ({cols}) VALUES ({', '.join('?' * len(data))})",
+                     list(data.values()))
+
+    def by_source(self, conn: sqlite3.Connection, sha256: str) -> list[Record]:
+        rows = conn.execute("SELECT * FROM datasets WHERE source_sha256 = ?", (sha256,))
+        return [self._record(r) for r in rows]
+
+    def get(self, conn: sqlite3.Connection, dataset_id: str) -> Record | None:
+        row = conn.execute("SELECT * FROM datasets WHERE id = ?", (dataset_id,)).fetchone()
+        return self._record(row) if row else None
+
+    def query(self, conn: sqlite3.Connection, *, kind: str | None = None,
+              material: str | None = None, fluid: str | None = None) -> list[Record]:
+        """Records matching every filter given; a fluid filter keeps material-level datasets
+        of the material, since they belong to every pair of it."""
+        clauses, args = [], []
+        for name, value in (("kind", kind), ("material", material)):
+            if value is not None:
+                clauses.append(f"{name} = ?")
+                args.append(value)
+        if fluid is not None:
+            levels = ", ".join("?" * len(MATERIAL_LEVEL_KINDS))
+            clauses.append(f"(fluid = ? OR kind IN ({levels}))")
+            args += [fluid, *sorted(MATERIAL_LEVEL_KINDS)]
+        where = f"WHERE {' AND '.join(clauses)}" if clauses else ""
+        rows = conn.execute(f"SELECT * FROM datasets {where} ORDER BY kind, material, fluid, "
+                            "created, id", args)
+        return [self._record(r) for r in rows]

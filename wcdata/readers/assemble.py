@@ -1,0 +1,193 @@
+"""Turning parsed columns and metadata into a canonical dataset: names, units, attrs, provenance.
+
+Shared by every reader so that each format reader only says where its numbers are.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from datetime import UTC, datetime
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .. import __version__
+from ..errors import InputError
+from ..schema import CONVENTIONS, SCHEMA_VERSION, Attr, Kind, Variable
+from ..units import convert, parse_unit, split_quantity
+from .text import HEADER_UNIT, Column, normalize_name
+
+
+def sha256_of(path: str | Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _attr_value(spec: Attr, raw, file: str):
+    """Convert a metadata or ``--attr`` value to the schema's type and SI unit."""
+    if spec.kind == "str":
+        return str(raw).strip()
+    if spec.kind == "bool":
+        text = str(raw).strip().lower()
+        if text in ("1", "true", "yes", "y"):
+            return True
+        if text in ("0", "false", "no", "n"):
+            return False
+        raise InputError(f"attribute {spec.name!r}: {raw!r} is not yes/no", file=file)
+    if isinstance(raw, (int, float, np.integer, np.floating)):
+        number, unit = float(raw), ""
+    else:
+        parsed = split_quantity(raw)
+        if parsed is None:
+            raise InputError(f"attribute {spec.name!r}: {raw!r} is not a number", file=file)
+        number, unit = parsed
+    if unit and spec.units:
+        try:
+            number = float(convert(number, unit, spec.units))
+        except InputError as err:
+            raise InputError(f"attribute {spec.name!r}: {err.problem}", file=file) from None
+    elif unit:
+        raise InputError(f"attribute {spec.name!r} is dimensionless, found unit {unit!r}",
+                         file=file)
+    return int(number) if spec.kind == "int" else number
+
+
+def resolve_attrs(kind: Kind, metadata: dict[str, str], given: dict[str, str],
+                  file: str) -> tuple[dict, dict[str, str]]:
+    """Schema attrs from the file's metadata block, overridden by ``given`` (``--attr``).
+
+    Returns the typed attrs (with defaults filled in) and the metadata entries not used, which
+    are kept verbatim in ``attrs["source_metadata"]``.
+    """
+    by_key: dict[str, str] = {}
+    for key, value in metadata.items():
+        m = HEADER_UNIT.match(key)  # "Pin diameter [mm]: 3.0"
+        if m and split_quantity(value) is not None and not split_quantity(value)[1]:
+            key, value = m.group(1), f"{value} {m.group(2)}"
+        by_key[normalize_name(key)] = value
+    attrs: dict = {}
+    used: set[str] = set()
+    for spec in kind.attrs:
+        for name in (spec.name, *spec.aliases):
+            key = normalize_name(name)
+            if key in by_key:
+                attrs[spec.name] = _attr_value(spec, by_key[key], file)
+                used.add(key)
+                break
+    for key in ("material", "fluid"):
+        if key in by_key:
+            attrs[key] = by_key[key].strip()
+            used.add(key)
+    for name, raw in given.items():
+        try:
+            spec = kind.attr(name)
+        except KeyError:
+            attrs[name] = raw
+            continue
+        attrs[name] = _attr_value(spec, raw, file)
+    for spec in kind.attrs:
+        if spec.name not in attrs and spec.default is not None:
+            attrs[spec.name] = spec.default
+    leftover = {k: v for k, v in metadata.items()
+                if normalize_name(HEADER_UNIT.sub(r"\1", k)) not in used}
+    return attrs, leftover
+
+
+def match_columns(kind: Kind, columns: list[Column], mapping: dict[str, str],
+                  file: str) -> tuple[dict[str, Column], list[Column]]:
+    """Assign columns to the kind's variables by ``--map`` first, then by alias.
+
+    Returns the canonical assignment and the columns left over (kept as extra variables).
+    """
+    by_name = {normalize_name(c.name): c for c in columns}
+    assigned: dict[str, Column] = {}
+    for canonical, column in mapping.items():
+        try:
+            kind.variable(canonical)
+        except KeyError:
+            names = ", ".join(v.name for v in kind.variables)
+            raise InputError(f"--map names {canonical!r}, which is not a variable of "
+                             f"{kind.name} ({names})", file=file) from None
+        col = by_name.get(normalize_name(column))
+        if col is None:
+            raise InputError(f"--map {canonical}={column}: no column {column!r} in the file "
+                             f"(columns: {', '.join(c.name for c in columns)})", file=file)
+        assigned[canonical] = col
+    taken = {id(c) for c in assigned.values()}
+    for spec in kind.variables:
+        if spec.name in assigned:
+            continue
+        for alias in (spec.name, *spec.aliases):
+            col = by_name.get(normalize_name(alias))
+            if col is not None and id(col) not in taken:
+                assigned[spec.name] = col
+                taken.add(id(col))
+                break
+    extra = [c for c in columns if id(c) not in taken]
+    return assigned, extra
+
+
+def column_in(col: Column, spec: Variable, file: str) -> np.ndarray:
+    """The column's values converted to the variable's canonical unit."""
+    if not col.unit:
+        if spec.units == "1":
+            return col.values
+        raise InputError(f"column {col.name!r} has no unit (expected something convertible to "
+                         f"{spec.units!r}, e.g. in the header as '{col.name} [{spec.units}]')",
+                         file=file)
+    try:
+        return convert(col.values, col.unit, spec.units)
+    except InputError as err:
+        raise InputError(f"column {col.name!r}: {err.problem}", file=file) from None
+
+
+def extra_variable(col: Column, dim: str | tuple[str, ...], file: str) -> xr.Variable:
+    """A column the schema does not know, kept with its unit (converted to SI base units)."""
+    attrs = {"long_name": f"{col.name} (as in the source file)"}
+    values = col.values
+    if col.unit:
+        try:
+            unit = parse_unit(col.unit)
+        except InputError as err:
+            raise InputError(f"column {col.name!r}: {err.problem}", file=file) from None
+        attrs["units"] = "1" if unit.dimensionless else col.unit
+    else:
+        attrs["units"] = "1"
+        attrs["comment"] = "no unit given in the source file"
+    return xr.Variable(dim, values, attrs)
+
+
+def variable(spec: Variable, values: np.ndarray) -> xr.Variable:
+    return xr.Variable(spec.dims, np.asarray(values, dtype=float),
+                       {"units": spec.units, "long_name": spec.long_name})
+
+
+def finalize(ds: xr.Dataset, kind: Kind, path: str | Path, reader: str, attrs: dict,
+             source_metadata: dict | None = None) -> xr.Dataset:
+    """Add the common and provenance attributes every canonical dataset carries."""
+    path = Path(path)
+    now = datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+    ds.attrs.update({
+        "kind": kind.name,
+        "material": attrs.pop("material", "unspecified"),
+        "fluid": attrs.pop("fluid", "none" if kind.name in ("topography", "compression")
+                           else "unspecified"),
+        "Conventions": CONVENTIONS,
+        "wetclutch_version": __version__,
+        "schema_version": SCHEMA_VERSION,
+        "source_file": str(path.resolve()),
+        "source_sha256": sha256_of(path),
+        "reader": reader,
+        "created": now,
+        "history": f"{now} read from {path.name} by wetclutch {__version__} ({reader})",
+    })
+    for key, value in attrs.items():
+        ds.attrs[key] = int(value) if isinstance(value, bool) else value
+    if source_metadata:
+        ds.attrs["source_metadata"] = json.dumps(source_metadata, ensure_ascii=False)
+    return ds

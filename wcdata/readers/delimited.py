@@ -1,0 +1,196 @@
+"""Delimited-text readers (CSV, TSV, semicolon with decimal comma, instrument exports).
+
+One reader per kind; they share the parsing of ``text.py`` and the assembly of ``assemble.py``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from ..errors import InputError
+from ..schema import Kind
+from ..units import convert, dimension_matches
+from . import register
+from .assemble import column_in, extra_variable, finalize, match_columns, resolve_attrs, variable
+from .text import Column, Table, parse_table
+
+READER = "delimited"
+
+
+def _require(kind: Kind, assigned: dict[str, Column], names, file: str) -> None:
+    missing = [n for n in names if n not in assigned]
+    if missing:
+        raise InputError(f"required column(s) missing for {kind.name}: {', '.join(missing)} "
+                         f"(use --map canonical=column for other headers)", file=file)
+
+
+def _reject_blanks(table: Table, cols: list[Column], file: str) -> None:
+    for col in cols:
+        if col.blank.any():
+            row = int(np.flatnonzero(col.blank)[0])
+            raise InputError("empty cell", file=file,
+                             where=f"line {table.lines[row]}, column {col.name!r}")
+
+
+def detect_runs(time: np.ndarray, speed: np.ndarray) -> np.ndarray:
+    """Run numbers (1, 2, ...) of a series of sweeps logged without a run column.
+
+    A new run starts where the time goes backwards, or where the speed rises again after a
+    standstill; the standstill samples between two sweeps are split at the middle of the pause.
+    """
+    n = len(time)
+    moving = speed > max(1e-3 * np.nanmax(speed, initial=0.0), 1e-9)
+    boundaries = set(np.flatnonzero(np.diff(time) <= 0) + 1)
+    starts = np.flatnonzero(moving[1:] & ~moving[:-1]) + 1
+    for s in starts:
+        before = np.flatnonzero(moving[:s])
+        if before.size == 0:
+            continue
+        stop = before[-1] + 1  # first standstill sample after the previous sweep
+        if any(stop <= b <= s for b in boundaries):
+            continue
+        gap = time[stop:s + 1]
+        mid = stop + int(np.searchsorted(gap, 0.5 * (gap[0] + gap[-1])))
+        boundaries.add(min(max(mid, stop), s))
+    run = np.ones(n, dtype=int)
+    for b in sorted(boundaries):
+        run[b:] += 1
+    return run
+
+
+def _series(table: Table, kind: Kind, dim: str, mapping: dict, file: str,
+            skip: tuple[str, ...] = ()) -> tuple[dict[str, np.ndarray], list[xr.Variable], dict]:
+    assigned, extra = match_columns(kind, table.columns, mapping, file)
+    required = [v.name for v in kind.variables if v.required and not v.derived
+                and v.name not in skip]
+    _require(kind, assigned, required, file)
+    _reject_blanks(table, [assigned[n] for n in required], file)
+    values = {n: column_in(c, kind.variable(n), file) for n, c in assigned.items()
+              if n not in skip and not kind.variable(n).derived}
+    extras = [(c.name, extra_variable(c, dim, file)) for c in extra]
+    return values, extras, assigned
+
+
+def _finish(kind: Kind, table: Table, path: Path, data_vars: dict, coords: dict, extras: list,
+            attrs: dict, leftover: dict) -> xr.Dataset:
+    ds = xr.Dataset(data_vars, coords=coords)
+    for name, var in extras:
+        key = name if name not in ds.variables else f"{name}_source"
+        ds[key] = var
+    if table.comments:
+        leftover = {**leftover, "comments": " | ".join(table.comments)}
+    return finalize(ds, kind, path, READER, attrs, leftover)
+
+
+@register("pin_on_disc", "csv")
+def read_pin_on_disc(path: Path, kind: Kind, given: dict, mapping: dict) -> xr.Dataset:
+    """Pin-on-disc series: one or several sweeps; rotational speeds need ``track_radius``."""
+    file = str(path)
+    table = parse_table(path)
+    attrs, leftover = resolve_attrs(kind, table.metadata, given, file)
+    assigned, extra = match_columns(kind, table.columns, mapping, file)
+    _require(kind, assigned, ["time", "sliding_speed", "normal_load", "temperature"], file)
+    if "friction_force" not in assigned and "friction_coefficient" not in assigned:
+        _require(kind, assigned, ["friction_force"], file)
+    used = [c for n, c in assigned.items() if n not in ("run", "nominal_pressure")]
+    _reject_blanks(table, used, file)
+
+    speed_col = assigned["sliding_speed"]
+    if speed_col.unit and not dimension_matches(speed_col.unit, "m s-1") and \
+            dimension_matches(speed_col.unit, "rad s-1"):
+        if "track_radius" not in attrs:
+            raise InputError(f"column {speed_col.name!r} is a rotational speed "
+                             f"({speed_col.unit}); converting it to a sliding speed needs the "
+                             "track radius (metadata 'track_radius' or --attr track_radius=15mm)",
+                             file=file)
+        speed = convert(speed_col.values, speed_col.unit, "rad s-1") * float(attrs["track_radius"])
+    else:
+        speed = column_in(speed_col, kind.variable("sliding_speed"), file)
+    time = column_in(assigned["time"], kind.variable("time"), file)
+    load = column_in(assigned["normal_load"], kind.variable("normal_load"), file)
+    temp = column_in(assigned["temperature"], kind.variable("temperature"), file)
+    if "friction_force" in assigned:
+        force = column_in(assigned["friction_force"], kind.variable("friction_force"), file)
+    else:
+        force = assigned["friction_coefficient"].values * load
+    if "run" in assigned:
+        run = assigned["run"].values
+        if np.any(~np.isfinite(run)) or np.any(run != np.round(run)):
+            raise InputError("run column must hold whole numbers", file=file)
+        run = run.astype(int)
+    else:
+        run = detect_runs(time, speed)
+    if "pin_diameter" not in attrs:
+        raise InputError("pin diameter not given (metadata 'pin_diameter' or "
+                         "--attr pin_diameter=3mm)", file=file)
+    area = np.pi * float(attrs["pin_diameter"]) ** 2 / 4
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mu = force / load
+    dim = ("sample",)
+    data_vars = {
+        "sliding_speed": variable(kind.variable("sliding_speed"), speed),
+        "normal_load": variable(kind.variable("normal_load"), load),
+        "friction_force": variable(kind.variable("friction_force"), force),
+        "temperature": variable(kind.variable("temperature"), temp),
+        "friction_coefficient": variable(kind.variable("friction_coefficient"), mu),
+        "nominal_pressure": variable(kind.variable("nominal_pressure"), load / area),
+    }
+    coords = {
+        "run": xr.Variable(dim, run, {"units": "1", "long_name": kind.variable("run").long_name}),
+        "time": variable(kind.variable("time"), time),
+    }
+    for name in ("friction_coefficient", "nominal_pressure"):
+        if name in assigned:  # the file's own derived column, kept beside ours
+            extra.append(Column(f"{name}_source", assigned[name].unit or "1",
+                                assigned[name].values, assigned[name].blank))
+    extras = [(c.name, extra_variable(c, dim, file)) for c in extra]
+    return _finish(kind, table, path, data_vars, coords, extras, attrs, leftover)
+
+
+def _time_series_reader(path: Path, kind: Kind, given: dict, mapping: dict) -> xr.Dataset:
+    file = str(path)
+    table = parse_table(path)
+    attrs, leftover = resolve_attrs(kind, table.metadata, given, file)
+    values, extras, _ = _series(table, kind, "time", mapping, file)
+    time = values.pop("time")
+    data_vars = {n: variable(kind.variable(n), v) for n, v in values.items()}
+    coords = {"time": variable(kind.variable("time"), time)}
+    return _finish(kind, table, path, data_vars, coords, extras, attrs, leftover)
+
+
+register("permeability", "csv")(_time_series_reader)
+register("rig_trace", "csv")(_time_series_reader)
+
+
+def _trailing_pair(table: Table, cols: list[Column], file: str) -> np.ndarray:
+    """Rows where both columns of a pair are filled; blanks may only trail (shorter run)."""
+    filled = ~(cols[0].blank | cols[1].blank)
+    n = int(filled.sum())
+    if n == 0 or not filled[:n].all() or (cols[0].blank[:n] | cols[1].blank[:n]).any():
+        first = int(np.flatnonzero(~filled)[0]) if (~filled).any() else 0
+        raise InputError("empty cell inside the table (only the shorter run's columns may end "
+                         "early)", file=file,
+                         where=f"line {table.lines[first]}, columns {cols[0].name!r}/"
+                               f"{cols[1].name!r}")
+    return filled
+
+
+@register("compression", "csv")
+def read_compression(path: Path, kind: Kind, given: dict, mapping: dict) -> xr.Dataset:
+    """Compression test with its empty-machine run as two column pairs in one table."""
+    file = str(path)
+    table = parse_table(path)
+    attrs, leftover = resolve_attrs(kind, table.metadata, given, file)
+    assigned, extra = match_columns(kind, table.columns, mapping, file)
+    _require(kind, assigned, [v.name for v in kind.variables], file)
+    data_vars = {}
+    for pair in (("load", "displacement"), ("load_empty", "displacement_empty")):
+        rows = _trailing_pair(table, [assigned[n] for n in pair], file)
+        for name in pair:
+            data_vars[name] = variable(kind.variable(name),
+                                       column_in(assigned[name], kind.variable(name), file)[rows])
+    extras = [(c.name, extra_variable(c, "row", file)) for c in extra]
+    return _finish(kind, table, path, data_vars, {}, extras, attrs, leftover)

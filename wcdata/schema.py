@@ -1,0 +1,346 @@
+"""Canonical schemas of the five lab-data kinds (DESIGN.md) and the one ``validate``.
+
+A schema says which dims, variables (with CF units and long names), coordinates and attributes a
+dataset of a kind has, and which values are physically allowed. ``validate`` checks all of it and
+reports every problem at once, naming the variable and its first offending index.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from .errors import ValidationError
+
+SCHEMA_VERSION = 1
+CONVENTIONS = "CF-1.10"
+TEMPERATURE_RANGE = (-60.0, 400.0)  # degC; outside it a reading is a sensor fault
+
+PROVENANCE_ATTRS = ("source_file", "source_sha256", "reader", "created", "history")
+COMMON_ATTRS = ("kind", "material", "fluid", "Conventions", "wetclutch_version",
+                "schema_version", *PROVENANCE_ATTRS)
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A variable (or coordinate) of a schema.
+
+    ``check`` is one of ``None``, ``"nonnegative"``, ``"temperature"``, ``"increasing"`` (within
+    each run when the kind has runs). ``allow_nan`` permits missing points (topography only).
+    ``aliases`` are the header names readers recognise for it, compared case-insensitively.
+    """
+
+    name: str
+    units: str
+    long_name: str
+    dims: tuple[str, ...]
+    required: bool = True
+    derived: bool = False
+    check: str | None = None
+    allow_nan: bool = False
+    aliases: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Attr:
+    """A dataset attribute: ``kind`` is ``"float"``, ``"int"``, ``"str"`` or ``"bool"``.
+
+    Float attributes with ``units`` are stored in those SI units; readers convert values written
+    with a unit (``"3.0 mm"``) and take bare numbers as already SI.
+    """
+
+    name: str
+    kind: str
+    units: str | None = None
+    required: bool = True
+    default: Any = None
+    choices: tuple[str, ...] | None = None
+    positive: bool = False
+    aliases: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Kind:
+    """The schema of one lab-data kind."""
+
+    name: str
+    dims: tuple[str, ...]
+    variables: tuple[Variable, ...]
+    attrs: tuple[Attr, ...] = ()
+    material_level: bool = False
+    description: str = ""
+    run_coord: str | None = None
+
+    def variable(self, name: str) -> Variable:
+        for v in self.variables:
+            if v.name == name:
+                return v
+        raise KeyError(name)
+
+    def attr(self, name: str) -> Attr:
+        for a in self.attrs:
+            if a.name == name:
+                return a
+        raise KeyError(name)
+
+
+_T = ("temperature", "temp", "t", "interface_temperature", "thermocouple", "tc")
+
+PIN_ON_DISC = Kind(
+    name="pin_on_disc",
+    dims=("sample",),
+    description="pin-on-disc friction sweep(s), one or more runs (paper B)",
+    run_coord="run",
+    variables=(
+        Variable("run", "1", "run number within the test series", ("sample",),
+                 aliases=("run", "run_no", "cycle", "measurement")),
+        Variable("time", "s", "time since start of run", ("sample",), check="increasing",
+                 aliases=("time", "t", "elapsed", "elapsed_time")),
+        Variable("sliding_speed", "m s-1", "sliding speed at the pin", ("sample",),
+                 check="nonnegative",
+                 aliases=("sliding_speed", "speed", "velocity", "v", "sliding_velocity",
+                          "rotational_speed", "disc_speed", "rpm")),
+        Variable("normal_load", "N", "normal load on the pin", ("sample",), check="nonnegative",
+                 aliases=("normal_load", "load", "normal_force", "fn", "force_normal")),
+        Variable("friction_force", "N", "friction force on the pin", ("sample",),
+                 aliases=("friction_force", "friction", "ff", "fr", "tangential_force")),
+        Variable("temperature", "degC", "specimen temperature 0.3 mm from the interface",
+                 ("sample",), check="temperature", aliases=_T),
+        Variable("friction_coefficient", "1", "friction coefficient", ("sample",),
+                 derived=True, aliases=("friction_coefficient", "mu", "cof")),
+        Variable("nominal_pressure", "Pa", "nominal contact pressure on the pin", ("sample",),
+                 derived=True, check="nonnegative", aliases=("nominal_pressure", "pressure")),
+    ),
+    attrs=(
+        Attr("pin_diameter", "float", "m", positive=True, aliases=("pin_diameter", "pin")),
+        Attr("lubrication", "str", choices=("flooded", "starved"), default="flooded"),
+        Attr("edge", "str", choices=("porous", "sealed"), default="porous"),
+        Attr("track_radius", "float", "m", required=False, positive=True,
+             aliases=("track_radius", "radius", "wear_track_radius")),
+    ),
+)
+
+PERMEABILITY = Kind(
+    name="permeability",
+    dims=("time",),
+    material_level=True,
+    description="in-plane permeability balance log (paper C)",
+    variables=(
+        Variable("time", "s", "time since start of log", ("time",), check="increasing",
+                 aliases=("time", "t", "elapsed")),
+        Variable("mass_bulk", "kg", "mass on the bulk-flow balance", ("time",),
+                 aliases=("mass_bulk", "bulk", "bulk_mass", "balance_bulk", "bulk_balance",
+                          "m_bulk")),
+        Variable("mass_edge", "kg", "mass on the edge-flow balance", ("time",),
+                 aliases=("mass_edge", "edge", "edge_mass", "balance_edge", "edge_balance",
+                          "m_edge")),
+        Variable("inlet_pressure", "Pa", "inlet gauge pressure", ("time",),
+                 aliases=("inlet_pressure", "pressure", "p_inlet", "p")),
+        Variable("inlet_temperature", "degC", "inlet fluid temperature", ("time",),
+                 check="temperature", aliases=("inlet_temperature", *_T)),
+    ),
+    attrs=(
+        Attr("specimen", "str"),
+        Attr("flow_length", "float", "m", positive=True),
+        Attr("specimen_width", "float", "m", positive=True),
+        Attr("lining_thickness", "float", "m", positive=True),
+        Attr("bulk_width_fraction", "float", "1", default=0.6, positive=True),
+        Attr("counter_surface", "str", choices=("sealed", "steel")),
+        Attr("grooved", "bool"),
+    ),
+)
+
+TOPOGRAPHY = Kind(
+    name="topography",
+    dims=("y", "x"),
+    material_level=True,
+    description="areal surface topography (height map)",
+    variables=(
+        Variable("y", "m", "position along y", ("y",), check="increasing", aliases=("y",)),
+        Variable("x", "m", "position along x", ("x",), check="increasing", aliases=("x",)),
+        Variable("height", "m", "surface height", ("y", "x"), allow_nan=True,
+                 aliases=("height", "z", "h")),
+    ),
+    attrs=(Attr("instrument", "str", default="unknown"),),
+)
+
+RIG_TRACE = Kind(
+    name="rig_trace",
+    dims=("time",),
+    description="clutch-rig trace (slip, force, torque, thermocouple)",
+    variables=(
+        Variable("time", "s", "time since start of engagement", ("time",), check="increasing",
+                 aliases=("time", "t", "elapsed")),
+        Variable("slip_speed", "rad s-1", "slip speed between the discs", ("time",),
+                 check="nonnegative",
+                 aliases=("slip_speed", "slip", "speed", "delta_omega", "speed_difference")),
+        Variable("axial_force", "N", "axial clamping force", ("time",), check="nonnegative",
+                 aliases=("axial_force", "force", "clamp_force", "normal_force", "load")),
+        Variable("torque", "N m", "transmitted torque", ("time",), aliases=("torque", "tq", "m")),
+        Variable("temperature", "degC", "thermocouple temperature in the separator disc",
+                 ("time",), check="temperature", aliases=_T),
+        Variable("separator_speed", "rad s-1", "absolute speed of the separator disc", ("time",),
+                 required=False, aliases=("separator_speed", "omega_separator")),
+    ),
+    attrs=(
+        Attr("thermocouple_radius", "float", "m", positive=True),
+        Attr("thermocouple_depth", "float", "m", positive=True),
+        Attr("interfaces", "int", default=1, positive=True),
+    ),
+)
+
+COMPRESSION = Kind(
+    name="compression",
+    dims=("sample", "sample_empty"),
+    material_level=True,
+    description="compression test of a lining specimen with the empty-machine run (section 6.1)",
+    variables=(
+        Variable("load", "N", "compressive load", ("sample",), check="nonnegative",
+                 aliases=("load", "force", "f")),
+        Variable("displacement", "m", "crosshead displacement", ("sample",),
+                 aliases=("displacement", "disp", "deformation", "d")),
+        Variable("load_empty", "N", "compressive load, empty machine", ("sample_empty",),
+                 check="nonnegative", aliases=("load_empty", "force_empty", "f_empty")),
+        Variable("displacement_empty", "m", "crosshead displacement, empty machine",
+                 ("sample_empty",), aliases=("displacement_empty", "disp_empty", "d_empty")),
+    ),
+    attrs=(
+        Attr("specimen", "str"),
+        Attr("specimen_area", "float", "m2", positive=True),
+        Attr("specimen_thickness", "float", "m", positive=True),
+    ),
+)
+
+KINDS: dict[str, Kind] = {k.name: k for k in (PIN_ON_DISC, PERMEABILITY, TOPOGRAPHY, RIG_TRACE,
+                                               COMPRESSION)}
+
+
+def get_kind(name: str) -> Kind:
+    """The schema called ``name``; the error lists the valid names."""
+    try:
+        return KINDS[name]
+    except KeyError:
+        raise ValidationError([f"unknown kind {name!r}; valid kinds: {', '.join(KINDS)}"]) from None
+
+
+def _first_index(ds: xr.Dataset, var: xr.DataArray, bad: np.ndarray, kind: Kind) -> str:
+    flat = int(np.flatnonzero(bad.ravel())[0])
+    idx = np.unravel_index(flat, bad.shape)
+    where = ", ".join(f"{d}={i}" for d, i in zip(var.dims, idx, strict=True))
+    if kind.run_coord and var.dims == ("sample",) and kind.run_coord in ds:
+        run = ds[kind.run_coord].values[idx[0]]
+        where += f" (run {int(run)})" if np.isfinite(run) else ""
+    return f"{where}, value {var.values[idx]!r}"
+
+
+def _check_attr(ds: xr.Dataset, spec: Attr) -> list[str]:
+    if spec.name not in ds.attrs:
+        return [f"attribute {spec.name!r} is missing"] if spec.required else []
+    value = ds.attrs[spec.name]
+    if spec.kind == "str":
+        if not isinstance(value, str) or not value:
+            return [f"attribute {spec.name!r} must be a non-empty string, found {value!r}"]
+        if spec.choices and value not in spec.choices:
+            return [f"attribute {spec.name!r} must be one of {', '.join(spec.choices)}, "
+                    f"found {value!r}"]
+        return []
+    if spec.kind == "bool":
+        ok = isinstance(value, (bool, np.bool_)) or (isinstance(value, (int, np.integer))
+                                                     and value in (0, 1))
+        return [] if ok else [f"attribute {spec.name!r} must be a boolean, found {value!r}"]
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        return [f"attribute {spec.name!r} must be a number, found {value!r}"]
+    if not np.isfinite(number) or (spec.positive and number <= 0):
+        return [f"attribute {spec.name!r} must be a positive finite number"
+                f"{f' [{spec.units}]' if spec.units else ''}, found {value!r}"]
+    if spec.kind == "int" and number != int(number):
+        return [f"attribute {spec.name!r} must be a whole number, found {value!r}"]
+    return []
+
+
+def _check_variable(ds: xr.Dataset, spec: Variable, kind: Kind) -> list[str]:
+    if spec.name not in ds.variables:
+        return [f"variable {spec.name!r} is missing"] if spec.required else []
+    var = ds[spec.name]
+    problems = []
+    if tuple(var.dims) != spec.dims:
+        return [f"variable {spec.name!r} has dims {tuple(var.dims)}, expected {spec.dims}"]
+    if var.attrs.get("units") != spec.units:
+        problems.append(f"variable {spec.name!r} has units {var.attrs.get('units')!r}, "
+                        f"expected {spec.units!r}")
+    values = np.asarray(var.values, dtype=float)
+    if values.size == 0:
+        return [*problems, f"variable {spec.name!r} is empty"]
+    nonfinite = ~np.isfinite(values)
+    if spec.allow_nan:
+        if np.all(np.isnan(values)):
+            problems.append(f"variable {spec.name!r} has no valid point (all NaN)")
+        nonfinite = np.isinf(values)
+    if nonfinite.any():
+        problems.append(f"variable {spec.name!r} is not finite at "
+                        f"{_first_index(ds, var, nonfinite, kind)}")
+    with np.errstate(invalid="ignore"):
+        if spec.check == "nonnegative":
+            bad = values < 0
+            if bad.any():
+                problems.append(f"variable {spec.name!r} is negative at "
+                                f"{_first_index(ds, var, bad, kind)}")
+        elif spec.check == "temperature":
+            lo, hi = TEMPERATURE_RANGE
+            bad = (values < lo) | (values > hi)
+            if bad.any():
+                problems.append(f"variable {spec.name!r} is outside {lo:g}..{hi:g} degC at "
+                                f"{_first_index(ds, var, bad, kind)}")
+        elif spec.check == "increasing":
+            step = np.diff(values)
+            if kind.run_coord and kind.run_coord in ds and spec.dims == ("sample",):
+                same_run = np.diff(np.asarray(ds[kind.run_coord].values, dtype=float)) == 0
+                step = np.where(same_run, step, 1.0)
+            bad = np.concatenate([[False], ~(step > 0)])
+            if bad.any():
+                problems.append(f"variable {spec.name!r} is not strictly increasing"
+                                f"{' within its run' if kind.run_coord else ''} at "
+                                f"{_first_index(ds, var, bad, kind)}")
+    return problems
+
+
+def problems_of(ds: xr.Dataset) -> list[str]:
+    """Every schema problem of ``ds``, as sentences; empty when it is valid."""
+    kind_name = ds.attrs.get("kind")
+    if kind_name not in KINDS:
+        return [f"attribute 'kind' is {kind_name!r}; expected one of {', '.join(KINDS)}"]
+    kind = KINDS[kind_name]
+    problems = [f"attribute {a!r} is missing" for a in COMMON_ATTRS if a not in ds.attrs]
+    problems += [f"dimension {d!r} is missing" for d in kind.dims if d not in ds.dims]
+    for spec in kind.attrs:
+        problems += _check_attr(ds, spec)
+    known = {v.name for v in kind.variables}
+    for spec in kind.variables:
+        problems += _check_variable(ds, spec, kind)
+    for name, var in ds.variables.items():
+        missing = [a for a in ("units", "long_name") if a not in var.attrs]
+        if missing:
+            problems.append(f"variable {name!r} has no {' or '.join(missing)} attribute")
+        elif name not in known and var.dtype.kind == "f" and np.isinf(var.values).any():
+            problems.append(f"variable {name!r} is infinite somewhere")
+    return problems
+
+
+def validate(ds: xr.Dataset) -> xr.Dataset:
+    """Check ``ds`` against the schema of ``ds.attrs["kind"]``; return it unchanged if valid.
+
+    Raises
+    ------
+    ValidationError
+        Listing every problem found, each naming the variable or attribute and, for values, the
+        first offending index.
+    """
+    problems = problems_of(ds)
+    if problems:
+        raise ValidationError(problems, file=ds.attrs.get("source_file"))
+    return ds

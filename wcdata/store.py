@@ -1,0 +1,268 @@
+"""The store: raw files kept verbatim, canonical netCDF written atomically, and the catalog.
+
+Layout of a store folder::
+
+    catalog.sqlite          the catalog (catalog.py); the only source of trust
+    raw/<sha256><suffix>    every ingested lab file, byte for byte, read-only
+    datasets/<id>.nc        canonical (or fitted) datasets
+
+Nothing is overwritten: a raw file is named by its hash, a dataset id by the hash of its source,
+and files reach their final names by ``os.replace`` from a temporary file in the same folder.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import stat
+import tempfile
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from importlib.metadata import version
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from . import __version__
+from .catalog import Catalog, Record, StoreError
+from .readers import guess_format, read
+from .readers.assemble import sha256_of
+from .schema import KINDS
+
+
+@dataclass
+class IngestResult:
+    """What ``Store.ingest`` did: ``status`` is ``"ingested"`` or ``"unchanged"``."""
+
+    record: Record
+    status: str
+
+
+def _versions() -> dict:
+    libs = ("numpy", "xarray", "netCDF4", "pandas", "pint", "SurfaceTopography")
+    out = {"wetclutch": __version__}
+    for lib in libs:
+        try:
+            out[lib] = version(lib)
+        except Exception:  # a library that is not installed is simply not recorded
+            continue
+    return out
+
+
+def _fsync_dir(folder: Path) -> None:
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _atomic_copy(src: Path, dst: Path) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=dst.parent)
+    os.close(fd)
+    try:
+        shutil.copyfile(src, tmp)
+        with open(tmp, "rb") as f:
+            os.fsync(f.fileno())
+        os.chmod(tmp, stat.S_IRUSR | stat.S_IRGRP | stat.S_IROTH)
+        os.replace(tmp, dst)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    _fsync_dir(dst.parent)
+
+
+def write_netcdf_atomic(ds: xr.Dataset, dst: str | Path) -> str:
+    """Write ``ds`` to ``dst`` through a temporary file in the same folder; return its sha256.
+
+    A failed write leaves ``dst`` as it was (``to_netcdf`` can truncate its target).
+    """
+    dst = Path(dst)
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".nc", dir=dst.parent)
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4")
+        with open(tmp, "rb") as f:
+            os.fsync(f.fileno())
+        digest = sha256_of(tmp)
+        os.replace(tmp, dst)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    _fsync_dir(dst.parent)
+    return digest
+
+
+def conditions_of(ds: xr.Dataset) -> dict:
+    """Test conditions worth filtering on: value ranges of the schema variables, key attrs."""
+    kind = KINDS[ds.attrs["kind"]]
+    out: dict = {}
+    for spec in kind.variables:
+        if spec.name in ds.variables and spec.name not in ("x", "y", "run"):
+            values = np.asarray(ds[spec.name].values, dtype=float)
+            if np.isfinite(values).any():
+                out[spec.name] = [float(np.nanmin(values)), float(np.nanmax(values)),
+                                  ds[spec.name].attrs["units"]]
+    for spec in kind.attrs:
+        if spec.name in ds.attrs:
+            value = ds.attrs[spec.name]
+            out[spec.name] = value.item() if isinstance(value, np.generic) else value
+    if "run" in ds.coords:
+        out["runs"] = int(np.unique(ds["run"].values).size)
+    out.update({d: int(n) for d, n in ds.sizes.items()})
+    return out
+
+
+class Store:
+    """A folder of lab and fitted datasets with its catalog.
+
+    Parameters
+    ----------
+    root : str or Path
+        The store folder; created on first write.
+
+    Examples
+    --------
+    >>> store = Store("lab-store")                                          # doctest: +SKIP
+    >>> store.ingest("pin_on_disc", "sweep.csv", material="bronze_normal",
+    ...              fluid="lsc_fluid").status                              # doctest: +SKIP
+    'ingested'
+    >>> [r.id for r in store.records(kind="pin_on_disc")]                    # doctest: +SKIP
+    """
+
+    def __init__(self, root: str | Path):
+        self.root = Path(root).resolve()
+        self.catalog = Catalog(self.root)
+
+    def _connect(self, create: bool):
+        if not self.catalog.path.exists():
+            if not create:
+                raise StoreError("no store here (no catalog.sqlite)", file=str(self.root))
+            for sub in ("raw", "datasets"):
+                (self.root / sub).mkdir(parents=True, exist_ok=True)
+        return self.catalog.connect()
+
+    # -- reading --------------------------------------------------------------------------
+    def records(self, *, kind: str | None = None, material: str | None = None,
+                fluid: str | None = None) -> list[Record]:
+        """Catalog records matching the filters; with ``fluid``, the material-level datasets
+        (topography, compression, permeability and their fits) of the material are included."""
+        conn = self._connect(create=False)
+        try:
+            return self.catalog.query(conn, kind=kind, material=material, fluid=fluid)
+        finally:
+            conn.close()
+
+    def record(self, dataset_id: str) -> Record:
+        conn = self._connect(create=False)
+        try:
+            rec = self.catalog.get(conn, dataset_id)
+        finally:
+            conn.close()
+        if rec is None:
+            raise StoreError(f"no dataset with id {dataset_id!r}", file=str(self.root))
+        return rec
+
+    def open(self, dataset_id: str) -> xr.Dataset:
+        """The dataset ``dataset_id``, loaded into memory after checking its hash."""
+        rec = self.record(dataset_id)
+        path = Path(rec.path)
+        if not path.is_file() or sha256_of(path) != rec.dataset_sha256:
+            raise StoreError(f"dataset {dataset_id!r} is missing or damaged (hash mismatch)",
+                             file=str(path))
+        with xr.open_dataset(path) as ds:
+            return ds.load()
+
+    def open_all(self, **query) -> list[xr.Dataset]:
+        """Every dataset matching ``records(**query)``, opened."""
+        return [self.open(r.id) for r in self.records(**query)]
+
+    def verify(self) -> list[str]:
+        """Problems found: damaged or missing datasets and raw files, and orphans (files with
+        no catalog row, e.g. left by a crash between writing and committing)."""
+        problems = []
+        records = self.records()
+        known = set()
+        for rec in records:
+            known.add(Path(rec.path).name)
+            if not Path(rec.path).is_file() or sha256_of(rec.path) != rec.dataset_sha256:
+                problems.append(f"{rec.id}: dataset file missing or damaged")
+            if rec.raw_path:
+                known.add(Path(rec.raw_path).name)
+                if not Path(rec.raw_path).is_file() or sha256_of(rec.raw_path) != \
+                        rec.source_sha256:
+                    problems.append(f"{rec.id}: raw file missing or damaged")
+        for sub in ("datasets", "raw"):
+            for f in sorted((self.root / sub).iterdir()):
+                if f.name not in known:
+                    problems.append(f"{sub}/{f.name}: not in the catalog (orphan, not trusted)")
+        return problems
+
+    # -- writing --------------------------------------------------------------------------
+    def ingest(self, kind: str, path: str | Path, *, material: str, fluid: str,
+               fmt: str | None = None, attrs: dict[str, str] | None = None,
+               mapping: dict[str, str] | None = None) -> IngestResult:
+        """Read, validate and store a lab file; a no-op when it is already in the store.
+
+        The raw file is copied verbatim under its sha256, the canonical dataset written
+        atomically and recorded in one catalog transaction.
+
+        Raises
+        ------
+        InputError
+            The file is bad (nothing in the store changes).
+        StoreError
+            The same file was ingested before with different metadata.
+        """
+        path = Path(path)
+        attrs = dict(attrs or {})
+        mapping = dict(mapping or {})
+        fmt = fmt or guess_format(kind, path)
+        ds = read(kind, path, fmt=fmt, attrs={**attrs, "material": material, "fluid": fluid},
+                  mapping=mapping)
+        sha = ds.attrs["source_sha256"]
+        metadata = {"kind": kind, "material": material, "fluid": fluid, "format": fmt,
+                    "attrs": attrs, "mapping": mapping}
+        dataset_id = f"{kind}-{sha[:16]}"
+        conn = self._connect(create=True)
+        try:
+            conn.execute("BEGIN IMMEDIATE")
+            try:
+                result = self._ingest_locked(conn, ds, path, dataset_id, metadata)
+            except BaseException:
+                conn.execute("ROLLBACK")
+                raise
+            conn.execute("COMMIT")
+        finally:
+            conn.close()
+        return result
+
+    def _ingest_locked(self, conn, ds: xr.Dataset, path: Path, dataset_id: str,
+                       metadata: dict) -> IngestResult:
+        sha = ds.attrs["source_sha256"]
+        for old in self.catalog.by_source(conn, sha):
+            if old.ingest_metadata == json.loads(json.dumps(metadata, sort_keys=True)):
+                return IngestResult(old, "unchanged")
+            diff = sorted(k for k in metadata if old.ingest_metadata.get(k) != metadata[k])
+            details = "; ".join(f"{k}: stored {old.ingest_metadata.get(k)!r}, now "
+                                f"{metadata[k]!r}" for k in diff)
+            raise StoreError(f"already ingested as {old.id} with different metadata ({details})",
+                             file=str(path))
+        raw = self.root / "raw" / f"{sha}{path.suffix.lower()}"
+        if not raw.exists():
+            _atomic_copy(path, raw)
+        ds.attrs["store_id"] = dataset_id
+        target = self.root / "datasets" / f"{dataset_id}.nc"
+        digest = write_netcdf_atomic(ds, target)
+        record = Record(
+            id=dataset_id, kind=ds.attrs["kind"], material=metadata["material"],
+            fluid=metadata["fluid"], specimen=ds.attrs.get("specimen"),
+            conditions=conditions_of(ds), source_file=str(path.resolve()), source_sha256=sha,
+            raw_path=str(raw), path=str(target), dataset_sha256=digest,
+            reader=ds.attrs["reader"], versions=_versions(), ingest_metadata=metadata,
+            parents=[], created=datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"))
+        self.catalog.insert(conn, record)
+        return IngestResult(record, "ingested")

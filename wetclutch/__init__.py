@@ -1,0 +1,2 @@
+"""The wetclutch command line (``wetclutch --help``); the library lives in wcdata, calibration
+and simulate."""

@@ -1,0 +1,194 @@
+"""The ``wetclutch`` command line: a thin layer over wcdata, calibration and simulate.
+
+Exit codes: 0 success, 2 bad input (one line per problem on stderr, naming the file), 1 a bug.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import traceback
+from pathlib import Path
+
+import numpy as np
+
+from wcdata import InputError, ValidationError, __version__, read
+from wcdata.readers import formats
+from wcdata.schema import KINDS
+from wcdata.store import Store
+
+from .progress import progress
+
+EXIT_BAD_INPUT = 2
+EXIT_BUG = 1
+
+
+def _pairs(items: list[str] | None, flag: str) -> dict[str, str]:
+    out = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise InputError(f"{flag} expects key=value, got {item!r}")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def _add_read_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("kind", choices=sorted(KINDS), help="dataset kind")
+    p.add_argument("paths", nargs="+", metavar="PATH", help="lab file(s)")
+    p.add_argument("--format", dest="fmt", help=f"reader format (default: from the suffix; "
+                   f"one of {', '.join(formats())})")
+    p.add_argument("--attr", action="append", metavar="KEY=VALUE",
+                   help="attribute the file lacks, e.g. pin_diameter=3mm (repeatable)")
+    p.add_argument("--map", action="append", metavar="CANONICAL=COLUMN",
+                   help="use COLUMN of the file as the canonical variable (repeatable)")
+
+
+def summary(ds) -> str:
+    """One line describing a canonical dataset: sizes and the range of each schema variable."""
+    kind = KINDS[ds.attrs["kind"]]
+    sizes = ", ".join(f"{n} {d}" for d, n in ds.sizes.items())
+    if "run" in ds.coords:
+        sizes += f" in {np.unique(ds['run'].values).size} runs"
+    ranges = []
+    for spec in kind.variables:
+        if spec.name in ds.data_vars and spec.name not in ("x", "y"):
+            v = np.asarray(ds[spec.name].values, dtype=float)
+            if np.isfinite(v).any():
+                ranges.append(f"{spec.name} {np.nanmin(v):.4g}..{np.nanmax(v):.4g} "
+                              f"{spec.units}")
+    return f"{kind.name} ok: {sizes}; " + "; ".join(ranges)
+
+
+def cmd_validate(args) -> int:
+    attrs, mapping = _pairs(args.attr, "--attr"), _pairs(args.map, "--map")
+    failed = False
+    for path in args.paths:
+        try:
+            ds = read(args.kind, path, fmt=args.fmt, attrs=attrs, mapping=mapping)
+        except ValidationError as err:
+            failed = True
+            for line in err.lines():
+                print(line, file=sys.stderr)
+            continue
+        except InputError as err:
+            failed = True
+            print(err.in_file(path), file=sys.stderr)
+            continue
+        print(f"{path}: {summary(ds)}")
+    return EXIT_BAD_INPUT if failed else 0
+
+
+def cmd_ingest(args) -> int:
+    attrs, mapping = _pairs(args.attr, "--attr"), _pairs(args.map, "--map")
+    store = Store(args.store)
+    failed = False
+    for path in progress(args.paths, "ingest", quiet=args.quiet):
+        try:
+            result = store.ingest(args.kind, path, material=args.material, fluid=args.fluid,
+                                  fmt=args.fmt, attrs=attrs, mapping=mapping)
+        except ValidationError as err:
+            failed = True
+            for line in err.lines():
+                print(line, file=sys.stderr)
+            continue
+        except InputError as err:
+            failed = True
+            print(err.in_file(path), file=sys.stderr)
+            continue
+        note = "already in the store, unchanged" if result.status == "unchanged" else "ingested"
+        print(f"{path}: {note} as {result.record.id}")
+    return EXIT_BAD_INPUT if failed else 0
+
+
+def _print_catalog(records, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps([r.to_json() for r in records], indent=2))
+        return
+    if not records:
+        print("(no datasets)")
+        return
+    width = max(len(r.id) for r in records)
+    print(f"{'id':<{width}}  {'kind':<13} {'material':<14} {'fluid':<10} source")
+    for r in records:
+        source = Path(r.source_file).name if r.source_file else "(derived)"
+        print(f"{r.id:<{width}}  {r.kind:<13} {r.material:<14} {r.fluid:<10} {source}")
+    counts: dict[str, int] = {}
+    for r in records:
+        counts[r.kind] = counts.get(r.kind, 0) + 1
+    print(f"{len(records)} datasets: " + ", ".join(f"{n} {k}" for k, n in sorted(counts.items())))
+
+
+def cmd_catalog(args) -> int:
+    records = Store(args.store).records(kind=args.kind, material=args.material, fluid=args.fluid)
+    _print_catalog(records, args.json)
+    return 0
+
+
+def cmd_demo(args) -> int:
+    from .demo import run_demo
+
+    return run_demo(Path(args.out), quiet=args.quiet)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="wetclutch",
+        description="Wet-clutch tribology toolkit: ingest lab data, calibrate, simulate.")
+    parser.add_argument("--version", action="version", version=f"wetclutch {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("demo", help="whole pipeline on the shipped datasets")
+    p.add_argument("--out", default="wetclutch-demo", help="output folder (default: %(default)s)")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("validate", help="read, convert and validate lab files; writes nothing")
+    _add_read_options(p)
+    p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("ingest", help="store lab files (raw kept) and catalog them")
+    _add_read_options(p)
+    p.add_argument("--store", required=True, metavar="DIR", help="store folder")
+    p.add_argument("--material", required=True, help="friction material, e.g. bronze_normal")
+    p.add_argument("--fluid", required=True,
+                   help="fluid (use 'none' for topography/compression, the test fluid otherwise)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_ingest)
+
+    p = sub.add_parser("catalog", help="list the datasets of a store")
+    p.add_argument("--store", required=True, metavar="DIR")
+    p.add_argument("--kind")
+    p.add_argument("--material")
+    p.add_argument("--fluid", help="pair-level datasets of this fluid plus the material-level "
+                   "ones (topography, compression, permeability)")
+    p.add_argument("--json", action="store_true", help="JSON list of records")
+    p.set_defaults(func=cmd_catalog)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except ValidationError as err:
+        for line in err.lines():
+            print(line, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except InputError as err:
+        print(f"wetclutch {args.command}: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except Exception:
+        traceback.print_exc()
+        print(f"wetclutch {args.command}: internal error (a bug; please report it with the "
+              "traceback above)", file=sys.stderr)
+        return EXIT_BUG
+
+
+if __name__ == "__main__":
+    sys.exit(main())
