@@ -107,7 +107,8 @@ class Catalog:
         if version == 0:
             conn.execute("BEGIN IMMEDIATE")
             if conn.execute("PRAGMA user_version").fetchone()[0] == 0:
-                conn.executescript(_TABLE.replace("\n\n", "\n"))
+                for statement in filter(str.strip, _TABLE.split(";")):
+                    conn.execute(statement)
                 conn.execute(f"PRAGMA user_version={STORE_SCHEMA_VERSION}")
             conn.execute("COMMIT")
         elif version != STORE_SCHEMA_VERSION:

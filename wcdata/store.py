@@ -84,7 +84,9 @@ def write_netcdf_atomic(ds: xr.Dataset, dst: str | Path) -> str:
     fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".nc", dir=dst.parent)
     os.close(fd)
     try:
-        ds.to_netcdf(tmp, engine="netcdf4")
+        encoding = {name: {"zlib": True, "complevel": 4} for name, var in ds.variables.items()
+                    if var.dtype.kind in "fiu" and var.ndim}
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
         with open(tmp, "rb") as f:
             os.fsync(f.fileno())
         digest = sha256_of(tmp)

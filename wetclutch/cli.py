@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import traceback
 from pathlib import Path
@@ -127,9 +128,9 @@ def cmd_catalog(args) -> int:
 
 
 def cmd_demo(args) -> int:
-    from .demo import run_demo
+    from .demo import DATASETS, run_demo
 
-    return run_demo(Path(args.out), quiet=args.quiet)
+    return run_demo(Path(args.out), datasets=Path(args.datasets or DATASETS), quiet=args.quiet)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -141,6 +142,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("demo", help="whole pipeline on the shipped datasets")
     p.add_argument("--out", default="wetclutch-demo", help="output folder (default: %(default)s)")
+    p.add_argument("--datasets", metavar="DIR",
+                   help="folder with manifest.json (default: the repository's datasets/)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=cmd_demo)
 
@@ -180,6 +183,9 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as err:
         print(f"wetclutch {args.command}: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:  # output piped into head & co.: not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

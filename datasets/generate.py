@@ -1,0 +1,437 @@
+"""Seeded generator of the shipped lab datasets (raw files as the lab instruments write them).
+
+Run ``python datasets/generate.py`` from the repository root to rewrite ``datasets/raw/``,
+``datasets/manifest.json`` and ``datasets/truth.json``; the same seed gives the same bytes.
+Every true parameter behind every file is in ``truth.json`` and explained in ``README.md``.
+
+Three sintered-bronze friction materials (normal, high and low density; paper C) and two fluids
+(``lsc_fluid``, the limited-slip fluid of the thesis, and ``atf``, an ATF-like fluid whose
+friction falls with speed at high temperature) are described by:
+
+* pin-on-disc flooded sweeps (paper B): 0 -> 0.5 -> 0 m/s in 30 s, 16 start temperatures
+  22..97 degC, 4, 6 and 8 MPa on a 3.0 mm pin, 10 Hz, with frictional heating of the pin;
+* pin-on-disc starved constant-speed runs (paper D): 0.2 m/s for 3 h, per material and edge type;
+* permeability balance logs (paper C): bulk and edge balances at 0.1 g resolution, sealed and
+  steel counter surfaces, grooved and ungrooved specimens, three pressure steps each;
+* one topography per material (Ra about 18.7 um, Rsk about -1.26 for the normal one; section 6.6);
+* one compression test per material with its empty-machine run (section 6.1).
+"""
+
+from __future__ import annotations
+
+import json
+import struct
+import zlib
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+RAW = HERE / "raw"
+SEED = 20080601
+
+# ---------------------------------------------------------------------------------------------
+# Truth
+# ---------------------------------------------------------------------------------------------
+# Eq. 7.1 coefficients (v in m/s, T in degC). lsc_fluid gives mu(0.25 m/s, 70 degC) = 0.091 and
+# mu(0.25 m/s, 85 degC) = 0.089 (the 45 Nm at 10.3 kN of paper A, 47.8 mm effective radius) and
+# about 0.1 at 0.5 m/s for all temperatures (Fig. B.9).
+FRICTION = {
+    "lsc_fluid": {"a1": 0.09216, "a2": 0.010, "a3": 12.0, "a4": -2.8e-4, "a5": 1.0e-7,
+                  "a6": -1.0e-9, "a7": -4.32e-3, "a8": 5.6e-4, "a9": -2.0e-7},
+    "atf": {"a1": 0.1200, "a2": 0.025, "a3": 25.0, "a4": -2.5e-4, "a5": -5.0e-7, "a6": 2.0e-9,
+            "a7": -2.0e-2, "a8": -1.0e-4, "a9": 2.0e-7},
+}
+LOAD_EXPONENT_N = 0.04          # mu x (p / p_ref)^(-n): 4 vs 8 MPa differ by 2.7 % (paper B: <= 5 %)
+LOAD_P_REF = 4.0e6              # Pa
+# paper D: higher permeability gives slightly lower flooded friction
+MATERIALS = {
+    "bronze_normal": {"permeability": 5.0e-13, "friction_factor": 1.00, "porosity": 0.57},
+    "bronze_high": {"permeability": 2.5e-13, "friction_factor": 1.02, "porosity": 0.55},
+    "bronze_low": {"permeability": 1.0e-12, "friction_factor": 0.98, "porosity": 0.61},
+}
+PIN_DIAMETER = 3.0e-3            # m (paper B)
+TRACK_RADIUS = 15.0e-3           # m: 318 rpm <-> 0.5 m/s (Table B.1)
+PRESSURES = (4.0e6, 6.0e6, 8.0e6)
+START_TEMPERATURES = tuple(22.0 + 5.0 * k for k in range(16))
+SAMPLE_RATE = 10.0               # Hz
+SWEEP_DURATION = 30.0            # s
+FORCE_NOISE = 0.02               # N, Gaussian, before the 0.015 N resolution (Table B.1)
+FORCE_RESOLUTION = 0.015         # N
+SPEED_RESOLUTION_RPM = 1.0
+TEMPERATURE_RESOLUTION = 0.2     # degC
+HEATING_GAIN = 2.5               # K/W: steady pin temperature rise per watt of friction power
+HEATING_TAU = 3.0                # s
+
+STARVED = {"speed": 0.2, "duration": 3 * 3600.0, "rate": 1.0, "pressure": 4.0e6,
+           "start_temperature": 30.0, "mu_dry": 0.17,
+           # time constant of the rise from the plateau, s, per edge type, for K = 5e-13 m2;
+           # it scales with K (the pores are the reservoir); sealed edges hold the oil longer
+           "tau_porous": 240.0, "tau_sealed": 2.5e4}
+
+PERMEABILITY_SPECIMEN = {"flow_length": 0.100, "specimen_width": 0.030,
+                         "lining_thickness": 0.6e-3, "bulk_width_fraction": 0.6}
+SURFACE_LAYER_THICKNESS = 60e-6   # m (paper C: 50 % bearing-ratio depth)
+TOTAL_OVER_BULK = {"bronze_normal": 1.5, "bronze_high": 1.3, "bronze_low": 1.75}  # Fig. C.8
+GROOVE_FACTOR = {"bronze_normal": 0.09, "bronze_high": 0.08, "bronze_low": 0.11}  # Fig. C.10
+PRESSURE_STEPS = (1.0e5, 2.0e5, 3.0e5)  # Pa gauge
+BALANCE_RESOLUTION = 1e-4          # kg (0.1 g)
+EDGE_LEAK = 0.05                   # the edge balance sees the edge strips' flow plus 5 % leakage
+
+TOPOGRAPHY = {"n": 256, "spacing": 4.0e-6, "correlation_length": 24e-6,
+              "Ra": {"bronze_normal": 18.7e-6, "bronze_high": 15.0e-6, "bronze_low": 23.0e-6},
+              "lognormal_sigma": 0.48, "missing_fraction": 0.005}
+
+COMPRESSION = {"specimen_area": 1.754e-4, "lining_thickness": 0.6e-3, "max_load": 1000.0,
+               "E_at_max": {"bronze_normal": 6.1e9, "bronze_high": 6.8e9, "bronze_low": 5.2e9},
+               "E_exponent": 0.3, "machine_stiffness": 2.0e7, "machine_hysteresis": 3.0e-6,
+               "displacement_noise": 1.5e-6, "load_noise": 0.25, "samples_per_branch": 200}
+
+
+def friction_truth(v, T, p, fluid: str, material: str) -> np.ndarray:
+    """True friction coefficient: Eq. 7.1 x material factor x (p / p_ref)^(-n)."""
+    a = FRICTION[fluid]
+    v, T = np.asarray(v, float), np.asarray(T, float)
+    vt = v * T
+    mu = (a["a1"] + a["a2"] * np.tanh(a["a3"] * v) + a["a4"] * T + a["a5"] * T**2
+          + a["a6"] * T**3 + a["a7"] * v + a["a8"] * vt + a["a9"] * vt**2)
+    return mu * MATERIALS[material]["friction_factor"] * (p / LOAD_P_REF) ** (-LOAD_EXPONENT_N)
+
+
+def water_properties(T: float, gauge_pressure: float) -> tuple[float, float]:
+    """Density [kg/m3] and viscosity [Pa s] of water, IAPWS-95 / IAPWS 2008."""
+    from iapws import IAPWS95
+
+    w = IAPWS95(T=T + 273.15, P=(101325.0 + gauge_pressure) / 1e6)
+    return float(w.rho), float(w.mu)
+
+
+# ---------------------------------------------------------------------------------------------
+# Pin-on-disc
+# ---------------------------------------------------------------------------------------------
+def _sweep_speed(t: np.ndarray) -> np.ndarray:
+    """0 -> 0.5 -> 0 m/s, not linear (Fig. B.4a): 1 s at rest, 28 s sweep, 1 s at rest."""
+    s = np.clip((t - 1.0) / (SWEEP_DURATION - 2.0), 0.0, 1.0)
+    return 0.5 * np.sin(np.pi * s) ** 1.5
+
+
+def _quantize(x, step):
+    return np.round(np.asarray(x) / step) * step
+
+
+def _pin_run(rng, fluid, material, pressure, t, speed, t_start):
+    """Record one run: friction at the recorded (quantized) speed and temperature."""
+    load = pressure * np.pi * PIN_DIAMETER**2 / 4
+    rpm = _quantize(speed / TRACK_RADIUS * 60 / (2 * np.pi), SPEED_RESOLUTION_RPM)
+    v_rec = rpm * 2 * np.pi / 60 * TRACK_RADIUS
+    dt = np.diff(t, prepend=t[0])
+    rise = np.zeros_like(t)
+    temp = np.empty_like(t)
+    for k in range(t.size):
+        if k:
+            mu_prev = friction_truth(v_rec[k - 1], temp[k - 1], pressure, fluid, material)
+            power = mu_prev * load * v_rec[k - 1]
+            rise[k] = rise[k - 1] + dt[k] * (HEATING_GAIN * power - rise[k - 1]) / HEATING_TAU
+        temp[k] = _quantize(t_start + rise[k], TEMPERATURE_RESOLUTION)
+    mu = friction_truth(v_rec, temp, pressure, fluid, material)
+    loads = _quantize(load + rng.normal(0.0, 0.05, t.size), 0.01)
+    force = _quantize(mu * loads + rng.normal(0.0, FORCE_NOISE, t.size), FORCE_RESOLUTION)
+    return rpm, v_rec, loads, force, temp
+
+
+def write_pin_on_disc(rng, fluid: str, material: str, pressure: float) -> dict:
+    """One file of 16 sweeps. lsc_fluid: comma CSV, run column, rpm. atf: semicolon, decimal
+    comma, m/s, a units row, no run column (runs found from the speed returning to zero)."""
+    t = np.arange(0.0, SWEEP_DURATION + 1e-9, 1.0 / SAMPLE_RATE)
+    speed = _sweep_speed(t)
+    mpa = int(round(pressure / 1e6))
+    name = f"pod_{material}_{fluid}_{mpa}MPa." + ("csv" if fluid == "lsc_fluid" else "txt")
+    lines = []
+    if fluid == "lsc_fluid":
+        lines += ["# Phoenix Tribology TE67 pin-on-disc, flooded friction sweep series",
+                  f"material: {material}", f"fluid: {fluid}", "pin_diameter: 3.0 mm",
+                  "track_radius: 15.0 mm", "lubrication: flooded", "edge: porous",
+                  f"nominal_pressure_setpoint: {mpa} MPa",
+                  "run,time [s],speed [rpm],load [N],friction force [N],temperature [degC]"]
+    else:
+        lines += ["TE67 data export", f"Material: {material}", f"Fluid: {fluid}",
+                  "Pin diameter [mm]: 3,0", "Lubrication: flooded", "Edge: porous",
+                  f"Pressure setpoint [MPa]: {mpa}",
+                  "Time;Sliding speed;Normal load;Friction force;Temperature",
+                  "s;m/s;N;N;°C"]
+    clock = 0.0
+    for run, t0 in enumerate(START_TEMPERATURES, 1):
+        t_start = t0 + rng.normal(0.0, 0.3)
+        rpm, v, loads, force, temp = _pin_run(rng, fluid, material, pressure, t, speed, t_start)
+        for k in range(t.size):
+            if fluid == "lsc_fluid":
+                lines.append(f"{run},{t[k]:.1f},{rpm[k]:.0f},{loads[k]:.2f},{force[k]:.3f},"
+                             f"{temp[k]:.1f}")
+            else:
+                row = f"{clock + t[k]:.1f};{v[k]:.4f};{loads[k]:.2f};{force[k]:.3f};{temp[k]:.1f}"
+                lines.append(row.replace(".", ","))
+        clock += SWEEP_DURATION + 240.0  # the heater's time between runs is not logged
+    encoding = "utf-8" if fluid == "lsc_fluid" else "cp1252"
+    (RAW / name).write_text("\n".join(lines) + "\n", encoding=encoding)
+    return {"path": f"raw/{name}", "kind": "pin_on_disc", "material": material, "fluid": fluid}
+
+
+def starved_mu(t, material: str, edge: str) -> np.ndarray:
+    """Starved friction: the flooded value at the start, rising towards the dry level as the
+    pores empty, with a time constant proportional to the permeability (paper D)."""
+    s = STARVED
+    mu0 = friction_truth(s["speed"], s["start_temperature"], s["pressure"], "lsc_fluid",
+                         material)
+    k_rel = MATERIALS[material]["permeability"] / 5.0e-13
+    tau = s[f"tau_{edge}"] * k_rel
+    return mu0 + (s["mu_dry"] - mu0) * (1.0 - np.exp(-np.asarray(t) / tau))
+
+
+def write_starved(rng, material: str, edge: str) -> dict:
+    s = STARVED
+    t = np.arange(0.0, s["duration"] + 1e-9, 1.0 / s["rate"])
+    load = s["pressure"] * np.pi * PIN_DIAMETER**2 / 4
+    mu = starved_mu(t, material, edge)
+    loads = _quantize(load + rng.normal(0.0, 0.05, t.size), 0.01)
+    force = _quantize(mu * loads + rng.normal(0.0, FORCE_NOISE, t.size), FORCE_RESOLUTION)
+    temp = _quantize(s["start_temperature"] + 40.0 * (mu - mu[0]) + rng.normal(0, 0.05, t.size),
+                     TEMPERATURE_RESOLUTION)
+    name = f"pod_starved_{material}_{edge}.tsv"
+    lines = ["# TE67 starved run: specimen impregnated under vacuum, no oil added (paper D)",
+             f"material: {material}", "fluid: lsc_fluid", "pin_diameter: 3.0 mm",
+             "lubrication: starved", f"edge: {edge}",
+             "time\tsliding speed\tnormal load\tfriction force\ttemperature",
+             "min\tm/s\tN\tN\tdegC"]
+    lines += [f"{t[k] / 60:.4f}\t{s['speed']:.3f}\t{loads[k]:.2f}\t{force[k]:.3f}\t{temp[k]:.1f}"
+              for k in range(t.size)]
+    (RAW / name).write_text("\n".join(lines) + "\n")
+    return {"path": f"raw/{name}", "kind": "pin_on_disc", "material": material,
+            "fluid": "lsc_fluid"}
+
+
+# ---------------------------------------------------------------------------------------------
+# Permeability
+# ---------------------------------------------------------------------------------------------
+def permeability_truth(material: str, counter_surface: str, grooved: bool) -> dict:
+    """Bulk K1 (sealed), surface-layer K2 and the apparent K of Eq. C.3 on the lining area."""
+    k1 = MATERIALS[material]["permeability"] * (GROOVE_FACTOR[material] if grooved else 1.0)
+    a1 = PERMEABILITY_SPECIMEN["lining_thickness"]
+    a2 = SURFACE_LAYER_THICKNESS
+    k_bulk_ungrooved = MATERIALS[material]["permeability"]
+    k2 = (TOTAL_OVER_BULK[material] - 1.0) * k_bulk_ungrooved * a1 / a2
+    apparent = k1 if counter_surface == "sealed" else k1 + k2 * a2 / a1
+    return {"K_bulk": k1, "K_surface_layer": k2, "K_apparent": apparent}
+
+
+def write_permeability(rng, material: str, counter_surface: str, grooved: bool) -> dict:
+    spec = PERMEABILITY_SPECIMEN
+    truth = permeability_truth(material, counter_surface, grooved)
+    area = spec["lining_thickness"] * spec["specimen_width"] * spec["bulk_width_fraction"]
+    step_time = 1800.0 if grooved else 300.0
+    dt = 2.0
+    t = np.arange(0.0, step_time * len(PRESSURE_STEPS), dt)
+    step = np.minimum((t // step_time).astype(int), len(PRESSURE_STEPS) - 1)
+    since = t - step * step_time
+    gauge = np.array(PRESSURE_STEPS)[step]
+    tau = np.where(step == 0, 60.0, 20.0)  # air leaves the pores on the first step
+    temp = 21.0 + 0.3 * np.sin(2 * np.pi * t / 3000.0)
+    rho, eta = zip(*(water_properties(tt, pp) for tt, pp in zip(temp[::50], gauge[::50],
+                                                                strict=True)), strict=True)
+    rho = np.interp(t, t[::50], rho)
+    eta = np.interp(t, t[::50], eta)
+    mdot_ss = rho * truth["K_apparent"] * area * gauge / (eta * spec["flow_length"])
+    mdot = mdot_ss * (1.0 - np.exp(-since / tau)) * rng.normal(1.0, 0.01, t.size)
+    m_bulk = np.concatenate([[0.0], np.cumsum(0.5 * (mdot[1:] + mdot[:-1]) * dt)])
+    edge_share = (1 - spec["bulk_width_fraction"]) / spec["bulk_width_fraction"]
+    m_edge = m_bulk * edge_share * (1 + EDGE_LEAK)
+    p_rec = gauge * (1 + rng.normal(0, 0.002, t.size))
+    name = (f"perm_{material}_{counter_surface}_{'grooved' if grooved else 'plain'}.tsv")
+    lines = ["Permeability cell log (in-plane parallel flow, Lundstrom et al.)",
+             f"specimen: {material[7:].upper()}-{counter_surface}-{'G' if grooved else 'P'}",
+             f"material: {material}", "fluid: water",
+             f"flow_length: {spec['flow_length'] * 1000:.0f} mm",
+             f"specimen_width: {spec['specimen_width'] * 1000:.0f} mm",
+             f"lining_thickness: {spec['lining_thickness'] * 1000:.1f} mm",
+             f"bulk_width_fraction: {spec['bulk_width_fraction']}",
+             f"counter_surface: {counter_surface}", f"grooved: {'yes' if grooved else 'no'}",
+             "time\tbulk balance\tedge balance\tinlet pressure\tinlet temperature",
+             "s\tg\tg\tbar\tdegC"]
+    mb = _quantize(m_bulk, BALANCE_RESOLUTION) * 1000
+    me = _quantize(m_edge, BALANCE_RESOLUTION) * 1000
+    lines += [f"{t[k]:.0f}\t{mb[k]:.1f}\t{me[k]:.1f}\t{p_rec[k] / 1e5:.4f}\t{temp[k]:.2f}"
+              for k in range(t.size)]
+    (RAW / name).write_text("\n".join(lines) + "\n")
+    return {"path": f"raw/{name}", "kind": "permeability", "material": material,
+            "fluid": "water", "truth": truth}
+
+
+# ---------------------------------------------------------------------------------------------
+# Topography
+# ---------------------------------------------------------------------------------------------
+def surface_heights(rng, material: str) -> np.ndarray:
+    """Periodic Gaussian-correlated field made negatively skewed (deep pores, flat plateaus).
+
+    h = -(exp(s g) - mean) with s = 0.48, which gives a mean profile Rsk of about -1.26 along x
+    (the areal Ssk is about -1.45: 1 mm profiles miss some deep pores); scaled so that the
+    profile Ra averaged over all rows is the material's Ra. 0.5 % of the points are dropouts
+    (NaN), where the profiler got no signal."""
+    n, dx = TOPOGRAPHY["n"], TOPOGRAPHY["spacing"]
+    k = np.fft.fftfreq(n, d=dx)
+    kx, ky = np.meshgrid(k, k)
+    spectrum = np.exp(-((kx**2 + ky**2) * (np.pi * TOPOGRAPHY["correlation_length"]) ** 2))
+    g = np.real(np.fft.ifft2(np.fft.fft2(rng.normal(size=(n, n))) * np.sqrt(spectrum)))
+    g = (g - g.mean()) / g.std()
+    h = -np.exp(TOPOGRAPHY["lognormal_sigma"] * g)
+    dropouts = rng.choice(h.size, int(TOPOGRAPHY["missing_fraction"] * h.size), replace=False)
+    h.ravel()[dropouts] = np.nan  # points where the profiler got no fringe signal
+    h -= np.nanmean(h)
+    rows = h - np.nanmean(h, axis=1, keepdims=True)
+    return h * TOPOGRAPHY["Ra"][material] / np.mean(np.nanmean(np.abs(rows), axis=1))
+
+
+def write_opd(path: Path, heights_m: np.ndarray, pixel_m: float, title: str) -> None:
+    """Wyko/Vision OPD: a directory of 24-byte block headers, then payloads; heights are
+    ``raw * Wavelength / Mult`` nm, pixel size in mm, 1e38 marks a missing point."""
+    wavelength_nm, mult = 632.8, 1
+    ny, nx = heights_m.shape
+    raw = heights_m * 1e9 / wavelength_nm * mult
+    raw = np.where(np.isnan(raw), 1e38, raw).astype("<f4")
+    array = np.flip(raw, axis=0).T.copy()  # stored x first, y flipped
+    blocks = [
+        ("RAW_DATA", 3, struct.pack("<HHH", nx, ny, 4) + array.tobytes()),
+        ("Wavelength", 7, struct.pack("<f", wavelength_nm)),
+        ("Mult", 6, struct.pack("<h", mult)),
+        ("Aspect", 7, struct.pack("<f", 1.0)),
+        ("Pixel_size", 7, struct.pack("<f", pixel_m * 1e3)),
+        ("Title", 5, title.encode()[:40] + b"\x00"),
+    ]
+    directory = struct.pack("<16shlH", b"Directory", 1, 24 * (len(blocks) + 1), 0)
+    for name, type_, payload in blocks:
+        directory += struct.pack("<16shlH", name.encode(), type_, len(payload), 0)
+    path.write_bytes(b"\x01\x00" + directory + b"".join(p for _, _, p in blocks))
+
+
+def write_x3p(path: Path, heights_m: np.ndarray, pixel_m: float) -> None:
+    from SurfaceTopography import Topography
+
+    ny, nx = heights_m.shape
+    topo = Topography(np.ma.masked_invalid(heights_m.T * 1e6), (nx * pixel_m * 1e6,
+                                                                ny * pixel_m * 1e6), unit="µm")
+    topo.to_x3p(str(path))
+
+
+def write_topography(rng, material: str) -> dict:
+    h = surface_heights(rng, material)
+    dx = TOPOGRAPHY["spacing"]
+    if material == "bronze_normal":
+        name = "topo_bronze_normal.opd"
+        write_opd(RAW / name, h, dx, "WYKO NT1100 bronze_normal")
+        entry = {"attrs": {"instrument": "WYKO NT1100 (Vision OPD)"}}
+    elif material == "bronze_high":
+        name = "topo_bronze_high.x3p"
+        write_x3p(RAW / name, h, dx)
+        entry = {"attrs": {"instrument": "WYKO NT1100 (exported as X3P)"}}
+    else:
+        name = "topo_bronze_low.asc"
+        lines = ["instrument: WYKO NT1100 (ASCII matrix export)", f"material: {material}",
+                 f"spacing_x: {dx * 1e6:.1f} um", f"spacing_y: {dx * 1e6:.1f} um",
+                 "height_unit: um", "missing: NaN"]
+        lines += [" ".join("NaN" if np.isnan(z) else f"{z * 1e6:.3f}" for z in row) for row in h]
+        (RAW / name).write_text("\n".join(lines) + "\n")
+        entry = {"attrs": {}}
+    return {"path": f"raw/{name}", "kind": "topography", "material": material, "fluid": "none",
+            **entry}
+
+
+# ---------------------------------------------------------------------------------------------
+# Compression
+# ---------------------------------------------------------------------------------------------
+def lining_strain(p, material: str) -> np.ndarray:
+    """Strain of the lining under nominal pressure p for the tangent modulus
+    E(p) = E_max (p / p_max)^m, i.e. eps = p^(1-m) p_max^m / ((1-m) E_max)."""
+    c = COMPRESSION
+    p_max = c["max_load"] / c["specimen_area"]
+    m = c["E_exponent"]
+    return np.asarray(p) ** (1 - m) * p_max**m / ((1 - m) * c["E_at_max"][material])
+
+
+def write_compression(rng, material: str) -> dict:
+    c = COMPRESSION
+    n = c["samples_per_branch"]
+    up = np.linspace(0.0, c["max_load"], n + 1)
+    load = np.concatenate([up, up[-2::-1]])
+    direction = np.concatenate([np.ones(n + 1), -np.ones(n)])
+    shape = np.sin(np.pi * load / c["max_load"])  # hysteresis opens mid-range, closes at ends
+
+    def machine(f, d):
+        return f / c["machine_stiffness"] - d * c["machine_hysteresis"] * shape
+
+    lining = lining_strain(load / c["specimen_area"], material) * c["lining_thickness"]
+    d_sample = machine(load, direction) + lining
+    d_empty = machine(load, direction)
+    noisy = {
+        "load": load + rng.normal(0, c["load_noise"], load.size),
+        "displacement": d_sample + rng.normal(0, c["displacement_noise"], load.size),
+        "load_empty": load + rng.normal(0, c["load_noise"], load.size),
+        "displacement_empty": d_empty + rng.normal(0, c["displacement_noise"], load.size),
+    }
+    name = f"compression_{material}.csv"
+    lines = ["# Dartec 100 compression test (section 6.1); specimen compressed twice before",
+             f"specimen: {material[7:].upper()}-E1", f"material: {material}",
+             f"specimen_area: {c['specimen_area'] * 1e6:.1f} mm2",
+             f"specimen_thickness: {c['lining_thickness'] * 1e3:.2f} mm",
+             "machine: Dartec 100 (precision +-0.5 N, +-4 um)",
+             "load [kN],displacement [mm],load_empty [kN],displacement_empty [mm]"]
+    lines += [f"{max(noisy['load'][k], 0) / 1e3:.5f},{noisy['displacement'][k] * 1e3:.5f},"
+              f"{max(noisy['load_empty'][k], 0) / 1e3:.5f},"
+              f"{noisy['displacement_empty'][k] * 1e3:.5f}" for k in range(load.size)]
+    (RAW / name).write_text("\n".join(lines) + "\n")
+    return {"path": f"raw/{name}", "kind": "compression", "material": material, "fluid": "none"}
+
+
+# ---------------------------------------------------------------------------------------------
+def truth() -> dict:
+    """Every true parameter, machine-readable (tests compare recovered values with these)."""
+    return {
+        "seed": SEED,
+        "friction_eq_7_1": FRICTION, "load_exponent_n": LOAD_EXPONENT_N,
+        "load_p_ref_Pa": LOAD_P_REF, "materials": MATERIALS,
+        "pin_diameter_m": PIN_DIAMETER, "track_radius_m": TRACK_RADIUS,
+        "pressures_Pa": PRESSURES, "start_temperatures_degC": START_TEMPERATURES,
+        "friction_force_noise_N": FORCE_NOISE, "friction_force_resolution_N": FORCE_RESOLUTION,
+        "heating_gain_K_per_W": HEATING_GAIN, "heating_tau_s": HEATING_TAU,
+        "starved": STARVED, "permeability_specimen": PERMEABILITY_SPECIMEN,
+        "surface_layer_thickness_m": SURFACE_LAYER_THICKNESS, "total_over_bulk": TOTAL_OVER_BULK,
+        "groove_factor": GROOVE_FACTOR, "pressure_steps_Pa": PRESSURE_STEPS,
+        "balance_resolution_kg": BALANCE_RESOLUTION, "topography": TOPOGRAPHY,
+        "compression": COMPRESSION,
+    }
+
+
+def generate() -> list[dict]:
+    RAW.mkdir(exist_ok=True)
+    for old in RAW.iterdir():
+        old.unlink()
+    manifest = []
+    for material in MATERIALS:
+        # one stream per material, so adding a file type elsewhere leaves these bytes alone
+        rng = np.random.default_rng([SEED, zlib.crc32(material.encode())])
+        for fluid in FRICTION:
+            for pressure in PRESSURES:
+                manifest.append(write_pin_on_disc(rng, fluid, material, pressure))
+        for edge in ("porous", "sealed"):
+            manifest.append(write_starved(rng, material, edge))
+        for counter in ("sealed", "steel"):
+            for grooved in (False, True):
+                manifest.append(write_permeability(rng, material, counter, grooved))
+        manifest.append(write_topography(rng, material))
+        manifest.append(write_compression(rng, material))
+    (HERE / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
+    (HERE / "truth.json").write_text(json.dumps(truth(), indent=1) + "\n")
+    return manifest
+
+
+if __name__ == "__main__":
+    files = generate()
+    total = sum((HERE / f["path"]).stat().st_size for f in files)
+    print(f"wrote {len(files)} files, {total / 1e6:.1f} MB, to {RAW}")
