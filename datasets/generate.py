@@ -19,15 +19,17 @@ friction falls with speed at high temperature) are described by:
 
 from __future__ import annotations
 
+import io
 import json
 import struct
+import zipfile
 import zlib
+from datetime import datetime
 from pathlib import Path
 
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-RAW = HERE / "raw"
 SEED = 20080601
 
 # ---------------------------------------------------------------------------------------------
@@ -42,7 +44,7 @@ FRICTION = {
     "atf": {"a1": 0.1200, "a2": 0.025, "a3": 25.0, "a4": -2.5e-4, "a5": -5.0e-7, "a6": 2.0e-9,
             "a7": -2.0e-2, "a8": -1.0e-4, "a9": 2.0e-7},
 }
-LOAD_EXPONENT_N = 0.04          # mu x (p / p_ref)^(-n): 4 vs 8 MPa differ by 2.7 % (paper B: <= 5 %)
+LOAD_EXPONENT_N = 0.04          # mu x (p/p_ref)^(-n): 4 vs 8 MPa differ by 2.7 % (paper B: <= 5 %)
 LOAD_P_REF = 4.0e6              # Pa
 # paper D: higher permeability gives slightly lower flooded friction
 MATERIALS = {
@@ -139,7 +141,7 @@ def _pin_run(rng, fluid, material, pressure, t, speed, t_start):
     return rpm, v_rec, loads, force, temp
 
 
-def write_pin_on_disc(rng, fluid: str, material: str, pressure: float) -> dict:
+def write_pin_on_disc(raw: Path, rng, fluid: str, material: str, pressure: float) -> dict:
     """One file of 16 sweeps. lsc_fluid: comma CSV, run column, rpm. atf: semicolon, decimal
     comma, m/s, a units row, no run column (runs found from the speed returning to zero)."""
     t = np.arange(0.0, SWEEP_DURATION + 1e-9, 1.0 / SAMPLE_RATE)
@@ -172,7 +174,7 @@ def write_pin_on_disc(rng, fluid: str, material: str, pressure: float) -> dict:
                 lines.append(row.replace(".", ","))
         clock += SWEEP_DURATION + 240.0  # the heater's time between runs is not logged
     encoding = "utf-8" if fluid == "lsc_fluid" else "cp1252"
-    (RAW / name).write_text("\n".join(lines) + "\n", encoding=encoding)
+    (raw / name).write_text("\n".join(lines) + "\n", encoding=encoding)
     return {"path": f"raw/{name}", "kind": "pin_on_disc", "material": material, "fluid": fluid}
 
 
@@ -187,7 +189,7 @@ def starved_mu(t, material: str, edge: str) -> np.ndarray:
     return mu0 + (s["mu_dry"] - mu0) * (1.0 - np.exp(-np.asarray(t) / tau))
 
 
-def write_starved(rng, material: str, edge: str) -> dict:
+def write_starved(raw: Path, rng, material: str, edge: str) -> dict:
     s = STARVED
     t = np.arange(0.0, s["duration"] + 1e-9, 1.0 / s["rate"])
     load = s["pressure"] * np.pi * PIN_DIAMETER**2 / 4
@@ -204,7 +206,7 @@ def write_starved(rng, material: str, edge: str) -> dict:
              "min\tm/s\tN\tN\tdegC"]
     lines += [f"{t[k] / 60:.4f}\t{s['speed']:.3f}\t{loads[k]:.2f}\t{force[k]:.3f}\t{temp[k]:.1f}"
               for k in range(t.size)]
-    (RAW / name).write_text("\n".join(lines) + "\n")
+    (raw / name).write_text("\n".join(lines) + "\n")
     return {"path": f"raw/{name}", "kind": "pin_on_disc", "material": material,
             "fluid": "lsc_fluid"}
 
@@ -223,7 +225,7 @@ def permeability_truth(material: str, counter_surface: str, grooved: bool) -> di
     return {"K_bulk": k1, "K_surface_layer": k2, "K_apparent": apparent}
 
 
-def write_permeability(rng, material: str, counter_surface: str, grooved: bool) -> dict:
+def write_permeability(raw: Path, rng, material: str, counter_surface: str, grooved: bool) -> dict:
     spec = PERMEABILITY_SPECIMEN
     truth = permeability_truth(material, counter_surface, grooved)
     area = spec["lining_thickness"] * spec["specimen_width"] * spec["bulk_width_fraction"]
@@ -260,7 +262,7 @@ def write_permeability(rng, material: str, counter_surface: str, grooved: bool) 
     me = _quantize(m_edge, BALANCE_RESOLUTION) * 1000
     lines += [f"{t[k]:.0f}\t{mb[k]:.1f}\t{me[k]:.1f}\t{p_rec[k] / 1e5:.4f}\t{temp[k]:.2f}"
               for k in range(t.size)]
-    (RAW / name).write_text("\n".join(lines) + "\n")
+    (raw / name).write_text("\n".join(lines) + "\n")
     return {"path": f"raw/{name}", "kind": "permeability", "material": material,
             "fluid": "water", "truth": truth}
 
@@ -312,24 +314,34 @@ def write_opd(path: Path, heights_m: np.ndarray, pixel_m: float, title: str) -> 
 
 
 def write_x3p(path: Path, heights_m: np.ndarray, pixel_m: float) -> None:
+    """ISO 5436-2 X3P through SurfaceTopography, re-packed with fixed zip timestamps so that the
+    same seed gives the same bytes."""
     from SurfaceTopography import Topography
 
     ny, nx = heights_m.shape
-    topo = Topography(np.ma.masked_invalid(heights_m.T * 1e6), (nx * pixel_m * 1e6,
-                                                                ny * pixel_m * 1e6), unit="µm")
-    topo.to_x3p(str(path))
+    measured = datetime(2007, 5, 14, 10, 0, 0)
+    topo = Topography(np.ma.masked_invalid(heights_m.T * 1e6),
+                      (nx * pixel_m * 1e6, ny * pixel_m * 1e6), unit="µm",
+                      info={"acquisition_time": measured})
+    buffer = io.BytesIO()
+    topo.to_x3p(buffer)
+    with zipfile.ZipFile(buffer) as src, zipfile.ZipFile(path, "w") as dst:
+        for item in src.infolist():
+            fixed = zipfile.ZipInfo(item.filename, date_time=measured.timetuple()[:6])
+            fixed.compress_type = item.compress_type
+            dst.writestr(fixed, src.read(item.filename))
 
 
-def write_topography(rng, material: str) -> dict:
+def write_topography(raw: Path, rng, material: str) -> dict:
     h = surface_heights(rng, material)
     dx = TOPOGRAPHY["spacing"]
     if material == "bronze_normal":
         name = "topo_bronze_normal.opd"
-        write_opd(RAW / name, h, dx, "WYKO NT1100 bronze_normal")
+        write_opd(raw / name, h, dx, "WYKO NT1100 bronze_normal")
         entry = {"attrs": {"instrument": "WYKO NT1100 (Vision OPD)"}}
     elif material == "bronze_high":
         name = "topo_bronze_high.x3p"
-        write_x3p(RAW / name, h, dx)
+        write_x3p(raw / name, h, dx)
         entry = {"attrs": {"instrument": "WYKO NT1100 (exported as X3P)"}}
     else:
         name = "topo_bronze_low.asc"
@@ -337,7 +349,7 @@ def write_topography(rng, material: str) -> dict:
                  f"spacing_x: {dx * 1e6:.1f} um", f"spacing_y: {dx * 1e6:.1f} um",
                  "height_unit: um", "missing: NaN"]
         lines += [" ".join("NaN" if np.isnan(z) else f"{z * 1e6:.3f}" for z in row) for row in h]
-        (RAW / name).write_text("\n".join(lines) + "\n")
+        (raw / name).write_text("\n".join(lines) + "\n")
         entry = {"attrs": {}}
     return {"path": f"raw/{name}", "kind": "topography", "material": material, "fluid": "none",
             **entry}
@@ -355,7 +367,7 @@ def lining_strain(p, material: str) -> np.ndarray:
     return np.asarray(p) ** (1 - m) * p_max**m / ((1 - m) * c["E_at_max"][material])
 
 
-def write_compression(rng, material: str) -> dict:
+def write_compression(raw: Path, rng, material: str) -> dict:
     c = COMPRESSION
     n = c["samples_per_branch"]
     up = np.linspace(0.0, c["max_load"], n + 1)
@@ -385,7 +397,7 @@ def write_compression(rng, material: str) -> dict:
     lines += [f"{max(noisy['load'][k], 0) / 1e3:.5f},{noisy['displacement'][k] * 1e3:.5f},"
               f"{max(noisy['load_empty'][k], 0) / 1e3:.5f},"
               f"{noisy['displacement_empty'][k] * 1e3:.5f}" for k in range(load.size)]
-    (RAW / name).write_text("\n".join(lines) + "\n")
+    (raw / name).write_text("\n".join(lines) + "\n")
     return {"path": f"raw/{name}", "kind": "compression", "material": material, "fluid": "none"}
 
 
@@ -408,9 +420,11 @@ def truth() -> dict:
     }
 
 
-def generate() -> list[dict]:
-    RAW.mkdir(exist_ok=True)
-    for old in RAW.iterdir():
+def generate(root: Path = HERE) -> list[dict]:
+    """Write raw/, manifest.json and truth.json under ``root``; returns the manifest."""
+    raw = root / "raw"
+    raw.mkdir(parents=True, exist_ok=True)
+    for old in raw.iterdir():
         old.unlink()
     manifest = []
     for material in MATERIALS:
@@ -418,20 +432,20 @@ def generate() -> list[dict]:
         rng = np.random.default_rng([SEED, zlib.crc32(material.encode())])
         for fluid in FRICTION:
             for pressure in PRESSURES:
-                manifest.append(write_pin_on_disc(rng, fluid, material, pressure))
+                manifest.append(write_pin_on_disc(raw, rng, fluid, material, pressure))
         for edge in ("porous", "sealed"):
-            manifest.append(write_starved(rng, material, edge))
+            manifest.append(write_starved(raw, rng, material, edge))
         for counter in ("sealed", "steel"):
             for grooved in (False, True):
-                manifest.append(write_permeability(rng, material, counter, grooved))
-        manifest.append(write_topography(rng, material))
-        manifest.append(write_compression(rng, material))
-    (HERE / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
-    (HERE / "truth.json").write_text(json.dumps(truth(), indent=1) + "\n")
+                manifest.append(write_permeability(raw, rng, material, counter, grooved))
+        manifest.append(write_topography(raw, rng, material))
+        manifest.append(write_compression(raw, rng, material))
+    (root / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
+    (root / "truth.json").write_text(json.dumps(truth(), indent=1) + "\n")
     return manifest
 
 
 if __name__ == "__main__":
     files = generate()
     total = sum((HERE / f["path"]).stat().st_size for f in files)
-    print(f"wrote {len(files)} files, {total / 1e6:.1f} MB, to {RAW}")
+    print(f"wrote {len(files)} files, {total / 1e6:.1f} MB, to {HERE / 'raw'}")

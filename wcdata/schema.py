@@ -233,7 +233,7 @@ def _first_index(ds: xr.Dataset, var: xr.DataArray, bad: np.ndarray, kind: Kind)
     if kind.run_coord and var.dims == ("sample",) and kind.run_coord in ds:
         run = ds[kind.run_coord].values[idx[0]]
         where += f" (run {int(run)})" if np.isfinite(run) else ""
-    return f"{where}, value {var.values[idx]!r}"
+    return f"{where}, value {float(var.values[idx]):g}"
 
 
 def _check_attr(ds: xr.Dataset, spec: Attr) -> list[str]:
@@ -320,8 +320,13 @@ def problems_of(ds: xr.Dataset) -> list[str]:
     for spec in kind.attrs:
         problems += _check_attr(ds, spec)
     known = {v.name for v in kind.variables}
-    for spec in kind.variables:
-        problems += _check_variable(ds, spec, kind)
+    measured = [p for spec in kind.variables if not spec.derived
+                for p in _check_variable(ds, spec, kind)]
+    problems += measured
+    if not measured:  # a derived variable's problems would only echo its inputs'
+        for spec in kind.variables:
+            if spec.derived:
+                problems += _check_variable(ds, spec, kind)
     for name, var in ds.variables.items():
         missing = [a for a in ("units", "long_name") if a not in var.attrs]
         if missing:

@@ -1,0 +1,78 @@
+import numpy as np
+import pytest
+
+import wcdata
+from wcdata.errors import ValidationError
+from wcdata.schema import KINDS, problems_of, validate
+
+
+@pytest.fixture
+def pod(data):
+    return wcdata.read("pin_on_disc", data / "pod_runs.csv")
+
+
+def test_valid_dataset_passes(pod):
+    assert validate(pod) is pod
+    assert problems_of(pod) == []
+
+
+def test_every_variable_has_units_and_long_name(pod):
+    for name, var in pod.variables.items():
+        assert "units" in var.attrs and "long_name" in var.attrs, name
+
+
+def test_all_problems_reported_at_once_with_first_index(pod):
+    bad = pod.copy(deep=True)
+    bad["normal_load"].values[5] = -1.0
+    bad["temperature"].values[7] = 500.0
+    bad["sliding_speed"].values[3] = np.inf
+    bad["time"].values[14] = bad["time"].values[13]   # run 2, not increasing
+    del bad.attrs["pin_diameter"]
+    bad["friction_force"].attrs["units"] = "kN"
+    with pytest.raises(ValidationError) as info:
+        validate(bad)
+    problems = info.value.problems
+    text = "\n".join(problems)
+    assert "'normal_load' is negative at sample=5 (run 1)" in text
+    assert "'temperature' is outside -60..400 degC at sample=7" in text
+    assert "'sliding_speed' is not finite at sample=3" in text
+    assert "'time' is not strictly increasing within its run at sample=14 (run 2)" in text
+    assert "attribute 'pin_diameter' is missing" in text
+    assert "'friction_force' has units 'kN', expected 'N'" in text
+    assert len(problems) == 6
+
+
+def test_time_may_restart_between_runs(pod):
+    # pod_runs.csv restarts time at 0 for run 2: valid
+    run2 = pod["run"].values == 2
+    assert pod["time"].values[run2][0] == 0.0
+    assert problems_of(pod) == []
+
+
+def test_topography_allows_nan_but_not_all_nan(data):
+    topo = wcdata.read("topography", data / "topography_matrix.asc")
+    assert np.isnan(topo["height"].values).sum() == 1
+    assert problems_of(topo) == []
+    topo["height"].values[:] = np.nan
+    assert any("no valid point" in p for p in problems_of(topo))
+
+
+def test_unknown_kind():
+    import xarray as xr
+
+    with pytest.raises(ValidationError, match="expected one of"):
+        validate(xr.Dataset(attrs={"kind": "banana"}))
+
+
+def test_attribute_choices_and_types(pod):
+    bad = pod.copy()
+    bad.attrs["lubrication"] = "wet"
+    bad.attrs["pin_diameter"] = -3.0
+    text = "\n".join(problems_of(bad))
+    assert "'lubrication' must be one of flooded, starved, found 'wet'" in text
+    assert "'pin_diameter' must be a positive finite number [m]" in text
+
+
+def test_kinds_are_the_five_of_the_design():
+    assert set(KINDS) == {"pin_on_disc", "permeability", "topography", "rig_trace",
+                          "compression"}
