@@ -1,0 +1,64 @@
+import re
+from pathlib import Path
+
+from .conftest import ROOT
+
+
+def test_help_lists_every_subcommand(cli, capsys):
+    import pytest
+
+    with pytest.raises(SystemExit) as info:
+        cli("--help")
+    out = capsys.readouterr().out
+    assert info.value.code == 0
+    for sub in ("demo", "validate", "ingest", "catalog"):
+        assert sub in out
+
+
+def test_validate_prints_one_summary_per_file_and_writes_nothing(cli, data, tmp_path):
+    before = sorted(p.name for p in data.iterdir())
+    code, out, err = cli("validate", "topography", data / "topography.opd",
+                         data / "topography_matrix.asc")
+    assert code == 0 and err == ""
+    lines = out.strip().splitlines()
+    assert len(lines) == 2
+    assert lines[0].startswith(f"{data / 'topography.opd'}: topography ok: 10 y, 12 x")
+    assert sorted(p.name for p in data.iterdir()) == before
+
+
+def test_ingest_reports_noop(cli, data, tmp_path):
+    args = ("ingest", "compression", data / "compression.csv", "--store", tmp_path / "s",
+            "--material", "bronze_normal", "--fluid", "none")
+    code, out, _ = cli(*args)
+    assert code == 0 and "ingested as compression-" in out
+    code, out, _ = cli(*args)
+    assert code == 0 and "already in the store, unchanged" in out
+
+
+def test_demo_ingests_every_shipped_file(cli, tmp_path, manifest):
+    code, out, err = cli("demo", "--out", tmp_path / "demo", "--quiet")
+    assert code == 0, err
+    assert f"ingested {len(manifest)} shipped files" in out
+    assert re.search(r"42 datasets: 3 compression, 12 permeability, 24 pin_on_disc, "
+                     r"3 topography", out)
+    # a second demo replaces its own store
+    code, out, _ = cli("demo", "--out", tmp_path / "demo", "--quiet")
+    assert code == 0 and "42 datasets" in out
+
+
+def test_demo_refuses_to_delete_a_foreign_folder(cli, tmp_path):
+    (tmp_path / "demo" / "store").mkdir(parents=True)
+    (tmp_path / "demo" / "store" / "precious.txt").write_text("keep")
+    code, _, err = cli("demo", "--out", tmp_path / "demo", "--quiet")
+    assert code == 2 and "not a wetclutch store" in err
+    assert (tmp_path / "demo" / "store" / "precious.txt").exists()
+
+
+def test_ci_runs_the_readme_test_command():
+    readme = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"```bash\n(.*?)\n```", readme, re.S)
+    test_command = next(b for b in blocks if "pytest" in b)
+    demo_command = next(b for b in blocks if "wetclutch demo" in b)
+    ci = Path(ROOT / ".ci" / "run").read_text().splitlines()
+    assert test_command in ci
+    assert len(blocks) == 2 and demo_command != test_command

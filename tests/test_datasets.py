@@ -1,0 +1,129 @@
+"""The shipped datasets: reproducible, documented, ingestible, and true to the thesis."""
+
+import hashlib
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import generate
+import wcdata
+from wcdata.store import Store
+from wetclutch.demo import ingest_shipped
+
+from .conftest import DATASETS
+
+
+def test_generator_reproduces_the_committed_files(tmp_path):
+    manifest = generate.generate(tmp_path)
+    assert json.loads((DATASETS / "manifest.json").read_text()) == manifest
+    assert json.loads((DATASETS / "truth.json").read_text()) == json.loads(
+        (tmp_path / "truth.json").read_text())
+    for entry in manifest:
+        new = hashlib.sha256((tmp_path / entry["path"]).read_bytes()).hexdigest()
+        old = hashlib.sha256((DATASETS / entry["path"]).read_bytes()).hexdigest()
+        assert new == old, entry["path"]
+
+
+def test_shipped_set_is_complete(manifest):
+    kinds = {}
+    for e in manifest:
+        kinds.setdefault(e["kind"], set()).add((e["material"], e["fluid"]))
+    materials = {"bronze_normal", "bronze_high", "bronze_low"}
+    assert {m for m, _ in kinds["pin_on_disc"]} == materials
+    assert {f for _, f in kinds["pin_on_disc"]} == {"lsc_fluid", "atf"}
+    for kind, fluid in (("permeability", "water"), ("topography", "none"),
+                        ("compression", "none")):
+        assert kinds[kind] == {(m, fluid) for m in materials}
+    total = sum((DATASETS / e["path"]).stat().st_size for e in manifest)
+    assert total < 20e6
+
+
+@pytest.fixture(scope="module")
+def shipped_store(tmp_path_factory):
+    store = Store(tmp_path_factory.mktemp("shipped") / "store")
+    ingest_shipped(store, quiet=True)
+    return store
+
+
+def test_every_shipped_file_ingests_and_round_trips(shipped_store, manifest):
+    records = {r.source_file: r for r in shipped_store.records()}
+    assert len(records) == len(manifest)
+    for entry in manifest:
+        path = DATASETS / entry["path"]
+        rec = records[str(path.resolve())]
+        direct = wcdata.read(entry["kind"], path, attrs=entry.get("attrs"))
+        stored = shipped_store.open(rec.id)
+        xr.testing.assert_equal(stored.drop_attrs(), direct.drop_attrs())
+        wcdata.validate(stored)
+
+
+def test_truth_matches_the_thesis_numbers():
+    mu = generate.friction_truth
+    # 45 Nm at 10.3 kN on one interface, 47.8 mm: mu = 0.0914 at 80-90 degC, 50 rpm (paper A)
+    v50 = 50 * 2 * np.pi / 60 * 0.0478
+    needed = 45.0 / (10300 * 0.0478)
+    for T in (80.0, 90.0):
+        assert mu(v50, T, 3.9e6, "lsc_fluid", "bronze_normal") == pytest.approx(needed, abs=0.004)
+    # about 0.1 at 0.5 m/s for all loads and temperatures (Fig. B.9)
+    for T in (22.0, 60.0, 100.0):
+        for p in (4e6, 8e6):
+            assert mu(0.5, T, p, "lsc_fluid", "bronze_normal") == pytest.approx(0.1, abs=0.004)
+    # the largest difference between loads is at most about 5 % (paper B)
+    ratio = mu(0.2, 30.0, 4e6, "lsc_fluid", "bronze_normal") / mu(0.2, 30.0, 8e6, "lsc_fluid",
+                                                                   "bronze_normal")
+    assert 1.0 < ratio <= 1.05
+
+
+def test_friction_in_the_files_is_the_truth_plus_documented_noise(manifest):
+    """Recorded mu minus the truth at the recorded v, T, p has the documented noise."""
+    entry = next(e for e in manifest if e["path"].endswith("bronze_normal_lsc_fluid_8MPa.csv"))
+    ds = wcdata.read("pin_on_disc", DATASETS / entry["path"])
+    truth = generate.friction_truth(ds["sliding_speed"].values, ds["temperature"].values, 8e6,
+                                    "lsc_fluid", "bronze_normal")
+    resid = ds["friction_coefficient"].values - truth
+    load = ds["normal_load"].values.mean()
+    sigma = np.hypot(generate.FORCE_NOISE, generate.FORCE_RESOLUTION / np.sqrt(12)) / load
+    assert abs(resid.mean()) < 3 * sigma / np.sqrt(resid.size)
+    assert resid.std() == pytest.approx(sigma, rel=0.05)
+
+
+def test_permeability_logs_carry_darcy_flow(manifest):
+    entry = next(e for e in manifest if e["path"].endswith("bronze_normal_sealed_plain.tsv"))
+    ds = wcdata.read("permeability", DATASETS / entry["path"])
+    spec = generate.PERMEABILITY_SPECIMEN
+    area = spec["lining_thickness"] * spec["specimen_width"] * spec["bulk_width_fraction"]
+    # last 100 s of the 2 bar step: Eq. C.3 gives back the true K within the balance resolution
+    t = ds["time"].values
+    sel = (t > 500) & (t < 600)
+    mdot = np.polyfit(t[sel], ds["mass_bulk"].values[sel], 1)[0]
+    rho, eta = generate.water_properties(float(ds["inlet_temperature"][sel].mean()), 2e5)
+    k = mdot * eta * spec["flow_length"] / (area * rho * 2e5)
+    assert k == pytest.approx(entry["truth"]["K_apparent"], rel=0.03)
+    assert entry["truth"]["K_apparent"] == pytest.approx(5e-13)
+
+
+def test_topography_roughness_as_documented(manifest):
+    entry = next(e for e in manifest if e["path"].endswith("topo_bronze_normal.opd"))
+    h = wcdata.read("topography", DATASETS / entry["path"])["height"].values
+    ra, rsk = [], []
+    for row in h:
+        r = row[np.isfinite(row)]
+        r = r - r.mean()
+        ra.append(np.mean(np.abs(r)))
+        rsk.append(np.mean(r**3) / np.mean(r**2) ** 1.5)
+    assert np.mean(ra) == pytest.approx(18.7e-6, rel=0.01)
+    assert np.mean(rsk) == pytest.approx(-1.26, abs=0.1)
+    assert np.isnan(h).mean() == pytest.approx(0.005, abs=1e-3)
+
+
+def test_compression_lining_deflects_less_than_the_machine_precision(manifest):
+    entry = next(e for e in manifest if e["path"].endswith("compression_bronze_normal.csv"))
+    ds = wcdata.read("compression", DATASETS / entry["path"])
+    c = generate.COMPRESSION
+    p_max = c["max_load"] / c["specimen_area"]
+    assert p_max == pytest.approx(5.7e6, rel=0.001)  # 1 kN <-> 5.7 MPa (section 6.1)
+    lining = generate.lining_strain(p_max, "bronze_normal") * c["lining_thickness"]
+    assert lining < 1e-6 < c["displacement_noise"] * 2
+    assert ds.sizes["sample"] == ds.sizes["sample_empty"] == 2 * c["samples_per_branch"] + 1
