@@ -12,11 +12,16 @@ and files reach their final names by ``os.replace`` from a temporary file in the
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
+import sqlite3
 import stat
 import tempfile
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from importlib.metadata import version
@@ -27,6 +32,7 @@ import xarray as xr
 
 from . import __version__
 from .catalog import Catalog, Record, StoreError
+from .errors import ValidationError
 from .readers import guess_format, read
 from .readers.assemble import sha256_of
 from .schema import KINDS
@@ -139,6 +145,21 @@ class Store:
         self.root = Path(root).resolve()
         self.catalog = Catalog(self.root)
 
+    @contextmanager
+    def _transaction(self) -> Iterator[sqlite3.Connection]:
+        """One catalog write transaction, holding the store's write lock (BEGIN IMMEDIATE)."""
+        conn = self._connect(create=True)
+        try:
+            conn.execute("BEGIN IMMEDIATE")
+            try:
+                yield conn
+            except BaseException:
+                conn.execute("ROLLBACK")
+                raise
+            conn.execute("COMMIT")
+        finally:
+            conn.close()
+
     def _connect(self, create: bool):
         if not self.catalog.path.exists():
             if not create:
@@ -229,18 +250,8 @@ class Store:
         metadata = {"kind": kind, "material": material, "fluid": fluid, "format": fmt,
                     "attrs": attrs, "mapping": mapping}
         dataset_id = f"{kind}-{sha[:16]}"
-        conn = self._connect(create=True)
-        try:
-            conn.execute("BEGIN IMMEDIATE")
-            try:
-                result = self._ingest_locked(conn, ds, path, dataset_id, metadata)
-            except BaseException:
-                conn.execute("ROLLBACK")
-                raise
-            conn.execute("COMMIT")
-        finally:
-            conn.close()
-        return result
+        with self._transaction() as conn:
+            return self._ingest_locked(conn, ds, path, dataset_id, metadata)
 
     def _ingest_locked(self, conn, ds: xr.Dataset, path: Path, dataset_id: str,
                        metadata: dict) -> IngestResult:
@@ -268,3 +279,34 @@ class Store:
             parents=[], created=datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"))
         self.catalog.insert(conn, record)
         return IngestResult(record, "ingested")
+
+    def add(self, ds: xr.Dataset) -> Record:
+        """Store a fitted (derived) dataset; its ``parents`` attr names the datasets it came
+        from. Returns its catalog record; the dataset gets ``store_id``."""
+        problems = [f"attribute {a!r} is missing" for a in ("kind", "material", "fluid",
+                                                            "parents") if a not in ds.attrs]
+        problems += [f"variable {name!r} has no units or long_name"
+                     for name, var in ds.variables.items()
+                     if "units" not in var.attrs or "long_name" not in var.attrs]
+        if problems:
+            raise ValidationError(problems)
+        created = datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+        digest = hashlib.sha256(f"{ds.attrs['parents']}{ds.attrs['kind']}{created}"
+                                f"{os.getpid()}{time.monotonic_ns()}".encode()).hexdigest()
+        dataset_id = f"{ds.attrs['kind']}-{digest[:16]}"
+        ds.attrs["store_id"] = dataset_id
+        with self._transaction() as conn:
+            target = self.root / "datasets" / f"{dataset_id}.nc"
+            record = Record(
+                id=dataset_id, kind=ds.attrs["kind"], material=ds.attrs["material"],
+                fluid=ds.attrs["fluid"], specimen=ds.attrs.get("specimen"),
+                conditions={k: ds.attrs[k] for k in ("pressure", "v_min", "v_max", "T_min",
+                                                     "T_max", "p_min", "p_max")
+                            if k in ds.attrs},
+                source_file=None, source_sha256=None, raw_path=None, path=str(target),
+                dataset_sha256=write_netcdf_atomic(ds, target),
+                reader=ds.attrs.get("reader", "calibration"), versions=_versions(),
+                ingest_metadata={}, parents=json.loads(ds.attrs["parents"]),
+                created=created)
+            self.catalog.insert(conn, record)
+        return record

@@ -17,7 +17,8 @@ import numpy as np
 from wcdata import InputError, ValidationError, __version__, read
 from wcdata.readers import formats
 from wcdata.schema import KINDS
-from wcdata.store import Store
+from wcdata.store import Store, write_netcdf_atomic
+from wcdata.units import convert, split_quantity
 
 from .progress import progress
 
@@ -127,6 +128,37 @@ def cmd_catalog(args) -> int:
     return 0
 
 
+def _pressure(text: str | None) -> float | None:
+    if text is None:
+        return None
+    parsed = split_quantity(text)
+    if parsed is None:
+        raise InputError(f"--pressure: {text!r} is not a pressure (e.g. 4e6 or 4MPa)")
+    value, unit = parsed
+    return float(convert(value, unit, "Pa")) if unit else value
+
+
+def _write_out(ds, out: str | None) -> None:
+    if out:
+        write_netcdf_atomic(ds, out)
+        print(f"wrote {out}")
+
+
+def cmd_calibrate(args) -> int:
+    from calibration.run import calibrate_friction, calibrate_matrix
+
+    store = Store(args.store)
+    if args.what == "friction":
+        done = calibrate_friction(store, args.material, args.fluid,
+                                  None if args.pooled else _pressure(args.pressure))
+    else:
+        done = calibrate_matrix(store, args.material, args.fluid,
+                                c4_slope_high=args.c4_slope_high, c4_slope_low=args.c4_slope_low)
+    print(done.summary)
+    _write_out(done.dataset, args.out)
+    return 0
+
+
 def cmd_demo(args) -> int:
     from .demo import DATASETS, run_demo
 
@@ -159,6 +191,25 @@ def build_parser() -> argparse.ArgumentParser:
                    help="fluid (use 'none' for topography/compression, the test fluid otherwise)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_ingest)
+
+    p = sub.add_parser("calibrate", help="fit models to the datasets of a store")
+    p.add_argument("what", choices=["friction", "matrix"],
+                   help="friction: Eq. 7.1 surface; matrix: Eq. A.13 load x temperature matrix")
+    p.add_argument("--store", required=True, metavar="DIR")
+    p.add_argument("--material", required=True)
+    p.add_argument("--fluid", required=True)
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--pressure", metavar="PA",
+                       help="fit the runs at this nominal pressure (Pa, or with a unit: 4MPa)")
+    group.add_argument("--pooled", action="store_true",
+                       help="fit all pressures together (the default), with the load dependence")
+    p.add_argument("--c4-slope-high", type=float, metavar="PER_DEGC",
+                   help="matrix: d(mu)/dT above the measured temperatures (default: fitted; "
+                        "paper A used -2.1e-4)")
+    p.add_argument("--c4-slope-low", type=float, metavar="PER_DEGC",
+                   help="matrix: d(mu)/dT below the measured temperatures (default: fitted)")
+    p.add_argument("--out", metavar="FILE.nc", help="also write the fitted dataset here")
+    p.set_defaults(func=cmd_calibrate)
 
     p = sub.add_parser("catalog", help="list the datasets of a store")
     p.add_argument("--store", required=True, metavar="DIR")

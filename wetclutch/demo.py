@@ -1,6 +1,6 @@
 """``wetclutch demo``: the whole pipeline on the shipped datasets (``datasets/manifest.json``).
 
-Today the pipeline is ingest + catalog; calibration and simulation steps join as they land.
+Today the pipeline is ingest, catalog and friction calibration; later steps join as they land.
 """
 
 from __future__ import annotations
@@ -60,4 +60,27 @@ def run_demo(out: Path, *, datasets: Path = DATASETS, quiet: bool = False) -> in
     print(f"ingested {n} shipped files into {store.root} in {elapsed:.1f} s "
           f"(store {size / 1e6:.1f} MB)\n")
     _print_catalog(store.records(), as_json=False)
+    print()
+    calibrate_shipped(store, quiet=quiet)
     return 0
+
+
+def calibrate_shipped(store: Store, *, quiet: bool = False) -> None:
+    """Calibrate every shipped material/fluid pair: Eq. 7.1 per pressure and pooled, and the
+    Eq. A.13 matrix; one line per fit."""
+    from calibration.run import calibrate_friction, calibrate_matrix, pressure_levels
+
+    pairs = sorted({(r.material, r.fluid) for r in store.records(kind="pin_on_disc")})
+    start = time.monotonic()
+    fits = 0
+    for material, fluid in progress(pairs, "calibrate", quiet=quiet):
+        flooded = [ds for ds in store.open_all(kind="pin_on_disc", material=material,
+                                               fluid=fluid)
+                   if ds.attrs.get("lubrication") == "flooded"]
+        for pressure in [*pressure_levels(flooded), None]:
+            print(calibrate_friction(store, material, fluid, pressure).summary)
+            fits += 1
+        print(calibrate_matrix(store, material, fluid).summary)
+        fits += 1
+    print(f"\n{fits} fits for {len(pairs)} material/fluid pairs in "
+          f"{time.monotonic() - start:.1f} s")

@@ -1,0 +1,49 @@
+"""Pin-on-disc friction against a clutch rig (thesis Fig. 7.8 / B.8).
+
+The rig's mean friction is torque / (axial force x effective radius x interfaces); the fitted
+friction is evaluated at the same sliding speed (slip speed x effective radius), temperature
+(the thermocouple's) and nominal pressure (force / net contact area). The thesis found the
+pin-on-disc friction consistently slightly higher than the rig's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from simulate.friction_eval import Friction
+
+from .errors import CalibrationError
+
+EFFECTIVE_RADIUS = 0.0478   # m: 45 Nm at 10.3 kN and mu 0.0914 (DESIGN.md physics notes)
+NET_AREA = 2.64e-3          # m2: 10.3 kN <-> 3.9 MPa on the grooved disc (paper A)
+MIN_SLIP = 0.5              # rad/s: below it the rig is near stick and mu is not boundary friction
+
+
+def rig_friction(trace: xr.Dataset, effective_radius: float = EFFECTIVE_RADIUS) -> np.ndarray:
+    """The rig's mean friction coefficient [-] at every sample of a ``rig_trace``."""
+    force = trace["axial_force"].values
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return trace["torque"].values / (force * effective_radius * trace.attrs["interfaces"])
+
+
+def compare_with_rig(trace: xr.Dataset, friction: Friction, *,
+                     effective_radius: float = EFFECTIVE_RADIUS,
+                     net_area: float = NET_AREA) -> dict:
+    """Offset (rig minus fitted friction) over the sliding part of a trace: mean, spread and
+    the mean ratio, with the speeds and temperatures they cover."""
+    slip = trace["slip_speed"].values
+    force = trace["axial_force"].values
+    sliding = (slip > MIN_SLIP) & (force > 0)
+    if not sliding.any():
+        raise CalibrationError(f"no sample slides faster than {MIN_SLIP} rad/s under load",
+                               file=trace.attrs.get("source_file"))
+    v = slip[sliding] * effective_radius
+    T = trace["temperature"].values[sliding]
+    mu_rig = rig_friction(trace, effective_radius)[sliding]
+    mu_pod = friction(v, T, force[sliding] / net_area)
+    offset = mu_rig - mu_pod
+    return {"offset_mean": float(offset.mean()), "offset_std": float(offset.std(ddof=1)),
+            "ratio_mean": float(np.mean(mu_rig / mu_pod)), "samples": int(sliding.sum()),
+            "v_range": [float(v.min()), float(v.max())],
+            "T_range": [float(T.min()), float(T.max())]}

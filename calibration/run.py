@@ -1,0 +1,98 @@
+"""Calibration from a store: select the datasets, fit, store the fitted dataset with its lineage.
+
+A thin orchestrator over the pure fitting modules, used by the command line and the demo.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from wcdata.catalog import Record
+from wcdata.store import Store
+
+from .errors import CalibrationError
+from .fitted import parents_of
+from .friction import SurfaceFit, fit_surface, flooded_samples, load_dependence, surface_dataset
+from .matrix import fit_matrix
+
+
+@dataclass
+class Calibrated:
+    """A stored fitted dataset with a one-line summary of the fit."""
+
+    dataset: xr.Dataset
+    record: Record
+    summary: str
+
+
+def _flooded(store: Store, material: str, fluid: str) -> list[xr.Dataset]:
+    datasets = [ds for ds in store.open_all(kind="pin_on_disc", material=material, fluid=fluid)
+                if ds.attrs.get("lubrication") == "flooded"]
+    if not datasets:
+        raise CalibrationError(f"no flooded pin-on-disc data for {material}/{fluid} in the store",
+                               file=str(store.root))
+    return datasets
+
+
+def pressure_levels(datasets: list[xr.Dataset], tolerance: float = 0.1) -> list[float]:
+    """The distinct nominal pressures [Pa] of the datasets (medians, merged within 10 %)."""
+    levels: list[float] = []
+    for p in sorted(float(np.median(ds["nominal_pressure"].values)) for ds in datasets):
+        if not levels or p > levels[-1] * (1 + tolerance):
+            levels.append(p)
+    return levels
+
+
+def _summary(fit: SurfaceFit, ds: xr.Dataset, where: str) -> str:
+    a3, a3_err = fit.a[2], fit.stderr[2]
+    text = (f"friction_surface {ds.attrs['material']}/{ds.attrs['fluid']} {where}: "
+            f"{fit.samples.v.size} samples, rmse {fit.rmse:.2e}, a3 = {a3:.3g} +- {a3_err:.2g} "
+            f"s/m")
+    if ds.attrs["jointly_identifiable"] != "none":
+        text += f"; jointly identifiable only: {ds.attrs['jointly_identifiable']}"
+    if "load_exponent_n" in ds.attrs:
+        text += (f"; load exponent n = {ds.attrs['load_exponent_n']:.3f} +- "
+                 f"{ds.attrs['load_exponent_n_stderr']:.3f}, largest load difference "
+                 f"{100 * ds.attrs['load_difference_max']:.1f} % "
+                 f"(pooled {'adequate' if ds.attrs['pooled_adequate'] else 'NOT adequate'})")
+    return text
+
+
+def calibrate_friction(store: Store, material: str, fluid: str,
+                       pressure: float | None = None) -> Calibrated:
+    """Fit Eq. 7.1 at one ``pressure`` [Pa], or pooled over all pressures (with the load
+    dependence of section B.3.4 attached), and store the ``friction_surface`` dataset."""
+    datasets = _flooded(store, material, fluid)
+    samples = flooded_samples(datasets, pressure)
+    fit = fit_surface(samples)
+    load = None
+    levels = pressure_levels(samples.sources)
+    if pressure is None and len(levels) > 1:
+        per = {p: fit_surface(flooded_samples(samples.sources, p)) for p in levels}
+        load = load_dependence(per, fit, p_ref=float(np.median(levels)))
+    ds = surface_dataset(fit, material=material, fluid=fluid, pressure=pressure,
+                         parents=parents_of(samples.sources), load=load)
+    record = store.add(ds)
+    where = "pooled" if pressure is None else f"at {pressure / 1e6:.3g} MPa"
+    return Calibrated(ds, record, _summary(fit, ds, where) + f"; stored as {record.id}")
+
+
+def calibrate_matrix(store: Store, material: str, fluid: str, *,
+                     c4_slope_high: float | None = None,
+                     c4_slope_low: float | None = None) -> Calibrated:
+    """Fit the Eq. A.13 matrix over every pressure and temperature and store it."""
+    datasets = _flooded(store, material, fluid)
+    samples = flooded_samples(datasets)
+    ds = fit_matrix(samples, material=material, fluid=fluid, parents=parents_of(samples.sources),
+                    c4_slope_high=c4_slope_high, c4_slope_low=c4_slope_low)
+    record = store.add(ds)
+    t = ds["temperature"].values
+    summary = (f"friction_matrix {material}/{fluid}: {ds.sizes['pressure']} pressures x "
+               f"{t.size} temperatures ({t[0]:g}..{t[-1]:g} degC), largest cell rmse "
+               f"{np.nanmax(ds['rmse'].values):.2e}, C4 slope above {ds.attrs['C4_slope_high']:.2e}"
+               f" /degC, {ds.attrs['jointly_identifiable_cells']} cells with C1, C2 only jointly "
+               f"identifiable; stored as {record.id}")
+    return Calibrated(ds, record, summary)

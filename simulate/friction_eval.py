@@ -1,0 +1,175 @@
+"""The one boundary-friction interface ``mu(v, T, p)`` over either fitted friction kind.
+
+``friction_surface`` is thesis Eq. 7.1 (paper B, Eq. B.1); ``friction_matrix`` is Eq. A.13 with
+paper A's interpolation and extrapolation rules. ``Friction`` wraps a fitted dataset of either
+kind (DESIGN.md "Fitted datasets") and warns, and records, when it is evaluated outside the range
+it was fitted on.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Sequence
+
+import numpy as np
+import xarray as xr
+
+SURFACE_PARAMS = tuple(f"a{k}" for k in range(1, 10))
+MATRIX_PARAMS = ("C1", "C2", "C3", "C4")
+
+
+class FrictionRangeWarning(UserWarning):
+    """Friction evaluated outside the speeds, temperatures or pressures it was fitted on."""
+
+
+def friction_surface(v, T, a: Sequence[float]) -> np.ndarray:
+    r"""Boundary friction coefficient of thesis Eq. 7.1 (paper B, Eq. B.1).
+
+    Parameters
+    ----------
+    v : array_like
+        Sliding speed [m/s].
+    T : array_like
+        Interface temperature [degC].
+    a : sequence of 9 floats
+        Coefficients a1..a9 of Eq. 7.1 (a3 in s/m; the others make mu dimensionless).
+
+    Returns
+    -------
+    numpy.ndarray
+        Friction coefficient [-].
+
+    Notes
+    -----
+    .. math:: \mu = a_1 + a_2 \tanh(a_3 v) + a_4 T + a_5 T^2 + a_6 T^3 + a_7 v + a_8 vT
+              + a_9 (vT)^2
+
+    Examples
+    --------
+    >>> a = [0.09216, 0.010, 12.0, -2.8e-4, 1e-7, -1e-9, -4.32e-3, 5.6e-4, -2e-7]
+    >>> round(float(friction_surface(0.25, 70.0, a)), 4)
+    0.0913
+    """
+    a1, a2, a3, a4, a5, a6, a7, a8, a9 = a
+    v = np.asarray(v, dtype=float)
+    T = np.asarray(T, dtype=float)
+    vt = v * T
+    return (a1 + a2 * np.tanh(a3 * v) + a4 * T + a5 * T**2 + a6 * T**3 + a7 * v + a8 * vt
+            + a9 * vt**2)
+
+
+def friction_curve_a13(v, C: Sequence[float]) -> np.ndarray:
+    r"""Friction-velocity curve of thesis Eq. A.13 for one (pressure, temperature) cell.
+
+    Parameters
+    ----------
+    v : array_like
+        Sliding speed [m/s] (Table A.2 of the thesis takes rpm; here it is m/s).
+    C : sequence of 4 floats
+        C1 [-], C2 [s/m], C3 [(s/m)^0.1], C4 [-].
+
+    Notes
+    -----
+    .. math:: \mu = C_1 \tanh(C_2 v) + C_3 v^{0.1} + C_4
+    """
+    C1, C2, C3, C4 = C
+    v = np.asarray(v, dtype=float)
+    return C1 * np.tanh(C2 * v) + C3 * np.abs(v) ** 0.1 + C4
+
+
+def _bracket(grid: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Indices below/above and the linear weight of ``x`` in the sorted ``grid`` (clamped)."""
+    if grid.size == 1:
+        zero = np.zeros(x.shape, dtype=int)
+        return zero, zero, np.zeros(x.shape)
+    xc = np.clip(x, grid[0], grid[-1])
+    hi = np.clip(np.searchsorted(grid, xc, side="right"), 1, grid.size - 1)
+    lo = hi - 1
+    w = (xc - grid[lo]) / (grid[hi] - grid[lo])
+    return lo, hi, w
+
+
+def friction_matrix(v, T, p, ds: xr.Dataset) -> np.ndarray:
+    """Friction from a fitted Eq. A.13 matrix with paper A's rules (section A.2.2).
+
+    Speeds are clamped to ``[v_clamp_min, v_clamp_max]`` (0.006..0.59 m/s), pressures to the
+    measured range; the friction is interpolated linearly between the surrounding (pressure,
+    temperature) cells. Outside the measured temperatures the curve keeps the shape of the edge
+    cell and C4 moves with the slope ``C4_slope_high`` / ``C4_slope_low`` [1/degC]; beyond
+    ``T_outer_min`` / ``T_outer_max`` the friction is constant. Cells that could not be fitted
+    (NaN) are filled from the nearest fitted temperature of the same pressure.
+
+    Parameters
+    ----------
+    v : array_like
+        Sliding speed [m/s].
+    T : array_like
+        Temperature [degC].
+    p : array_like
+        Nominal pressure [Pa].
+    ds : xarray.Dataset
+        A ``friction_matrix`` fitted dataset.
+    """
+    v, T, p = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (v, T, p)))
+    vc = np.clip(v, ds.attrs["v_clamp_min"], ds.attrs["v_clamp_max"])
+    temps = ds["temperature"].values
+    pressures = ds["pressure"].values
+    C = ds["value"].transpose("pressure", "temperature", "param").values
+    Tc = np.clip(T, ds.attrs["T_outer_min"], ds.attrs["T_outer_max"])
+    Tin = np.clip(Tc, temps[0], temps[-1])
+    shift = np.where(Tc > temps[-1], (Tc - temps[-1]) * ds.attrs["C4_slope_high"],
+                     np.where(Tc < temps[0], (Tc - temps[0]) * ds.attrs["C4_slope_low"], 0.0))
+    ip0, ip1, wp = _bracket(pressures, p)
+    it0, it1, wt = _bracket(temps, Tin)
+    out = np.zeros(v.shape)
+    for ip, fp in ((ip0, 1 - wp), (ip1, wp)):
+        for it, ft in ((it0, 1 - wt), (it1, wt)):
+            cell = C[ip, it]
+            mu = friction_curve_a13(vc, cell.T)
+            out += fp * ft * mu
+    return out + shift
+
+
+class Friction:
+    """``mu(v, T, p)`` of a fitted ``friction_surface`` or ``friction_matrix`` dataset.
+
+    Evaluation outside the fitted range issues a ``FrictionRangeWarning`` once per kind of
+    excursion and appends it to ``warnings`` (simulations copy that list into their attrs).
+
+    Examples
+    --------
+    >>> mu = Friction(xr.open_dataset("surface.nc"))                       # doctest: +SKIP
+    >>> mu(0.25, 85.0, 3.9e6)                                              # doctest: +SKIP
+    """
+
+    def __init__(self, ds: xr.Dataset):
+        kind = ds.attrs.get("kind")
+        if kind not in ("friction_surface", "friction_matrix"):
+            raise ValueError(f"not a fitted friction dataset (kind {kind!r})")
+        self.ds = ds
+        self.kind = kind
+        self.warnings: list[str] = []
+        self._warned: set[str] = set()
+        if kind == "friction_surface":
+            self._a = [float(ds["value"].sel(param=k)) for k in SURFACE_PARAMS]
+
+    def _check_range(self, v, T, p) -> None:
+        a = self.ds.attrs
+        for name, x, lo, hi, unit in (("speed", v, a["v_min"], a["v_max"], "m/s"),
+                                      ("temperature", T, a["T_min"], a["T_max"], "degC"),
+                                      ("pressure", p, a["p_min"], a["p_max"], "Pa")):
+            x = np.asarray(x, dtype=float)
+            if x.size and (np.nanmin(x) < lo - 1e-9 * abs(lo) or np.nanmax(x) > hi * (1 + 1e-9)):
+                if name not in self._warned:
+                    self._warned.add(name)
+                    msg = (f"friction evaluated at {name} {np.nanmin(x):.4g}..{np.nanmax(x):.4g}"
+                           f" {unit}, outside the fitted {lo:.4g}..{hi:.4g} {unit}")
+                    self.warnings.append(msg)
+                    warnings.warn(msg, FrictionRangeWarning, stacklevel=3)
+
+    def __call__(self, v, T, p) -> np.ndarray:
+        """Friction coefficient [-] at speed v [m/s], temperature T [degC], pressure p [Pa]."""
+        self._check_range(v, T, p)
+        if self.kind == "friction_surface":
+            return friction_surface(v, T, self._a) * np.ones_like(np.asarray(p, dtype=float))
+        return friction_matrix(v, T, p, self.ds)
