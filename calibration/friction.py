@@ -29,6 +29,7 @@ _D = np.array([1.0, 1.0, 1 / V_SCALE, 1 / T_SCALE, 1 / T_SCALE**2, 1 / T_SCALE**
                1 / (V_SCALE * T_SCALE), 1 / (V_SCALE * T_SCALE) ** 2])
 A3_BOUNDS = (0.1, 500.0)        # s/m: tanh knee between 2 mm/s and 10 m/s
 JOINT_CORRELATION = 0.995       # |correlation| above which two parameters are only jointly known
+LINEAR_TANH = 0.3               # a3 v_max below this: tanh(a3 v) is indistinguishable from a3 v
 MIN_POINTS_PER_PARAM = 5
 MIN_SPEED_SPAN = 0.1            # m/s
 MIN_TEMPERATURE_SPAN = 15.0     # degC
@@ -141,14 +142,24 @@ class SurfaceFit:
         s = np.sqrt(np.diag(self.covariance))
         return self.covariance / np.outer(s, s)
 
-    def jointly_identifiable(self) -> list[tuple[str, str, float]]:
-        """Parameter pairs whose correlation exceeds 0.995: known only in combination."""
+    def jointly_identifiable(self) -> list[tuple[str, str, str]]:
+        """Parameter pairs known only in combination, each with the reason.
+
+        Three cases: a correlation above 0.995; a3 v_max < 0.3, where tanh(a3 v) ~ a3 v and only
+        a2 a3 (with a7) is known; and a2 within two standard errors of zero, where the tanh knee
+        is not resolved and a3 is undetermined.
+        """
         corr = self.correlation
         pairs = []
         for i in range(9):
             for j in range(i + 1, 9):
                 if abs(corr[i, j]) > JOINT_CORRELATION:
-                    pairs.append((SURFACE_PARAMS[i], SURFACE_PARAMS[j], float(corr[i, j])))
+                    pairs.append((SURFACE_PARAMS[i], SURFACE_PARAMS[j],
+                                  f"correlation {corr[i, j]:+.4f}"))
+        if self.a[2] * self.samples.v.max() < LINEAR_TANH:
+            pairs.append(("a2", "a3", "tanh(a3 v) is linear over the speeds: only a2*a3 + a7"))
+        elif abs(self.a[1]) < 2 * self.stderr[1]:
+            pairs.append(("a2", "a3", "a2 is within 2 stderr of 0: the knee a3 is undetermined"))
         return pairs
 
     def gradient(self, v, T) -> np.ndarray:
@@ -337,7 +348,7 @@ def surface_dataset(fit: SurfaceFit, *, material: str, fluid: str, pressure: flo
         "p_min": float(s.p.min()), "p_max": float(s.p.max()),
         "rmse": fit.rmse, "n_samples": int(s.v.size), "n_series": len(s.sources),
         "pressure": "pooled" if pressure is None else float(pressure),
-        "jointly_identifiable": "; ".join(f"{a}-{b} (r={r:+.4f})" for a, b, r in joint) or "none",
+        "jointly_identifiable": "; ".join(f"{a}-{b} ({why})" for a, b, why in joint) or "none",
         "series_spread_max": float(spread.max()) if spread is not None else float("nan"),
         "nfev": int(fit.result.nfev),
     })

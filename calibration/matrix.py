@@ -121,6 +121,7 @@ def fit_matrix(s: Samples, *, material: str, fluid: str, parents: list[dict],
     temps, C, err, joint, rmse, count = (temps[keep], C[:, keep], err[:, keep], joint[:, keep],
                                          rmse[:, keep], count[:, keep])
     # a pressure missing a temperature borrows the nearest fitted temperature's curve
+    borrowed = ~np.isfinite(C[..., 0])
     for ip in range(pressures.size):
         have = np.flatnonzero(np.isfinite(C[ip, :, 0]))
         for it in np.flatnonzero(~np.isfinite(C[ip, :, 0])):
@@ -135,6 +136,9 @@ def fit_matrix(s: Samples, *, material: str, fluid: str, parents: list[dict],
         "jointly_identifiable": variable(("pressure", "temperature"), joint, "1",
                                          "1 where C1 and C2 are known only as C1*C2"),
         "rmse": variable(("pressure", "temperature"), rmse, "1", "rms residual of the cell fit"),
+        "borrowed": variable(("pressure", "temperature"), borrowed, "1",
+                             "1 where the cell had too few data and took the nearest fitted "
+                             "temperature's coefficients"),
         "count": variable(("pressure", "temperature"), count, "1", "samples in the cell"),
     }
     coords = {"pressure": ("pressure", pressures, {"units": "Pa", "long_name": "nominal pressure"}),

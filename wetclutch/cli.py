@@ -205,7 +205,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="fit all pressures together (the default), with the load dependence")
     p.add_argument("--c4-slope-high", type=float, metavar="PER_DEGC",
                    help="matrix: d(mu)/dT above the measured temperatures (default: fitted; "
-                        "paper A used -2.1e-4)")
+                        "paper A used --c4-slope-high=-2.1e-4)")
     p.add_argument("--c4-slope-low", type=float, metavar="PER_DEGC",
                    help="matrix: d(mu)/dT below the measured temperatures (default: fitted)")
     p.add_argument("--out", metavar="FILE.nc", help="also write the fitted dataset here")

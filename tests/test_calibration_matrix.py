@@ -1,0 +1,146 @@
+"""Eq. A.13 matrix: per-cell fits, paper A's interpolation and extrapolation rules."""
+
+import numpy as np
+import pytest
+
+import generate
+import wcdata
+from calibration.friction import flooded_samples
+from calibration.matrix import fit_cell, fit_matrix
+from simulate.friction_eval import Friction, friction_curve_a13, friction_matrix
+
+from .conftest import DATASETS
+
+
+@pytest.fixture(scope="module", params=["lsc_fluid", "atf"])
+def matrix(request, manifest):
+    fluid = request.param
+    datasets = [wcdata.read("pin_on_disc", DATASETS / e["path"]) for e in manifest
+                if e["kind"] == "pin_on_disc" and e["material"] == "bronze_normal"
+                and e["fluid"] == fluid]
+    s = flooded_samples(datasets)
+    return fluid, fit_matrix(s, material="bronze_normal", fluid=fluid, parents=[])
+
+
+def noise(p):
+    load = p * np.pi * generate.PIN_DIAMETER**2 / 4
+    return np.hypot(generate.FORCE_NOISE, generate.FORCE_RESOLUTION / np.sqrt(12)) / load
+
+
+def test_cells_cover_the_measured_range(matrix):
+    _, ds = matrix
+    np.testing.assert_allclose(ds["pressure"].values, generate.PRESSURES, rtol=0.01)
+    assert ds["temperature"].values[0] < 25 and ds["temperature"].values[-1] > 95
+    assert np.isfinite(ds["value"].values).all()
+
+
+def test_cell_rmse_is_noise_plus_model_form_error(matrix, manifest):
+    """Each cell's rmse is the noise plus A.13's own form error, nothing more: the form error is
+    what the same cell fit leaves on the noiseless truth at the cell's samples. For lsc_fluid
+    the form error is below the noise; for atf (rise then fall) it dominates."""
+    fluid, ds = matrix
+    datasets = [wcdata.read("pin_on_disc", DATASETS / e["path"]) for e in manifest
+                if e["kind"] == "pin_on_disc" and e["material"] == "bronze_normal"
+                and e["fluid"] == fluid]
+    s = flooded_samples(datasets)
+    width = ds.attrs["temperature_bin_width"]
+    form = []
+    for ip, p in enumerate(ds["pressure"].values):
+        at_p = np.abs(s.p - p) < 0.1 * p
+        for it, Tc in enumerate(ds["temperature"].values):
+            if ds["borrowed"].values[ip, it]:
+                continue
+            sel = at_p & (s.T >= Tc - width / 2) & (s.T < Tc + width / 2)
+            exact = generate.friction_truth(s.v[sel], s.T[sel], p, fluid, "bronze_normal")
+            form_rmse = fit_cell(s.v[sel], exact)[3]
+            expected = np.sqrt(noise(p) ** 2 + form_rmse**2)
+            assert ds["rmse"].values[ip, it] == pytest.approx(expected, rel=0.2), (p, Tc)
+            form.append(form_rmse / noise(p))
+    if fluid == "lsc_fluid":
+        assert np.median(form) < 1.5
+    else:
+        assert np.median(form) > 2.0
+
+
+def test_matrix_reproduces_truth_at_cell_centres(matrix):
+    fluid, ds = matrix
+    v = np.linspace(0.05, 0.45, 9)
+    for p in ds["pressure"].values:
+        for T, rmse, borrowed in zip(ds["temperature"].values, ds["rmse"].sel(pressure=p).values,
+                                     ds["borrowed"].sel(pressure=p).values, strict=True):
+            if borrowed:
+                continue
+            mu = friction_matrix(v, T, p, ds)
+            truth = generate.friction_truth(v, T, p, fluid, "bronze_normal")
+            assert np.max(np.abs(mu - truth)) < 3 * rmse, (p, T)
+
+
+def test_rules_speed_and_pressure_clamps(matrix):
+    _, ds = matrix
+    T = 60.0
+    p_lo, p_hi = ds["pressure"].values[[0, -1]]
+    assert friction_matrix(0.001, T, p_lo, ds) == pytest.approx(friction_matrix(0.006, T, p_lo,
+                                                                                ds))
+    assert friction_matrix(0.9, T, p_lo, ds) == pytest.approx(friction_matrix(0.59, T, p_lo, ds))
+    assert friction_matrix(0.2, T, 1e6, ds) == pytest.approx(friction_matrix(0.2, T, p_lo, ds))
+    assert friction_matrix(0.2, T, 2e7, ds) == pytest.approx(friction_matrix(0.2, T, p_hi, ds))
+
+
+def test_rules_linear_interpolation_between_cells(matrix):
+    _, ds = matrix
+    t0, t1 = ds["temperature"].values[3:5]
+    p0, p1 = ds["pressure"].values[:2]
+    v = np.array([0.05, 0.2, 0.4])
+    corners = [friction_matrix(v, t, p, ds) for p in (p0, p1) for t in (t0, t1)]
+    mid = friction_matrix(v, 0.5 * (t0 + t1), 0.5 * (p0 + p1), ds)
+    np.testing.assert_allclose(mid, np.mean(corners, axis=0), rtol=1e-12)
+
+
+def test_rules_shape_frozen_and_c4_shifted_outside(matrix):
+    _, ds = matrix
+    t_hi, t_lo = ds["temperature"].values[-1], ds["temperature"].values[0]
+    p = ds["pressure"].values[1]
+    v = np.linspace(0.01, 0.5, 7)
+    above = friction_matrix(v, t_hi + 30.0, p, ds) - friction_matrix(v, t_hi, p, ds)
+    np.testing.assert_allclose(above, 30.0 * ds.attrs["C4_slope_high"], rtol=1e-9)
+    below = friction_matrix(v, t_lo - 20.0, p, ds) - friction_matrix(v, t_lo, p, ds)
+    np.testing.assert_allclose(below, -20.0 * ds.attrs["C4_slope_low"], rtol=1e-9)
+    # constant beyond the outer limits (-40, 200 degC)
+    assert friction_matrix(0.2, 250.0, p, ds) == pytest.approx(friction_matrix(0.2, 200.0, p, ds))
+    assert friction_matrix(0.2, -80.0, p, ds) == pytest.approx(friction_matrix(0.2, -40.0, p, ds))
+
+
+def test_fitted_c4_slope_matches_the_truth_temperature_slope(manifest):
+    """lsc_fluid only: atf's cells are model-form limited (see the rmse test)."""
+    datasets = [wcdata.read("pin_on_disc", DATASETS / e["path"]) for e in manifest
+                if e["kind"] == "pin_on_disc" and e["material"] == "bronze_normal"
+                and e["fluid"] == "lsc_fluid"]
+    ds = fit_matrix(flooded_samples(datasets), material="m", fluid="f", parents=[])
+    T = ds["temperature"].values[-4:]
+    true_slope = np.polyfit(T, generate.friction_truth(0.3, T, 6e6, "lsc_fluid",
+                                                       "bronze_normal"), 1)[0]
+    assert ds.attrs["C4_slope_high"] == pytest.approx(true_slope, rel=0.3)
+
+
+def test_given_slope_is_used(manifest):
+    e = next(e for e in manifest if e["path"].endswith("bronze_normal_lsc_fluid_4MPa.csv"))
+    s = flooded_samples([wcdata.read("pin_on_disc", DATASETS / e["path"])])
+    ds = fit_matrix(s, material="m", fluid="f", parents=[], c4_slope_high=-2.1e-4)
+    assert ds.attrs["C4_slope_high"] == -2.1e-4
+    t_hi = ds["temperature"].values[-1]
+    diff = friction_matrix(0.1, t_hi + 10, 4e6, ds) - friction_matrix(0.1, t_hi, 4e6, ds)
+    assert diff == pytest.approx(-2.1e-3)
+
+
+def test_small_c2_is_reported_jointly_identifiable():
+    rng = np.random.default_rng(5)
+    v = rng.uniform(0.006, 0.59, 400)
+    mu = friction_curve_a13(v, [0.5, 0.1, 0.01, 0.08]) + rng.normal(0, 2e-4, v.size)
+    _, _, joint, _ = fit_cell(v, mu)
+    assert joint
+
+
+def test_friction_interface_accepts_matrix(matrix):
+    _, ds = matrix
+    mu = Friction(ds)
+    assert mu(0.25, 60.0, 6e6) == pytest.approx(friction_matrix(0.25, 60.0, 6e6, ds))
