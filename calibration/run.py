@@ -54,8 +54,8 @@ def _summary(fit: SurfaceFit, ds: xr.Dataset, where: str) -> str:
     if ds.attrs["jointly_identifiable"] != "none":
         text += f"; jointly identifiable only: {ds.attrs['jointly_identifiable']}"
     if "load_exponent_n" in ds.attrs:
-        text += (f"; load exponent n = {ds.attrs['load_exponent_n']:.3f} +- "
-                 f"{ds.attrs['load_exponent_n_stderr']:.3f}, largest load difference "
+        text += (f"; load exponent n = {ds.attrs['load_exponent_n']:.4f} +- "
+                 f"{ds.attrs['load_exponent_n_stderr']:.1g}, largest load difference "
                  f"{100 * ds.attrs['load_difference_max']:.1f} % "
                  f"(pooled {'adequate' if ds.attrs['pooled_adequate'] else 'NOT adequate'})")
     return text

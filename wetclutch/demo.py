@@ -10,6 +10,8 @@ import shutil
 import time
 from pathlib import Path
 
+import numpy as np
+
 from wcdata import InputError
 from wcdata.store import Store
 
@@ -61,26 +63,44 @@ def run_demo(out: Path, *, datasets: Path = DATASETS, quiet: bool = False) -> in
           f"(store {size / 1e6:.1f} MB)\n")
     _print_catalog(store.records(), as_json=False)
     print()
-    calibrate_shipped(store, quiet=quiet)
+    calibrate_shipped(store, out, quiet=quiet)
     return 0
 
 
-def calibrate_shipped(store: Store, *, quiet: bool = False) -> None:
+def calibrate_shipped(store: Store, out: Path, *, quiet: bool = False) -> None:
     """Calibrate every shipped material/fluid pair: Eq. 7.1 per pressure and pooled, and the
-    Eq. A.13 matrix; one line per fit."""
+    Eq. A.13 matrix (one line per fit); the anti-shudder class, a figure per pair, and the
+    starved runs."""
+    from calibration.plots import plot_friction_surface
     from calibration.run import calibrate_friction, calibrate_matrix, pressure_levels
+    from calibration.shudder import slope_map
+    from calibration.starved import starved_summary
+    from simulate.friction_eval import Friction
 
     pairs = sorted({(r.material, r.fluid) for r in store.records(kind="pin_on_disc")})
     start = time.monotonic()
     fits = 0
     for material, fluid in progress(pairs, "calibrate", quiet=quiet):
-        flooded = [ds for ds in store.open_all(kind="pin_on_disc", material=material,
-                                               fluid=fluid)
-                   if ds.attrs.get("lubrication") == "flooded"]
+        runs = store.open_all(kind="pin_on_disc", material=material, fluid=fluid)
+        flooded = [ds for ds in runs if ds.attrs.get("lubrication") == "flooded"]
         for pressure in [*pressure_levels(flooded), None]:
-            print(calibrate_friction(store, material, fluid, pressure).summary)
+            done = calibrate_friction(store, material, fluid, pressure)
+            print(done.summary)
             fits += 1
         print(calibrate_matrix(store, material, fluid).summary)
         fits += 1
+        pooled = done.dataset
+        slope = slope_map(Friction(pooled), float(np.median(pressure_levels(flooded))))
+        figure = plot_friction_surface(pooled, out / "figures" / f"friction_{material}_{fluid}.png",
+                                       slope)
+        print(f"  anti-shudder: {slope.attrs['classification']}; figure {figure}")
+        for ds in runs:
+            if ds.attrs.get("lubrication") == "starved":
+                s = starved_summary(ds)
+                when = (f"after {s['time_to_rise'] / 60:.1f} min" if np.isfinite(s["time_to_rise"])
+                        else "never")
+                print(f"  starved run, {s['edge']} edges: plateau {s['plateau']:.3f}, rises by "
+                      f"{s['rise']} {when}, final {s['final_level']:.3f} after "
+                      f"{s['duration'] / 3600:.0f} h")
     print(f"\n{fits} fits for {len(pairs)} material/fluid pairs in "
           f"{time.monotonic() - start:.1f} s")

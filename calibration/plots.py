@@ -1,0 +1,60 @@
+"""Figures of fits, for people who would rather look than read (matplotlib, Agg backend)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from simulate.friction_eval import Friction  # noqa: E402
+
+
+def plot_friction_surface(ds: xr.Dataset, path: str | Path, slope: xr.Dataset | None = None
+                          ) -> Path:
+    """Fig. B.7-style curves mu(v) at four temperatures with the measured samples and the 95 %
+    prediction band; beside it the anti-shudder slope map when given."""
+    mu = Friction(ds)
+    ncols = 2 if slope is not None else 1
+    fig, axes = plt.subplots(1, ncols, figsize=(6.5 * ncols, 4.5), squeeze=False)
+    ax = axes[0, 0]
+    v = np.linspace(ds.attrs["v_min"], ds.attrs["v_max"], 100)
+    temps = np.linspace(ds.attrs["T_min"] + 5, ds.attrs["T_max"] - 5, 4)
+    vs, Ts = ds["sample_speed"].values, ds["sample_temperature"].values
+    meas = ds["residual"].values * -1 + mu(vs, Ts, ds["sample_pressure"].values)
+    p = float(np.median(ds["sample_pressure"].values))
+    for T, color in zip(temps, plt.cm.coolwarm(np.linspace(0, 1, 4)), strict=True):
+        near = np.abs(Ts - T) < 2.5
+        ax.plot(vs[near], meas[near], ".", ms=2, color=color, alpha=0.4)
+        curve = mu(v, T, p)
+        band = float(ds["prediction_band"].mean())
+        ax.plot(v, curve, color=color, label=f"{T:.0f} degC")
+        ax.fill_between(v, curve - band, curve + band, color=color, alpha=0.15)
+    ax.set_xlabel("sliding speed [m/s]")
+    ax.set_ylabel("friction coefficient [-]")
+    where = ds.attrs["pressure"]
+    where = where if isinstance(where, str) else f"{where / 1e6:.3g} MPa"
+    ax.set_title(f"{ds.attrs['material']} / {ds.attrs['fluid']}, Eq. 7.1 ({where}), "
+                 f"rmse {ds.attrs['rmse']:.1e}")
+    ax.legend(fontsize=8)
+    if slope is not None:
+        ax = axes[0, 1]
+        data = slope["friction_slope"].values.T
+        lim = np.nanmax(np.abs(data))
+        mesh = ax.pcolormesh(slope["v"], slope["T"], data, cmap="RdBu", vmin=-lim, vmax=lim,
+                             shading="auto")
+        ax.contour(slope["v"], slope["T"], data, levels=[0.0], colors="k")
+        fig.colorbar(mesh, ax=ax, label="d(mu)/dv [s/m]")
+        ax.set_xlabel("sliding speed [m/s]")
+        ax.set_ylabel("temperature [degC]")
+        ax.set_title(f"anti-shudder map: {slope.attrs['classification']}")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
