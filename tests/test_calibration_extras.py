@@ -157,7 +157,7 @@ def test_calibrate_pooled_and_matrix_cli(pod_store, cli):
     code, stdout, err = cli("calibrate", "friction", "--store", pod_store.root, "--material",
                             "bronze_normal", "--fluid", "atf", "--pooled")
     assert code == 0, err
-    assert re.search(r"load exponent n = 0\.0(39|40|41)\d +- ", stdout)
+    assert re.search(r"load exponent n = 0\.0(39|40|41)\d \+- ", stdout)
     assert "pooled adequate" in stdout
     code, stdout, err = cli("calibrate", "matrix", "--store", pod_store.root, "--material",
                             "bronze_normal", "--fluid", "lsc_fluid", "--c4-slope-high=-2.1e-4")
