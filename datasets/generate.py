@@ -73,7 +73,6 @@ STARVED = {"speed": 0.2, "duration": 3 * 3600.0, "rate": 1.0, "pressure": 4.0e6,
 
 PERMEABILITY_SPECIMEN = {"flow_length": 0.100, "specimen_width": 0.030,
                          "lining_thickness": 0.6e-3, "bulk_width_fraction": 0.6}
-SURFACE_LAYER_THICKNESS = 60e-6   # m (paper C: 50 % bearing-ratio depth)
 TOTAL_OVER_BULK = {"bronze_normal": 1.5, "bronze_high": 1.3, "bronze_low": 1.75}  # Fig. C.8
 GROOVE_FACTOR = {"bronze_normal": 0.09, "bronze_high": 0.08, "bronze_low": 0.11}  # Fig. C.10
 PRESSURE_STEPS = (1.0e5, 2.0e5, 3.0e5)  # Pa gauge
@@ -214,20 +213,29 @@ def write_starved(raw: Path, rng, material: str, edge: str) -> dict:
 # ---------------------------------------------------------------------------------------------
 # Permeability
 # ---------------------------------------------------------------------------------------------
-def permeability_truth(material: str, counter_surface: str, grooved: bool) -> dict:
-    """Bulk K1 (sealed), surface-layer K2 and the apparent K of Eq. C.3 on the lining area."""
+def layer_thickness(heights: np.ndarray) -> float:
+    """Surface-layer thickness [m]: from the highest summit to the 50 % material-ratio level
+    (the median height) of the bearing-ratio curve (paper C)."""
+    return float(np.nanmax(heights) - np.nanmedian(heights))
+
+
+def permeability_truth(material: str, counter_surface: str, grooved: bool,
+                       layer: float) -> dict:
+    """Bulk K1 (sealed), surface-layer K2 (layer thickness ``layer`` [m]) and the apparent K of
+    Eq. C.3 on the lining area alone."""
     k1 = MATERIALS[material]["permeability"] * (GROOVE_FACTOR[material] if grooved else 1.0)
     a1 = PERMEABILITY_SPECIMEN["lining_thickness"]
-    a2 = SURFACE_LAYER_THICKNESS
     k_bulk_ungrooved = MATERIALS[material]["permeability"]
-    k2 = (TOTAL_OVER_BULK[material] - 1.0) * k_bulk_ungrooved * a1 / a2
-    apparent = k1 if counter_surface == "sealed" else k1 + k2 * a2 / a1
-    return {"K_bulk": k1, "K_surface_layer": k2, "K_apparent": apparent}
+    k2 = (TOTAL_OVER_BULK[material] - 1.0) * k_bulk_ungrooved * a1 / layer
+    apparent = k1 if counter_surface == "sealed" else k1 + k2 * layer / a1
+    return {"K_bulk": k1, "K_surface_layer": k2, "K_apparent": apparent,
+            "layer_thickness": layer}
 
 
-def write_permeability(raw: Path, rng, material: str, counter_surface: str, grooved: bool) -> dict:
+def write_permeability(raw: Path, rng, material: str, counter_surface: str, grooved: bool,
+                       layer: float) -> dict:
     spec = PERMEABILITY_SPECIMEN
-    truth = permeability_truth(material, counter_surface, grooved)
+    truth = permeability_truth(material, counter_surface, grooved, layer)
     area = spec["lining_thickness"] * spec["specimen_width"] * spec["bulk_width_fraction"]
     step_time = 1800.0 if grooved else 300.0
     dt = 2.0
@@ -332,8 +340,7 @@ def write_x3p(path: Path, heights_m: np.ndarray, pixel_m: float) -> None:
             dst.writestr(fixed, src.read(item.filename))
 
 
-def write_topography(raw: Path, rng, material: str) -> dict:
-    h = surface_heights(rng, material)
+def write_topography(raw: Path, h: np.ndarray, material: str) -> dict:
     dx = TOPOGRAPHY["spacing"]
     if material == "bronze_normal":
         name = "topo_bronze_normal.opd"
@@ -367,26 +374,28 @@ def lining_strain(p, material: str) -> np.ndarray:
     return np.asarray(p) ** (1 - m) * p_max**m / ((1 - m) * c["E_at_max"][material])
 
 
-def write_compression(raw: Path, rng, material: str) -> dict:
+def compression_readings(rng, material: str) -> dict[str, np.ndarray]:
+    """One load-unload cycle of the specimen and of the empty machine, with the machine's
+    noise: load [N] and displacement [m] of each."""
     c = COMPRESSION
     n = c["samples_per_branch"]
     up = np.linspace(0.0, c["max_load"], n + 1)
     load = np.concatenate([up, up[-2::-1]])
     direction = np.concatenate([np.ones(n + 1), -np.ones(n)])
     shape = np.sin(np.pi * load / c["max_load"])  # hysteresis opens mid-range, closes at ends
-
-    def machine(f, d):
-        return f / c["machine_stiffness"] - d * c["machine_hysteresis"] * shape
-
+    machine = load / c["machine_stiffness"] - direction * c["machine_hysteresis"] * shape
     lining = lining_strain(load / c["specimen_area"], material) * c["lining_thickness"]
-    d_sample = machine(load, direction) + lining
-    d_empty = machine(load, direction)
-    noisy = {
-        "load": load + rng.normal(0, c["load_noise"], load.size),
-        "displacement": d_sample + rng.normal(0, c["displacement_noise"], load.size),
-        "load_empty": load + rng.normal(0, c["load_noise"], load.size),
-        "displacement_empty": d_empty + rng.normal(0, c["displacement_noise"], load.size),
+    return {
+        "load": np.maximum(load + rng.normal(0, c["load_noise"], load.size), 0.0),
+        "displacement": machine + lining + rng.normal(0, c["displacement_noise"], load.size),
+        "load_empty": np.maximum(load + rng.normal(0, c["load_noise"], load.size), 0.0),
+        "displacement_empty": machine + rng.normal(0, c["displacement_noise"], load.size),
     }
+
+
+def write_compression(raw: Path, rng, material: str) -> dict:
+    c = COMPRESSION
+    r = compression_readings(rng, material)
     name = f"compression_{material}.csv"
     lines = ["# Dartec 100 compression test (section 6.1); specimen compressed twice before",
              f"specimen: {material[7:].upper()}-E1", f"material: {material}",
@@ -394,9 +403,9 @@ def write_compression(raw: Path, rng, material: str) -> dict:
              f"specimen_thickness: {c['lining_thickness'] * 1e3:.2f} mm",
              "machine: Dartec 100 (precision +-0.5 N, +-4 um)",
              "load [kN],displacement [mm],load_empty [kN],displacement_empty [mm]"]
-    lines += [f"{max(noisy['load'][k], 0) / 1e3:.5f},{noisy['displacement'][k] * 1e3:.5f},"
-              f"{max(noisy['load_empty'][k], 0) / 1e3:.5f},"
-              f"{noisy['displacement_empty'][k] * 1e3:.5f}" for k in range(load.size)]
+    lines += [f"{r['load'][k] / 1e3:.5f},{r['displacement'][k] * 1e3:.5f},"
+              f"{r['load_empty'][k] / 1e3:.5f},{r['displacement_empty'][k] * 1e3:.5f}"
+              for k in range(r["load"].size)]
     (raw / name).write_text("\n".join(lines) + "\n")
     return {"path": f"raw/{name}", "kind": "compression", "material": material, "fluid": "none"}
 
@@ -413,7 +422,7 @@ def truth() -> dict:
         "friction_force_noise_N": FORCE_NOISE, "friction_force_resolution_N": FORCE_RESOLUTION,
         "heating_gain_K_per_W": HEATING_GAIN, "heating_tau_s": HEATING_TAU,
         "starved": STARVED, "permeability_specimen": PERMEABILITY_SPECIMEN,
-        "surface_layer_thickness_m": SURFACE_LAYER_THICKNESS, "total_over_bulk": TOTAL_OVER_BULK,
+        "total_over_bulk": TOTAL_OVER_BULK,
         "groove_factor": GROOVE_FACTOR, "pressure_steps_Pa": PRESSURE_STEPS,
         "balance_resolution_kg": BALANCE_RESOLUTION, "topography": TOPOGRAPHY,
         "compression": COMPRESSION,
@@ -435,10 +444,12 @@ def generate(root: Path = HERE) -> list[dict]:
                 manifest.append(write_pin_on_disc(raw, rng, fluid, material, pressure))
         for edge in ("porous", "sealed"):
             manifest.append(write_starved(raw, rng, material, edge))
+        heights = surface_heights(rng, material)
         for counter in ("sealed", "steel"):
             for grooved in (False, True):
-                manifest.append(write_permeability(raw, rng, material, counter, grooved))
-        manifest.append(write_topography(raw, rng, material))
+                manifest.append(write_permeability(raw, rng, material, counter, grooved,
+                                                   layer_thickness(heights)))
+        manifest.append(write_topography(raw, heights, material))
         manifest.append(write_compression(raw, rng, material))
     (root / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
     (root / "truth.json").write_text(json.dumps(truth(), indent=1) + "\n")
