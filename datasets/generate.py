@@ -86,7 +86,7 @@ TOPOGRAPHY = {"n": 256, "spacing": 4.0e-6, "correlation_length": 24e-6,
 COMPRESSION = {"specimen_area": 1.754e-4, "lining_thickness": 0.6e-3, "max_load": 1000.0,
                "E_at_max": {"bronze_normal": 6.1e9, "bronze_high": 6.8e9, "bronze_low": 5.2e9},
                "E_exponent": 0.3, "machine_stiffness": 2.0e7, "machine_hysteresis": 3.0e-6,
-               "displacement_noise": 1.5e-6, "load_noise": 0.25, "samples_per_branch": 200}
+               "displacement_noise": 1.5e-6, "load_noise": 0.25, "samples_per_branch": 3000}
 
 
 def friction_truth(v, T, p, fluid: str, material: str) -> np.ndarray:
@@ -237,13 +237,13 @@ def write_permeability(raw: Path, rng, material: str, counter_surface: str, groo
     spec = PERMEABILITY_SPECIMEN
     truth = permeability_truth(material, counter_surface, grooved, layer)
     area = spec["lining_thickness"] * spec["specimen_width"] * spec["bulk_width_fraction"]
-    step_time = 1800.0 if grooved else 300.0
+    step_time = 1800.0 if grooved else 600.0
     dt = 2.0
     t = np.arange(0.0, step_time * len(PRESSURE_STEPS), dt)
     step = np.minimum((t // step_time).astype(int), len(PRESSURE_STEPS) - 1)
     since = t - step * step_time
     gauge = np.array(PRESSURE_STEPS)[step]
-    tau = np.where(step == 0, 60.0, 20.0)  # air leaves the pores on the first step
+    tau = np.where(step == 0, 40.0, 15.0)  # air leaves the pores on the first step
     temp = 21.0 + 0.3 * np.sin(2 * np.pi * t / 3000.0)
     rho, eta = zip(*(water_properties(tt, pp) for tt, pp in zip(temp[::50], gauge[::50],
                                                                 strict=True)), strict=True)
