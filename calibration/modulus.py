@@ -3,8 +3,9 @@
 The machine's own displacement, measured in the empty-machine run, is subtracted at equal load;
 loading and unloading are averaged (the hysteresis of machine and lining cancels); what is left
 is the lining's shortening delta(F). Its strain eps = delta / t_lining against the nominal
-pressure p = F / A is fitted with ``eps = eps_max (p / p_max)^b`` (lmfit), the stiffening law of
-a compressed porous layer; the tangent modulus is E(p) = dp/deps = p_max^b p^(1-b) / (b eps_max).
+pressure p = F / A is fitted with ``eps = eps0 + eps_max (p / p_max)^b`` (lmfit; eps0 absorbs the
+difference of the two runs' zero readings), the stiffening law of a compressed porous layer;
+the tangent modulus is E(p) = dp/deps = p_max^b p^(1-b) / (b eps_max).
 
 The lining shortens well under a micrometre while the machine reads displacement to a few
 micrometres, so E carries a large standard error: it is propagated from the fit's covariance,
@@ -43,8 +44,8 @@ def _binned(load, disp, edges):
 
 def lining_displacement(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
     """Load [N] and lining shortening [m] at the centres of equal load bins: the mean over
-    loading and unloading of the specimen run minus that of the empty-machine run, zeroed at
-    the first bin."""
+    loading and unloading of the specimen run minus that of the empty-machine run (up to a
+    constant: the two runs' zero readings differ)."""
     source = ds.attrs.get("source_file")
     if "load_empty" not in ds or ds.sizes.get("sample_empty", 0) < 2 * MIN_BRANCH_SAMPLES:
         raise CalibrationError("compression test without its empty-machine calibration run",
@@ -65,7 +66,7 @@ def lining_displacement(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
     delta = curves[0] - curves[1]
     centres = 0.5 * (edges[:-1] + edges[1:])
     ok = np.isfinite(delta)
-    return centres[ok], delta[ok] - delta[ok][0]
+    return centres[ok], delta[ok]
 
 
 def fit_modulus(ds: xr.Dataset) -> dict:
@@ -78,11 +79,11 @@ def fit_modulus(ds: xr.Dataset) -> dict:
     F, delta = lining_displacement(ds)
     p = F / a["specimen_area"]
     eps = delta / a["specimen_thickness"]
-    p_max = p.max()
-    model = lmfit.Model(lambda p, eps_max, b: eps_max * (np.clip(p, 0, None) / p_max) ** b)
-    params = model.make_params(eps_max=max(eps[-1], 1e-9), b=0.7)
+    p_max = (F[-1] + 0.5 * (F[1] - F[0])) / a["specimen_area"]  # the top edge of the last bin
+    model = lmfit.Model(lambda p, eps0, eps_max, b: eps0 + eps_max * (p / p_max) ** b)
+    params = model.make_params(eps0=eps[0], eps_max=max(eps[-1] - eps[0], 1e-9), b=0.7)
     params["b"].set(min=0.2, max=1.5)
-    result = model.fit(eps - eps[0], params, p=p - p[0])
+    result = model.fit(eps, params, p=p)
     if result.covar is None:
         raise CalibrationError("the modulus fit has no error estimate (the lining's "
                                "shortening is lost in the machine noise)",
@@ -101,7 +102,8 @@ def fit_modulus(ds: xr.Dataset) -> dict:
     d_em = -values / e_max
     d_b = values * (np.log(p_max) - np.log(grid) - 1 / b)
     J = np.column_stack([d_em, d_b])
-    err = np.sqrt(np.einsum("ij,jk,ik->i", J, result.covar, J))
+    cov = result.covar[1:, 1:]  # (eps_max, b); the offset eps0 does not enter E
+    err = np.sqrt(np.einsum("ij,jk,ik->i", J, cov, J))
     return {"pressure": grid, "youngs_modulus": values, "youngs_modulus_stderr": err,
             "youngs_modulus_at_max_load": float(values[-1]),
             "youngs_modulus_at_max_load_stderr": float(err[-1]), "p_max": float(p_max),
@@ -127,7 +129,7 @@ def modulus_dataset(ds: xr.Dataset) -> xr.Dataset:
         "youngs_modulus_at_max_load_stderr": fit["youngs_modulus_at_max_load_stderr"],
         "pressure_at_max_load": fit["p_max"], "strain_exponent": fit["exponent"],
         "lining_shortening_max": fit["lining_shortening_max"],
-        "model": "eps = eps_max (p / p_max)^b; E = dp/deps (tangent)",
+        "model": "eps = eps0 + eps_max (p / p_max)^b; E = dp/deps (tangent)",
         "method": "machine subtracted at equal load, loading and unloading averaged "
                   f"({LOAD_BINS} load bins)",
     })

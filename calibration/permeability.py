@@ -20,8 +20,8 @@ from .fitted import fitted_attrs, parents_of, variable
 
 STEP_CHANGE = 0.05        # relative pressure change that starts a new step
 MIN_STEP_SAMPLES = 20
-STEADY_TOLERANCE = 0.005  # relative
-SKIP_START = 0.1          # fraction of every step that is never taken as steady: a window's flow may differ this much from the final ones
+STEADY_TOLERANCE = 0.005  # relative: the two halves of a steady part may differ this much
+SKIP_START = 0.1          # fraction of every step that is never taken as steady
 BALANCE_RESOLUTION = 1e-4  # kg, 0.1 g (paper C: Precisa 3100D)
 
 
@@ -77,7 +77,8 @@ def steady_part(t: np.ndarray, m: np.ndarray) -> tuple[int, float]:
     never steady) through 70 % of the step; the earliest whose
     remaining record has the same flow in both halves, within ``STEADY_TOLERANCE`` plus three
     combined standard errors (resolution-aware), is the start of the steady part. Raises when
-    no candidate passes: the flow never settled.
+    no candidate passes: the flow never settled. A drift smaller than the balance resolves
+    over the step cannot be seen, and is not refused.
     """
     n = t.size
     for frac in np.arange(SKIP_START, 0.71, 0.05):

@@ -96,3 +96,66 @@ def calibrate_matrix(store: Store, material: str, fluid: str, *,
                f" /degC, {ds.attrs['jointly_identifiable_cells']} cells with C1, C2 only jointly "
                f"identifiable; stored as {record.id}")
     return Calibrated(ds, record, summary)
+
+
+def _material_level(store: Store, kind: str, material: str) -> list[xr.Dataset]:
+    datasets = store.open_all(kind=kind, material=material)
+    if not datasets:
+        raise CalibrationError(f"no {kind} data for {material} in the store",
+                               file=str(store.root))
+    return datasets
+
+
+def calibrate_roughness(store: Store, material: str) -> Calibrated:
+    """Roughness of the material's (first) topography, stored as ``roughness``."""
+    from .roughness import roughness_dataset
+
+    ds = roughness_dataset(_material_level(store, "topography", material)[0])
+    record = store.add(ds)
+    v = {k: float(ds[k]) for k in ("Sa", "Sq", "Ssk", "Sku", "Sz", "Ra", "Rt", "Rsk")}
+    summary = (f"roughness {material}: Sa {v['Sa'] * 1e6:.1f} um, Sq {v['Sq'] * 1e6:.1f} um, "
+               f"Ssk {v['Ssk']:.2f}, Sku {v['Sku']:.1f}, Sz {v['Sz'] * 1e6:.0f} um; profiles Ra "
+               f"{v['Ra'] * 1e6:.1f} um, Rt {v['Rt'] * 1e6:.0f} um, Rsk {v['Rsk']:.2f}; surface "
+               f"layer {ds.attrs['layer_thickness'] * 1e6:.1f} um; stored as {record.id}")
+    return Calibrated(ds, record, summary)
+
+
+def calibrate_permeability(store: Store, material: str) -> Calibrated:
+    """K of every permeability log of the material; the surface layer uses the thickness of
+    the material's topography (bearing ratio) when one is stored."""
+    from .permeability import permeability_dataset
+    from .roughness import layer_thickness, level_plane
+
+    logs = _material_level(store, "permeability", material)
+    topo = store.open_all(kind="topography", material=material)
+    layer = None
+    if topo:
+        t = topo[0]
+        layer = layer_thickness(level_plane(t["height"].values, t["x"].values, t["y"].values))
+    ds = permeability_dataset(logs, material=material, layer_thickness=layer)
+    record = store.add(ds)
+    parts = [f"{s} {k:.3g} +- {e:.1g} m2" for s, k, e in
+             zip(ds["specimen"].values, ds["permeability"].values,
+                 ds["permeability_stderr"].values, strict=True)]
+    summary = f"permeability {material}: " + "; ".join(parts)
+    if "surface_layer_permeability" in ds.attrs:
+        summary += (f"; surface layer ({ds.attrs['surface_layer_thickness'] * 1e6:.0f} um) "
+                    f"{ds.attrs['surface_layer_permeability']:.3g} m2")
+    if "groove_factor" in ds.attrs:
+        summary += f"; grooved/plain {ds.attrs['groove_factor']:.3f}"
+    return Calibrated(ds, record, summary + f"; stored as {record.id}")
+
+
+def calibrate_modulus(store: Store, material: str) -> Calibrated:
+    """Young's modulus of the lining from the material's (first) compression test."""
+    from .modulus import modulus_dataset
+
+    ds = modulus_dataset(_material_level(store, "compression", material)[0])
+    record = store.add(ds)
+    a = ds.attrs
+    e, e_err = a["youngs_modulus_at_max_load"], a["youngs_modulus_at_max_load_stderr"]
+    summary = (f"modulus {material}: E = {e / 1e9:.1f} +- {e_err / 1e9:.1f} GPa at "
+               f"{a['pressure_at_max_load'] / 1e6:.2f} MPa (lining shortening "
+               f"{a['lining_shortening_max'] * 1e6:.2f} um against the machine's +-4 um: "
+               f"{100 * e_err / e:.0f} % standard error); stored as {record.id}")
+    return Calibrated(ds, record, summary)

@@ -145,15 +145,18 @@ def _write_out(ds, out: str | None) -> None:
 
 
 def cmd_calibrate(args) -> int:
-    from calibration.run import calibrate_friction, calibrate_matrix
+    from calibration import run
 
     store = Store(args.store)
     if args.what == "friction":
-        done = calibrate_friction(store, args.material, args.fluid,
-                                  None if args.pooled else _pressure(args.pressure))
-    else:
-        done = calibrate_matrix(store, args.material, args.fluid,
-                                c4_slope_high=args.c4_slope_high, c4_slope_low=args.c4_slope_low)
+        done = run.calibrate_friction(store, args.material, args.fluid,
+                                      None if args.pooled else _pressure(args.pressure))
+    elif args.what == "matrix":
+        done = run.calibrate_matrix(store, args.material, args.fluid,
+                                    c4_slope_high=args.c4_slope_high,
+                                    c4_slope_low=args.c4_slope_low)
+    else:  # material-level: the fluid names the pair the user works on, not the data
+        done = getattr(run, f"calibrate_{args.what}")(store, args.material)
     print(done.summary)
     _write_out(done.dataset, args.out)
     return 0
@@ -193,8 +196,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_ingest)
 
     p = sub.add_parser("calibrate", help="fit models to the datasets of a store")
-    p.add_argument("what", choices=["friction", "matrix"],
-                   help="friction: Eq. 7.1 surface; matrix: Eq. A.13 load x temperature matrix")
+    p.add_argument("what", choices=["friction", "matrix", "permeability", "roughness",
+                                    "modulus"],
+                   help="friction: Eq. 7.1 surface; matrix: Eq. A.13 load x temperature matrix; "
+                        "permeability: Eq. C.3 per specimen; roughness: ISO 25178/4287; "
+                        "modulus: the lining's Young's modulus")
     p.add_argument("--store", required=True, metavar="DIR")
     p.add_argument("--material", required=True)
     p.add_argument("--fluid", required=True)

@@ -103,4 +103,15 @@ def calibrate_shipped(store: Store, out: Path, *, quiet: bool = False) -> None:
                       f"{s['rise']} {when}, final {s['final_level']:.3f} after "
                       f"{s['duration'] / 3600:.0f} h")
     print(f"\n{fits} fits for {len(pairs)} material/fluid pairs in "
-          f"{time.monotonic() - start:.1f} s")
+          f"{time.monotonic() - start:.1f} s\n")
+    calibrate_materials(store, quiet=quiet)
+
+
+def calibrate_materials(store: Store, *, quiet: bool = False) -> None:
+    """Roughness, permeability and Young's modulus of every shipped material."""
+    from calibration.run import calibrate_modulus, calibrate_permeability, calibrate_roughness
+
+    materials = sorted({r.material for r in store.records(kind="topography")})
+    for material in progress(materials, "materials", quiet=quiet):
+        for calibrate in (calibrate_roughness, calibrate_permeability, calibrate_modulus):
+            print(calibrate(store, material).summary)
