@@ -148,10 +148,17 @@ class Friction:
             raise ValueError(f"not a fitted friction dataset (kind {kind!r})")
         self.ds = ds
         self.kind = kind
-        self.warnings: list[str] = []
-        self._warned: set[str] = set()
+        self._excursions: dict[str, list] = {}
         if kind == "friction_surface":
             self._a = [float(ds["value"].sel(param=k)) for k in SURFACE_PARAMS]
+
+    @property
+    def warnings(self) -> list[str]:
+        """One sentence per quantity evaluated outside its fitted range, with the whole range
+        it was evaluated over."""
+        return [f"friction evaluated at {name} {lo:.4g}..{hi:.4g} {unit}, outside the fitted "
+                f"{flo:.4g}..{fhi:.4g} {unit}"
+                for name, (lo, hi, flo, fhi, unit) in self._excursions.items()]
 
     def _check_range(self, v, T, p) -> None:
         a = self.ds.attrs
@@ -159,13 +166,17 @@ class Friction:
                                       ("temperature", T, a["T_min"], a["T_max"], "degC"),
                                       ("pressure", p, a["p_min"], a["p_max"], "Pa")):
             x = np.asarray(x, dtype=float)
-            if x.size and (np.nanmin(x) < lo - 1e-9 * abs(lo) or np.nanmax(x) > hi * (1 + 1e-9)):
-                if name not in self._warned:
-                    self._warned.add(name)
-                    msg = (f"friction evaluated at {name} {np.nanmin(x):.4g}..{np.nanmax(x):.4g}"
-                           f" {unit}, outside the fitted {lo:.4g}..{hi:.4g} {unit}")
-                    self.warnings.append(msg)
-                    warnings.warn(msg, FrictionRangeWarning, stacklevel=3)
+            if not x.size:
+                continue
+            x_lo, x_hi = float(np.nanmin(x)), float(np.nanmax(x))
+            if x_lo >= lo - 1e-9 * abs(lo) and x_hi <= hi * (1 + 1e-9):
+                continue
+            seen = self._excursions.get(name)
+            if seen is None:
+                self._excursions[name] = [x_lo, x_hi, lo, hi, unit]
+                warnings.warn(self.warnings[-1], FrictionRangeWarning, stacklevel=3)
+            else:
+                seen[0], seen[1] = min(seen[0], x_lo), max(seen[1], x_hi)
 
     def __call__(self, v, T, p) -> np.ndarray:
         """Friction coefficient [-] at speed v [m/s], temperature T [degC], pressure p [Pa]."""

@@ -10,6 +10,7 @@ import json
 import os
 import sys
 import traceback
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -162,6 +163,76 @@ def cmd_calibrate(args) -> int:
     return 0
 
 
+def cmd_simulate(args) -> int:
+    import xarray as xr
+
+    from simulate import config as clutch
+    from simulate.duty import CASES, from_trace
+    from simulate.effects import parse_effects
+    from simulate.friction_eval import FrictionRangeWarning
+    from simulate.run import run
+    from wcdata.readers.assemble import sha256_of
+
+    from .duty_file import read_duty
+
+    if args.model != "axisym":
+        raise InputError("the sector3d model is not in this version of wetclutch; use "
+                         "--model axisym")
+    cfg = clutch.preset(args.preset)
+    if args.effects is not None:
+        cfg = cfg.with_effects(parse_effects(args.effects))
+    try:
+        friction = xr.load_dataset(args.friction)
+    except (OSError, ValueError) as err:
+        raise InputError(f"cannot read the friction dataset ({err})", file=args.friction
+                         ) from None
+    if friction.attrs.get("kind") not in ("friction_surface", "friction_matrix"):
+        raise InputError(f"not a fitted friction dataset (kind "
+                         f"{friction.attrs.get('kind')!r})", file=args.friction)
+    friction.attrs["sha256"] = sha256_of(args.friction)
+    measured = None
+    if args.trace:
+        if not args.store:
+            raise InputError("--trace needs --store")
+        measured = Store(args.store).open(args.trace)
+        duty = from_trace(measured, args.force, args.start_temperature)
+    elif args.duty in CASES:
+        if args.force is None or args.start_temperature is None:
+            raise InputError(f"--duty {args.duty} needs --force and --start-temperature")
+        duty = CASES[args.duty](args.force, args.start_temperature)
+    elif args.duty:
+        duty = read_duty(args.duty, args.force, args.start_temperature)
+    else:
+        raise InputError("give --duty case1|case2|FILE or --store DIR --trace ID")
+    fields = tuple(float(x) for x in args.fields.split(",")) if args.fields else ()
+    bar = progress(range(100), "simulate", quiet=args.quiet, total=100)
+    ticks = iter(bar)
+
+    def advance(fraction: float) -> None:
+        while advance.done < int(100 * fraction):
+            next(ticks, None)
+            advance.done += 1
+    advance.done = 0
+    with warnings.catch_warnings():  # range warnings are summarised below, once each
+        warnings.simplefilter("ignore", FrictionRangeWarning)
+        ds = run(cfg, duty, friction, field_times=fields, progress=advance)
+    for _ in ticks:
+        pass
+    write_netcdf_atomic(ds, args.out)
+    for w in json.loads(ds.attrs["warnings"]):
+        print(f"warning: {w}", file=sys.stderr)
+    print(f"{args.out}: {ds.attrs['preset']} {duty.name}, {ds.attrs['steps']} steps of "
+          f"{ds.attrs['time_step']:.3g} s; final torque {float(ds['torque'][-1]):.1f} N m, "
+          f"temperature {float(ds['temperature'][-1]):.1f} degC (interface max "
+          f"{float(ds['interface_temperature_max'].max()):.1f} degC); energy generated "
+          f"{float(ds['energy_generated'][-1]):.0f} J")
+    if args.plot:
+        from simulate.plots import plot_result
+
+        print(f"wrote {plot_result(ds, args.plot, measured)}")
+    return 0
+
+
 def cmd_demo(args) -> int:
     from .demo import DATASETS, run_demo
 
@@ -216,6 +287,27 @@ def build_parser() -> argparse.ArgumentParser:
                    help="matrix: d(mu)/dT below the measured temperatures (default: fitted)")
     p.add_argument("--out", metavar="FILE.nc", help="also write the fitted dataset here")
     p.set_defaults(func=cmd_calibrate)
+
+    p = sub.add_parser("simulate", help="simulate a duty cycle with a fitted friction dataset")
+    p.add_argument("--model", default="axisym", choices=["axisym", "sector3d"])
+    p.add_argument("--preset", default="paper_a", help="clutch preset (default: %(default)s; "
+                   "paper_a, paper_e)")
+    p.add_argument("--friction", required=True, metavar="FITTED.nc",
+                   help="a friction_surface or friction_matrix dataset")
+    p.add_argument("--duty", metavar="FILE|case1|case2",
+                   help="the thesis' Case 1 or 2, or a CSV of time, slip_speed[, axial_force, "
+                        "temperature]")
+    p.add_argument("--store", metavar="DIR")
+    p.add_argument("--trace", metavar="ID", help="a rig_trace in the store as the duty")
+    p.add_argument("--force", type=float, metavar="N", help="axial force [N]")
+    p.add_argument("--start-temperature", type=float, metavar="C", help="[degC]")
+    p.add_argument("--effects", metavar="a,b:param=value,...",
+                   help="the effects switched on (default: the preset's)")
+    p.add_argument("--fields", metavar="T1,T2,...", help="keep the r-z field at these times [s]")
+    p.add_argument("--plot", metavar="OUT.png", help="torque/temperature (and field) figure")
+    p.add_argument("--out", required=True, metavar="RESULT.nc")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("catalog", help="list the datasets of a store")
     p.add_argument("--store", required=True, metavar="DIR")

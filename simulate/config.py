@@ -1,0 +1,207 @@
+"""Clutch descriptions: geometry, materials, fluid, thermocouple, boundaries, effects; presets.
+
+A configuration is a plain nested dict (or TOML with the same keys), validated into a
+``ClutchConfig`` whose errors name the field. SI units throughout, temperatures in degC.
+
+Presets (DESIGN.md "Presets"):
+
+* ``paper_a`` - paper A as published: Table A.1 (half-thickness discs), insulated outer faces,
+  fixed temperatures at r_in (start temperature) and r_out (the sump), cooling flow Eq. A.12.
+* ``paper_e`` - Table E.1: full-thickness discs with alpha_z = 2500 W/m2K on the axial faces and
+  alpha_r = 2000 W/m2K on the radial rims (Eqs. E.2, E.3 with the conductivity).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from wcdata.errors import InputError
+
+from .effects import EFFECTS, effect_parameters
+
+LAYERS = ("separator", "lining", "core")
+
+_PAPER_A = {
+    "geometry": {"r_in": 0.0381, "r_out": 0.0564,
+                 "thickness": {"separator": 0.75e-3, "lining": 0.56e-3, "core": 0.55e-3},
+                 "net_area": 2.64e-3, "interfaces": 1},
+    "materials": {"separator": {"rho": 7600.0, "cp": 449.0, "k": 46.0},
+                  "lining": {"rho": 5000.0, "cp": 471.0, "k": 15.7},
+                  "core": {"rho": 7600.0, "cp": 449.0, "k": 46.0}},
+    "fluid": {"rho_40": 868.0, "cp": 2040.0, "k": 0.131, "eta_40": 0.0296,
+              "expansion": 6.5e-4, "viscosity_beta": 0.0295},
+    # z = 0.5 mm from the separator's outer face of Fig. A.4: 0.25 mm from the interface
+    "thermocouple": {"radius": 0.048, "depth": 0.25e-3},
+    "boundaries": {"radial": "fixed", "alpha_r": 0.0},
+    "effects": {"temperature_dependent_friction": {}, "interface_cooling_flow": {},
+                "sump_heating": {}},
+    "grid": {"nr": 20, "nz": {"separator": 6, "lining": 4, "core": 4}, "dt": 0.1},
+}
+
+_PAPER_E = {
+    "geometry": {"r_in": 0.038, "r_out": 0.0565,
+                 "thickness": {"separator": 1.6e-3, "lining": 0.6e-3, "core": 1.8e-3},
+                 "net_area": 2.64e-3, "interfaces": 1},
+    "materials": {"separator": {"rho": 7860.0, "cp": 500.0, "k": 48.0},
+                  "lining": {"rho": 5000.0, "cp": 471.0, "k": 15.7},
+                  "core": {"rho": 7860.0, "cp": 500.0, "k": 48.0}},
+    "fluid": {"rho_40": 855.0, "cp": 2190.0, "k": 0.131, "eta_40": 0.0296,
+              "expansion": 6.5e-4, "viscosity_beta": 0.0295},
+    # paper E measures on the separator face opposite the interface
+    "thermocouple": {"radius": 0.048, "depth": 1.6e-3},
+    "boundaries": {"radial": "robin", "alpha_r": 2000.0},
+    "effects": {"temperature_dependent_friction": {}, "axial_heat_loss": {"alpha_z": 2500.0}},
+    "grid": {"nr": 20, "nz": {"separator": 8, "lining": 4, "core": 8}, "dt": 0.1},
+}
+
+PRESETS: dict[str, dict] = {"paper_a": _PAPER_A, "paper_e": _PAPER_E}
+
+
+@dataclass(frozen=True)
+class Material:
+    rho: float   # kg/m3
+    cp: float    # J/(kg K)
+    k: float     # W/(m K)
+
+
+@dataclass(frozen=True)
+class Fluid:
+    """Lubricant: density rho(T) = rho_40 (1 - expansion (T - 40)), viscosity
+    eta(T) = eta_40 exp(-viscosity_beta (T - 40)) (Reynolds' exponential law)."""
+
+    rho_40: float
+    cp: float
+    k: float
+    eta_40: float
+    expansion: float
+    viscosity_beta: float
+
+
+@dataclass(frozen=True)
+class ClutchConfig:
+    """A validated clutch description (see the module docstring for the keys)."""
+
+    name: str
+    r_in: float
+    r_out: float
+    thickness: dict[str, float]
+    net_area: float
+    interfaces: int
+    materials: dict[str, Material]
+    fluid: Fluid
+    thermocouple_radius: float
+    thermocouple_depth: float
+    radial_boundary: str
+    alpha_r: float
+    effects: dict[str, dict[str, float]]
+    nr: int
+    nz: dict[str, int]
+    dt: float
+    raw: dict = field(repr=False, default_factory=dict)
+
+    @property
+    def annulus_area(self) -> float:
+        return math.pi * (self.r_out**2 - self.r_in**2)
+
+    @property
+    def net_fraction(self) -> float:
+        """phi = A_net / A_annulus: the pads' share of each annulus."""
+        return self.net_area / self.annulus_area
+
+    def with_effects(self, effects: dict[str, dict[str, float]]) -> ClutchConfig:
+        raw = copy.deepcopy(self.raw)
+        raw["effects"] = effects
+        return from_dict(raw, name=self.name)
+
+
+def _get(d: dict, path: str, where: str):
+    node = d
+    for key in path.split("."):
+        if not isinstance(node, dict) or key not in node:
+            raise InputError(f"{where}: field {path!r} is missing")
+        node = node[key]
+    return node
+
+
+def _positive(d: dict, path: str, where: str, allow_zero: bool = False) -> float:
+    value = _get(d, path, where)
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{where}: field {path!r} must be a number, found {value!r}") from None
+    if not (value > 0 or (allow_zero and value == 0)) or value != value:
+        raise InputError(f"{where}: field {path!r} must be "
+                         f"{'non-negative' if allow_zero else 'positive'}, found {value:g}")
+    return value
+
+
+def from_dict(raw: dict, name: str = "custom") -> ClutchConfig:
+    """Validate a nested dict into a ``ClutchConfig``; errors name the offending field."""
+    where = f"clutch configuration {name!r}"
+    r_in = _positive(raw, "geometry.r_in", where)
+    r_out = _positive(raw, "geometry.r_out", where)
+    if r_in >= r_out:
+        raise InputError(f"{where}: field 'geometry.r_in' ({r_in:g} m) must be smaller than "
+                         f"'geometry.r_out' ({r_out:g} m)")
+    thickness = {layer: _positive(raw, f"geometry.thickness.{layer}", where) for layer in LAYERS}
+    net_area = _positive(raw, "geometry.net_area", where)
+    if net_area > math.pi * (r_out**2 - r_in**2) * (1 + 1e-9):
+        raise InputError(f"{where}: field 'geometry.net_area' ({net_area:g} m2) exceeds the "
+                         "annulus between r_in and r_out")
+    interfaces = int(_positive(raw, "geometry.interfaces", where))
+    materials = {layer: Material(*(_positive(raw, f"materials.{layer}.{p}", where)
+                                   for p in ("rho", "cp", "k"))) for layer in LAYERS}
+    fluid = Fluid(*(_positive(raw, f"fluid.{p}", where, allow_zero=p in ("expansion",
+                                                                           "viscosity_beta"))
+                    for p in ("rho_40", "cp", "k", "eta_40", "expansion", "viscosity_beta")))
+    tc_r = _positive(raw, "thermocouple.radius", where)
+    tc_d = _positive(raw, "thermocouple.depth", where, allow_zero=True)
+    if not r_in <= tc_r <= r_out:
+        raise InputError(f"{where}: field 'thermocouple.radius' ({tc_r:g} m) is outside "
+                         f"r_in..r_out")
+    if tc_d > thickness["separator"]:
+        raise InputError(f"{where}: field 'thermocouple.depth' ({tc_d:g} m) is deeper than the "
+                         "separator")
+    radial = _get(raw, "boundaries.radial", where)
+    if radial not in ("fixed", "robin"):
+        raise InputError(f"{where}: field 'boundaries.radial' must be 'fixed' or 'robin', "
+                         f"found {radial!r}")
+    alpha_r = _positive(raw, "boundaries.alpha_r", where, allow_zero=True)
+    effects_raw = raw.get("effects", {})
+    if not isinstance(effects_raw, dict):
+        raise InputError(f"{where}: field 'effects' must be a table of effect names")
+    effects = {}
+    for eff, params in effects_raw.items():
+        if eff not in EFFECTS:
+            raise InputError(f"{where}: unknown effect {eff!r} in 'effects' "
+                             f"(effects: {', '.join(EFFECTS)})")
+        effects[eff] = effect_parameters(eff, params)
+    nr = int(_positive(raw, "grid.nr", where))
+    nz = {layer: int(_positive(raw, f"grid.nz.{layer}", where)) for layer in LAYERS}
+    dt = _positive(raw, "grid.dt", where)
+    return ClutchConfig(name, r_in, r_out, thickness, net_area, interfaces, materials, fluid,
+                        tc_r, tc_d, radial, alpha_r, effects, nr, nz, dt, copy.deepcopy(raw))
+
+
+def preset(name: str, **overrides) -> ClutchConfig:
+    """The named preset; the error lists the valid names. ``overrides`` replace top-level
+    sections (e.g. ``grid={...}``)."""
+    if name not in PRESETS:
+        raise InputError(f"unknown preset {name!r}; presets: {', '.join(PRESETS)}")
+    raw = copy.deepcopy(PRESETS[name])
+    raw.update(overrides)
+    return from_dict(raw, name=name)
+
+
+def load(path: str | Path) -> ClutchConfig:
+    """A configuration from a TOML file with the keys of the presets."""
+    path = Path(path)
+    try:
+        raw = tomllib.loads(path.read_text())
+    except (OSError, tomllib.TOMLDecodeError) as err:
+        raise InputError(f"cannot read the clutch configuration ({err})", file=str(path)) from None
+    return from_dict(raw, name=path.stem)

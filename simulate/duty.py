@@ -1,0 +1,80 @@
+"""Duty cycles: slip speed and axial force against time, with the start temperature.
+
+The thesis' Case 1 and Case 2 (paper A, section A.3) are built in; any history can be given as
+arrays, and a ``rig_trace`` dataset gives its own slip, force and start temperature.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from wcdata.errors import InputError
+
+RPM = 2 * np.pi / 60  # rad/s per rpm
+
+
+@dataclass(frozen=True)
+class DutyCycle:
+    """Piecewise-linear slip speed [rad/s] and axial force [N] at the given times [s]."""
+
+    time: np.ndarray
+    slip_speed: np.ndarray
+    axial_force: np.ndarray
+    start_temperature: float
+    name: str = "custom"
+
+    def __post_init__(self):
+        t = np.asarray(self.time, float)
+        for label, arr in (("slip_speed", self.slip_speed), ("axial_force", self.axial_force)):
+            arr = np.asarray(arr, float)
+            if arr.shape != t.shape:
+                raise InputError(f"duty cycle {self.name!r}: {label} has {arr.size} values for "
+                                 f"{t.size} times")
+            if not np.all(np.isfinite(arr)) or np.any(arr < 0):
+                raise InputError(f"duty cycle {self.name!r}: {label} must be finite and >= 0")
+        if t.size < 2 or np.any(np.diff(t) <= 0):
+            raise InputError(f"duty cycle {self.name!r}: time must be strictly increasing "
+                             "with at least two points")
+
+    @property
+    def duration(self) -> float:
+        return float(self.time[-1] - self.time[0])
+
+    def at(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """Slip speed [rad/s] and axial force [N] at times ``t`` [s]."""
+        return (np.interp(t, self.time, self.slip_speed),
+                np.interp(t, self.time, self.axial_force))
+
+
+def case1(force: float, start_temperature: float) -> DutyCycle:
+    """Case 1: delta-omega rising linearly from 1 to 100 rpm in 10 s, constant force."""
+    t = np.array([0.0, 10.0])
+    return DutyCycle(t, np.array([1.0, 100.0]) * RPM, np.full(2, float(force)),
+                     float(start_temperature), "case1")
+
+
+def case2(force: float, start_temperature: float) -> DutyCycle:
+    """Case 2: 1 rpm for 5 s, 1 -> 100 rpm in 10 s, 100 rpm for 2 s, 100 -> 1 rpm in 10 s,
+    1 rpm for 3 s (30 s), constant force."""
+    t = np.array([0.0, 5.0, 15.0, 17.0, 27.0, 30.0])
+    rpm = np.array([1.0, 1.0, 100.0, 100.0, 1.0, 1.0])
+    return DutyCycle(t, rpm * RPM, np.full(t.size, float(force)), float(start_temperature),
+                     "case2")
+
+
+CASES = {"case1": case1, "case2": case2}
+
+
+def from_trace(trace: xr.Dataset, force: float | None = None,
+               start_temperature: float | None = None) -> DutyCycle:
+    """The duty of a ``rig_trace``: its slip and force, started at its first temperature
+    (either may be overridden)."""
+    t = trace["time"].values
+    slip = trace["slip_speed"].values
+    f = trace["axial_force"].values if force is None else np.full(t.size, float(force))
+    t0 = float(trace["temperature"].values[0]) if start_temperature is None \
+        else float(start_temperature)
+    return DutyCycle(t - t[0], slip, f, t0, trace.attrs.get("store_id", "trace"))

@@ -1,0 +1,49 @@
+"""Figures of simulations: torque and temperature against time, and r-z temperature fields."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import xarray as xr  # noqa: E402
+
+
+def plot_result(ds: xr.Dataset, path: str | Path, measured: xr.Dataset | None = None) -> Path:
+    """Torque and thermocouple temperature against time (as Figs. A.8, A.12, A.13), with the
+    measured trace overlaid when given, and the r-z fields (as Figs. A.9-A.11) when stored."""
+    fields = "temperature_field" in ds
+    ncols = 2 + (ds.sizes["field_time"] if fields else 0)
+    fig, axes = plt.subplots(1, ncols, figsize=(4.6 * ncols, 3.8))
+    t = ds["time"].values
+    axes[0].plot(t, ds["torque"], label="simulated")
+    axes[1].plot(t, ds["temperature"], label="simulated, thermocouple")
+    axes[1].plot(t, ds["interface_temperature_max"], "--", label="simulated, interface max")
+    if measured is not None:
+        tm = measured["time"].values - measured["time"].values[0]
+        axes[0].plot(tm, measured["torque"], ".", ms=2, color="k", label="measured")
+        axes[1].plot(tm, measured["temperature"], ".", ms=2, color="k", label="measured")
+    axes[0].set(xlabel="time [s]", ylabel="torque [N m]",
+                title=f"{ds.attrs['preset']}, {ds.attrs['duty']}")
+    axes[1].set(xlabel="time [s]", ylabel="temperature [degC]")
+    for ax in axes[:2]:
+        ax.legend(fontsize=8)
+    if fields:
+        f = ds["temperature_field"]
+        lo, hi = float(f.min()), float(f.max())
+        r_mm, z_mm = ds["r"].values * 1e3, ds["z"].values * 1e3
+        for ax, ft in zip(axes[2:], ds["field_time"].values, strict=True):
+            mesh = ax.pcolormesh(r_mm, z_mm, f.sel(field_time=ft), vmin=lo, vmax=hi,
+                                 cmap="inferno", shading="auto")
+            ax.axhline(ds.attrs["z_interface"] * 1e3, color="w", lw=0.8)
+            ax.set(xlabel="r [mm]", ylabel="z [mm]", title=f"t = {ft:g} s")
+        fig.colorbar(mesh, ax=axes[2:], label="temperature [degC]")
+    else:
+        fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path

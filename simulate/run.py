@@ -1,0 +1,97 @@
+"""Simulation orchestrator: preset + friction dataset + duty -> a labelled result dataset.
+
+The result follows DESIGN.md "Simulation results": dim ``time``; torques, temperatures and
+cumulative energies, each energy from its own flux; provenance and warnings in attrs.
+"""
+
+from __future__ import annotations
+
+import json
+from datetime import UTC, datetime
+
+import numpy as np
+import xarray as xr
+
+from wcdata import __version__
+from wcdata.schema import CONVENTIONS
+
+from .config import ClutchConfig
+from .duty import DutyCycle
+from .friction_eval import Friction
+from .thermal_axisym import Result, simulate
+
+VARIABLES = {
+    "torque": ("N m", "transmitted torque (boundary + hydrodynamic)"),
+    "torque_boundary": ("N m", "boundary-friction torque"),
+    "torque_hydrodynamic": ("N m", "viscous film torque"),
+    "temperature": ("degC", "thermocouple temperature (after any sensor lag)"),
+    "temperature_node": ("degC", "temperature at the thermocouple position (no lag)"),
+    "interface_temperature_max": ("degC", "hottest interface temperature"),
+    "interface_temperature_mean": ("degC", "area-mean interface temperature"),
+    "sump_temperature": ("degC", "oil sump temperature"),
+    "slip_speed": ("rad s-1", "slip speed"),
+    "axial_force": ("N", "axial force"),
+    "energy_generated": ("J", "heat generated at the interface (integral of torque x slip)"),
+    "energy_absorbed": ("J", "heat stored in the discs"),
+    "energy_oil": ("J", "heat carried out by the interface oil flow"),
+    "energy_boundary": ("J", "heat through all outer faces and rims of the discs"),
+    "energy_sump": ("J", "heat stored in the sump (diagnostic, outside the balance)"),
+    "cooling_flow": ("m3 s-1", "interface cooling oil flow Q_oil (Eq. A.12)"),
+    "friction_mean": ("1", "area-mean boundary friction coefficient"),
+}
+
+
+def default_p_ref(friction: xr.Dataset) -> float:
+    """``load_dependent_friction``'s p_ref: a single-pressure surface's pressure, else the
+    middle of the fitted pressure range (DESIGN.md)."""
+    pressure = friction.attrs.get("pressure")
+    if isinstance(pressure, (int, float, np.floating)):
+        return float(pressure)
+    return 0.5 * (friction.attrs["p_min"] + friction.attrs["p_max"])
+
+
+def result_dataset(result: Result, cfg: ClutchConfig, duty: DutyCycle,
+                   friction: xr.Dataset | None) -> xr.Dataset:
+    data = {name: ("time", result.series[name], {"units": u, "long_name": ln})
+            for name, (u, ln) in VARIABLES.items()}
+    coords = {"time": ("time", result.time, {"units": "s", "long_name": "time"})}
+    if result.fields:
+        g = result.grid
+        data["temperature_field"] = (("field_time", "z", "r"),
+                                     np.array([result.fields[t] for t in sorted(result.fields)]),
+                                     {"units": "degC", "long_name": "temperature field"})
+        coords.update({
+            "field_time": ("field_time", sorted(result.fields), {"units": "s",
+                                                                 "long_name": "field time"}),
+            "z": ("z", g.z, {"units": "m", "long_name": "height from the separator's outer "
+                                                          "face (interface at z_interface)"}),
+            "r": ("r", g.r, {"units": "m", "long_name": "radius"})})
+    now = datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+    attrs = {
+        "kind": "simulation", "Conventions": CONVENTIONS, "wetclutch_version": __version__,
+        "created": now, "history": f"{now} simulated by wetclutch {__version__}",
+        "model": "axisym", "preset": cfg.name, "effects": json.dumps(cfg.effects),
+        "duty": duty.name, "start_temperature": duty.start_temperature,
+        "grid": json.dumps({"nr": int(result.grid.r.size), "nz": int(result.grid.z.size)}),
+        "z_interface": float(result.grid.z_faces[result.grid.n_sd]),
+        "time_step": result.dt, "steps": result.steps, "scheme": "BDF2, friction at the "
+        "extrapolated interface temperature (second order)",
+        "warnings": json.dumps(result.warnings),
+        "material": friction.attrs.get("material", "unknown") if friction is not None else "-",
+        "fluid": friction.attrs.get("fluid", "unknown") if friction is not None else "-",
+        "friction_id": friction.attrs.get("store_id", "") if friction is not None else "",
+        "friction_sha256": friction.attrs.get("sha256", "") if friction is not None else "",
+    }
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def run(cfg: ClutchConfig, duty: DutyCycle, friction: xr.Dataset, *,
+        field_times: tuple[float, ...] = (), progress=None) -> xr.Dataset:
+    """Simulate ``duty`` with the fitted ``friction`` dataset; returns the result dataset."""
+    load = cfg.effects.get("load_dependent_friction")
+    if load is not None and load.get("p_ref") is None:
+        cfg = cfg.with_effects({**cfg.effects, "load_dependent_friction":
+                                {**load, "p_ref": default_p_ref(friction)}})
+    mu = Friction(friction)
+    result = simulate(cfg, duty, mu, field_times=field_times, progress=progress)
+    return result_dataset(result, cfg, duty, friction)
