@@ -22,6 +22,7 @@ from __future__ import annotations
 import io
 import json
 import struct
+import sys
 import zipfile
 import zlib
 from datetime import datetime
@@ -30,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))  # the simulate package, for the rig traces
 SEED = 20080601
 
 # ---------------------------------------------------------------------------------------------
@@ -87,6 +89,19 @@ COMPRESSION = {"specimen_area": 1.754e-4, "lining_thickness": 0.6e-3, "max_load"
                "E_at_max": {"bronze_normal": 6.1e9, "bronze_high": 6.8e9, "bronze_low": 5.2e9},
                "E_exponent": 0.3, "machine_stiffness": 2.0e7, "machine_hysteresis": 3.0e-6,
                "displacement_noise": 1.5e-6, "load_noise": 0.25, "samples_per_branch": 3000}
+
+
+# Rig traces: simulated with the ``rig`` preset (simulate/config.py) and this friction truth,
+# read through a first-order thermocouple and with sensor noise, logged at 10 Hz.
+RIG = {"preset": "rig", "thermocouple_lag": 0.3, "torque_noise": 0.3, "temperature_noise": 0.1,
+       "temperature_resolution": 0.1, "force_noise": 20.0, "rate": 10.0}
+# (duty, axial force [N], start temperature [degC]); the thesis gives 77 degC for Case 1 at
+# 10.3 kN and "between about 75 and 110 degC" for the rest
+RIG_CASES = (("case1", 10300.0, 77.0), ("case1", 15000.0, 80.0), ("case1", 25300.0, 77.0),
+             ("case2", 10300.0, 80.0), ("case2", 15000.0, 85.0), ("case2", 25300.0, 75.0))
+# paper E: 0 -> 100 rpm in 10 s at 10 and 20 kN, paper_e preset, its thermocouple on the
+# separator face opposite the interface; start temperature not stated, 60 degC used
+PAPER_E_CASES = ((10000.0, 60.0), (20000.0, 60.0))
 
 
 def friction_truth(v, T, p, fluid: str, material: str) -> np.ndarray:
@@ -411,6 +426,63 @@ def write_compression(raw: Path, rng, material: str) -> dict:
 
 
 # ---------------------------------------------------------------------------------------------
+# Rig traces
+# ---------------------------------------------------------------------------------------------
+def paper_e_duty(force: float, start_temperature: float):
+    from simulate.duty import RPM, DutyCycle
+
+    return DutyCycle(np.array([0.0, 10.0]), np.array([0.0, 100.0]) * RPM, np.full(2, force),
+                     start_temperature, "paper_e")
+
+
+def rig_readings(rng, duty, material: str, fluid: str, preset: str = "rig",
+                 effects: dict | None = None, lag: float | None = None) -> dict:
+    """A rig trace from the model: ``preset`` (with ``effects`` instead of its own when
+    given) and the friction truth, through the thermocouple lag and with sensor noise."""
+    from simulate.config import preset as clutch
+    from simulate.thermal_axisym import simulate
+
+    cfg = clutch(preset)
+    chosen = dict(cfg.effects if effects is None else effects)
+    tau = RIG["thermocouple_lag"] if lag is None else lag
+    if tau > 0:
+        chosen["thermocouple_lag"] = {"tau": tau}
+    cfg = cfg.with_effects(chosen)
+    result = simulate(cfg, duty, lambda v, T, p: friction_truth(v, T, p, fluid, material),
+                      dt=1.0 / RIG["rate"])
+    n = result.time.size
+    s = result.series
+    temp = s["temperature"] + rng.normal(0, RIG["temperature_noise"], n)
+    return {"time": result.time, "slip_speed": s["slip_speed"],
+            "axial_force": s["axial_force"] + rng.normal(0, RIG["force_noise"], n),
+            "torque": s["torque"] + rng.normal(0, RIG["torque_noise"], n),
+            "temperature": _quantize(temp, RIG["temperature_resolution"]),
+            "thermocouple_radius": cfg.thermocouple_radius,
+            "thermocouple_depth": cfg.thermocouple_depth, "interfaces": cfg.interfaces,
+            "effects": sorted(chosen)}
+
+
+def write_rig_trace(raw: Path, rng, material: str, fluid: str, duty, preset: str) -> dict:
+    r = rig_readings(rng, duty, material, fluid, preset)
+    kn = r["axial_force"].mean() / 1e3
+    name = f"rig_{material}_{fluid}_{duty.name}_{kn:.1f}kN.csv"
+    lines = ["# single-pair wet clutch test rig (simulated with wetclutch's "
+             f"{preset} preset; see datasets/README.md)",
+             f"material: {material}", f"fluid: {fluid}",
+             f"thermocouple_radius: {r['thermocouple_radius'] * 1e3:.1f} mm",
+             f"thermocouple_depth: {r['thermocouple_depth'] * 1e3:.2f} mm",
+             f"interfaces: {r['interfaces']}", f"duty: {duty.name}",
+             "time [s],slip [rpm],axial force [kN],torque [Nm],temperature [degC]"]
+    rpm = r["slip_speed"] * 60 / (2 * np.pi)
+    lines += [f"{r['time'][k]:.2f},{rpm[k]:.3f},{r['axial_force'][k] / 1e3:.4f},"
+              f"{r['torque'][k]:.3f},{r['temperature'][k]:.1f}" for k in range(r["time"].size)]
+    (raw / name).write_text("\n".join(lines) + "\n")
+    return {"path": f"raw/{name}", "kind": "rig_trace", "material": material, "fluid": fluid,
+            "truth": {"preset": preset, "effects": r["effects"], "duty": duty.name,
+                      "force": float(duty.axial_force[0]),
+                      "start_temperature": duty.start_temperature}}
+
+
 def truth() -> dict:
     """Every true parameter, machine-readable (tests compare recovered values with these)."""
     return {
@@ -425,12 +497,15 @@ def truth() -> dict:
         "total_over_bulk": TOTAL_OVER_BULK,
         "groove_factor": GROOVE_FACTOR, "pressure_steps_Pa": PRESSURE_STEPS,
         "balance_resolution_kg": BALANCE_RESOLUTION, "topography": TOPOGRAPHY,
-        "compression": COMPRESSION,
+        "compression": COMPRESSION, "rig": RIG, "rig_cases": RIG_CASES,
+        "paper_e_cases": PAPER_E_CASES,
     }
 
 
 def generate(root: Path = HERE) -> list[dict]:
     """Write raw/, manifest.json and truth.json under ``root``; returns the manifest."""
+    from simulate.duty import CASES
+
     raw = root / "raw"
     raw.mkdir(parents=True, exist_ok=True)
     for old in raw.iterdir():
@@ -451,6 +526,14 @@ def generate(root: Path = HERE) -> list[dict]:
                                                    layer_thickness(heights)))
         manifest.append(write_topography(raw, heights, material))
         manifest.append(write_compression(raw, rng, material))
+        for fluid in FRICTION:
+            for case, force, start in RIG_CASES:
+                manifest.append(write_rig_trace(raw, rng, material, fluid,
+                                                CASES[case](force, start), "rig"))
+    rng = np.random.default_rng([SEED, zlib.crc32(b"paper_e")])
+    for force, start in PAPER_E_CASES:
+        manifest.append(write_rig_trace(raw, rng, "bronze_normal", "lsc_fluid",
+                                        paper_e_duty(force, start), "paper_e"))
     (root / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
     (root / "truth.json").write_text(json.dumps(truth(), indent=1) + "\n")
     return manifest

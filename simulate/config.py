@@ -9,6 +9,8 @@ Presets (DESIGN.md "Presets"):
   fixed temperatures at r_in (start temperature) and r_out (the sump), cooling flow Eq. A.12.
 * ``paper_e`` - Table E.1: full-thickness discs with alpha_z = 2500 W/m2K on the axial faces and
   alpha_r = 2000 W/m2K on the radial rims (Eqs. E.2, E.3 with the conductivity).
+* ``rig`` (default) - the single-pair test rig of the thesis' measurements: Table A.1 discs at full
+  thickness, paper E's alpha_z and alpha_r, sump heating and the A.12 flow at its defaults.
 """
 
 from __future__ import annotations
@@ -58,7 +60,25 @@ _PAPER_E = {
     "grid": {"nr": 20, "nz": {"separator": 8, "lining": 4, "core": 8}, "dt": 0.1},
 }
 
-PRESETS: dict[str, dict] = {"paper_a": _PAPER_A, "paper_e": _PAPER_E}
+# The single-pair rig of the thesis' measurements (paper A's Case 1 numbers; see README.md for
+# the reasoning): Table A.1 materials at full disc thickness (one pair, no symmetry plane), the
+# axial faces losing heat into piston and holder with paper E's alpha_z, the rims with paper E's
+# alpha_r, the sump warming, and the A.12 cooling flow at its documented (not inflated) defaults.
+_RIG = {
+    "geometry": {"r_in": 0.0381, "r_out": 0.0564,
+                 "thickness": {"separator": 1.5e-3, "lining": 0.56e-3, "core": 1.1e-3},
+                 "net_area": 2.64e-3, "interfaces": 1},
+    "materials": copy.deepcopy(_PAPER_A["materials"]),
+    "fluid": copy.deepcopy(_PAPER_A["fluid"]),
+    "thermocouple": {"radius": 0.048, "depth": 0.25e-3},
+    "boundaries": {"radial": "robin", "alpha_r": 2000.0},
+    "effects": {"temperature_dependent_friction": {}, "interface_cooling_flow": {},
+                "sump_heating": {}, "axial_heat_loss": {"alpha_z": 2500.0}},
+    "grid": {"nr": 20, "nz": {"separator": 8, "lining": 4, "core": 6}, "dt": 0.1},
+}
+
+PRESETS: dict[str, dict] = {"rig": _RIG, "paper_a": _PAPER_A, "paper_e": _PAPER_E}
+DEFAULT_PRESET = "rig"
 
 
 @dataclass(frozen=True)

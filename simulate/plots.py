@@ -20,6 +20,11 @@ def plot_result(ds: xr.Dataset, path: str | Path, measured: xr.Dataset | None = 
     t = ds["time"].values
     axes[0].plot(t, ds["torque"], label="simulated")
     axes[1].plot(t, ds["temperature"], label="simulated, thermocouple")
+    if "torque_band_low" in ds:
+        axes[0].fill_between(t, ds["torque_band_low"], ds["torque_band_high"], alpha=0.3,
+                             label="95 % friction band")
+        axes[1].fill_between(t, ds["temperature_band_low"], ds["temperature_band_high"],
+                             alpha=0.3, label="95 % friction band")
     axes[1].plot(t, ds["interface_temperature_max"], "--", label="simulated, interface max")
     if measured is not None:
         tm = measured["time"].values - measured["time"].values[0]

@@ -86,12 +86,27 @@ def result_dataset(result: Result, cfg: ClutchConfig, duty: DutyCycle,
 
 
 def run(cfg: ClutchConfig, duty: DutyCycle, friction: xr.Dataset, *,
-        field_times: tuple[float, ...] = (), progress=None) -> xr.Dataset:
-    """Simulate ``duty`` with the fitted ``friction`` dataset; returns the result dataset."""
+        field_times: tuple[float, ...] = (), progress=None, band_samples: int = 0
+        ) -> xr.Dataset:
+    """Simulate ``duty`` with the fitted ``friction`` dataset; returns the result dataset.
+
+    With ``band_samples``, also the 95 % band of torque and temperature from that many
+    friction parameter sets drawn from the fit's uncertainty (``simulate.band``)."""
     load = cfg.effects.get("load_dependent_friction")
     if load is not None and load.get("p_ref") is None:
         cfg = cfg.with_effects({**cfg.effects, "load_dependent_friction":
                                 {**load, "p_ref": default_p_ref(friction)}})
     mu = Friction(friction)
     result = simulate(cfg, duty, mu, field_times=field_times, progress=progress)
-    return result_dataset(result, cfg, duty, friction)
+    ds = result_dataset(result, cfg, duty, friction)
+    if band_samples:
+        from .band import band
+
+        edges = band(cfg, duty, friction, samples=band_samples)
+        for name, values in edges.items():
+            quantity = name.split("_band")[0]
+            ds[name] = ("time", values, {"units": ds[quantity].attrs["units"],
+                                         "long_name": f"{quantity}, {name.split('_')[-1]} edge "
+                                                      "of the 95 % friction-uncertainty band"})
+        ds.attrs["band_samples"] = band_samples
+    return ds

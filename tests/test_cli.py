@@ -39,11 +39,11 @@ def test_demo_ingests_every_shipped_file(cli, tmp_path, manifest):
     code, out, err = cli("demo", "--out", tmp_path / "demo", "--quiet")
     assert code == 0, err
     assert f"ingested {len(manifest)} shipped files" in out
-    assert re.search(r"42 datasets: 3 compression, 12 permeability, 24 pin_on_disc, "
-                     r"3 topography", out)
+    assert re.search(r"80 datasets: 3 compression, 12 permeability, 24 pin_on_disc, "
+                     r"38 rig_trace, 3 topography", out)
     # a second demo replaces its own store
     code, out, _ = cli("demo", "--out", tmp_path / "demo", "--quiet")
-    assert code == 0 and "42 datasets" in out
+    assert code == 0 and "80 datasets" in out
 
 
 def test_demo_refuses_to_delete_a_foreign_folder(cli, tmp_path):

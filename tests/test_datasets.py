@@ -36,6 +36,9 @@ def test_shipped_set_is_complete(manifest):
     for kind, fluid in (("permeability", "water"), ("topography", "none"),
                         ("compression", "none")):
         assert kinds[kind] == {(m, fluid) for m in materials}
+    assert kinds["rig_trace"] == {(m, f) for m in materials for f in ("lsc_fluid", "atf")}
+    rig = [e for e in manifest if e["kind"] == "rig_trace"]
+    assert len(rig) == 6 * 6 + 2  # Case 1 and 2 at three forces per pair, and paper E
     total = sum((DATASETS / e["path"]).stat().st_size for e in manifest)
     assert total < 20e6
 

@@ -155,7 +155,7 @@ def test_invalid_configurations_name_the_field():
     raw["effects"] = {"warp_drive": {}}
     with pytest.raises(InputError, match="unknown effect 'warp_drive'"):
         from_dict(raw)
-    with pytest.raises(InputError, match="unknown preset 'paper_z'; presets: paper_a"):
+    with pytest.raises(InputError, match="unknown preset 'paper_z'; presets: rig, paper_a"):
         preset("paper_z")
 
 

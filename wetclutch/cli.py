@@ -215,7 +215,8 @@ def cmd_simulate(args) -> int:
     advance.done = 0
     with warnings.catch_warnings():  # range warnings are summarised below, once each
         warnings.simplefilter("ignore", FrictionRangeWarning)
-        ds = run(cfg, duty, friction, field_times=fields, progress=advance)
+        ds = run(cfg, duty, friction, field_times=fields, progress=advance,
+                 band_samples=args.band)
     for _ in ticks:
         pass
     write_netcdf_atomic(ds, args.out)
@@ -226,6 +227,11 @@ def cmd_simulate(args) -> int:
           f"temperature {float(ds['temperature'][-1]):.1f} degC (interface max "
           f"{float(ds['interface_temperature_max'].max()):.1f} degC); energy generated "
           f"{float(ds['energy_generated'][-1]):.0f} J")
+    if args.band:
+        width = float((ds["temperature_band_high"] - ds["temperature_band_low"]).max())
+        print(f"friction-uncertainty band ({args.band} samples): temperature up to "
+              f"{width:.2f} K wide, torque up to "
+              f"{float((ds['torque_band_high'] - ds['torque_band_low']).max()):.2f} N m wide")
     if args.plot:
         from simulate.plots import plot_result
 
@@ -290,8 +296,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("simulate", help="simulate a duty cycle with a fitted friction dataset")
     p.add_argument("--model", default="axisym", choices=["axisym", "sector3d"])
-    p.add_argument("--preset", default="paper_a", help="clutch preset (default: %(default)s; "
-                   "paper_a, paper_e)")
+    p.add_argument("--preset", default="rig", help="clutch preset (default: %(default)s; "
+                   "rig, paper_a, paper_e)")
     p.add_argument("--friction", required=True, metavar="FITTED.nc",
                    help="a friction_surface or friction_matrix dataset")
     p.add_argument("--duty", metavar="FILE|case1|case2",
@@ -304,6 +310,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--effects", metavar="a,b:param=value,...",
                    help="the effects switched on (default: the preset's)")
     p.add_argument("--fields", metavar="T1,T2,...", help="keep the r-z field at these times [s]")
+    p.add_argument("--band", type=int, nargs="?", const=30, default=0, metavar="N",
+                   help="95 %% band of torque and temperature from N friction parameter sets "
+                        "drawn from the fit's covariance (default N: 30)")
     p.add_argument("--plot", metavar="OUT.png", help="torque/temperature (and field) figure")
     p.add_argument("--out", required=True, metavar="RESULT.nc")
     p.add_argument("--quiet", action="store_true")
