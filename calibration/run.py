@@ -159,3 +159,37 @@ def calibrate_modulus(store: Store, material: str) -> Calibrated:
                f"{a['lining_shortening_max'] * 1e6:.2f} um against the machine's +-4 um: "
                f"{100 * e_err / e:.0f} % standard error); stored as {record.id}")
     return Calibrated(ds, record, summary)
+
+
+def calibrate_cooling_flow(store: Store, material: str, fluid: str, friction: xr.Dataset,
+                           preset_name: str = "rig", trace_ids: list[str] | None = None
+                           ) -> Calibrated:
+    """Fit Eq. A.12's a..e to the pair's rig traces (all of them unless ``trace_ids``) with the
+    preset's model, and store the ``cooling_flow`` dataset."""
+    from simulate.config import preset
+
+    from .cooling_flow import cooling_flow_dataset, fit_cooling_flow
+
+    if trace_ids:
+        traces = [store.open(t) for t in trace_ids]
+    else:
+        from simulate.duty import trace_duty_name
+
+        traces = [ds for ds in store.open_all(kind="rig_trace", material=material, fluid=fluid)
+                  if trace_duty_name(ds) != "paper_e"]
+    if not traces:
+        raise CalibrationError(f"no rig traces for {material}/{fluid} in the store",
+                               file=str(store.root))
+    cfg = preset(preset_name)
+    if "interface_cooling_flow" not in cfg.effects:
+        cfg = cfg.with_effects({**cfg.effects, "interface_cooling_flow": {}})
+    fit = fit_cooling_flow(cfg, traces, friction)
+    ds = cooling_flow_dataset(fit, traces, material=material, fluid=fluid, preset=preset_name)
+    record = store.add(ds)
+    values = ", ".join(f"{n} = {fit['value'][n]:.3g}" for n in fit["value"])
+    summary = (f"cooling_flow {material}/{fluid} ({preset_name}, {len(traces)} traces): {values}; "
+               f"thermocouple lag {fit['tau']:.2f} s; thermocouple rmse {fit['rmse_before']:.2f} "
+               f"-> {fit['rmse_after']:.2f} K; "
+               f"identifiable: {ds.attrs['identifiable']}; not identifiable: "
+               f"{ds.attrs['not_identifiable']}; stored as {record.id}")
+    return Calibrated(ds, record, summary)

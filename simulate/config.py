@@ -132,6 +132,13 @@ class ClutchConfig:
         """phi = A_net / A_annulus: the pads' share of each annulus."""
         return self.net_area / self.annulus_area
 
+    def with_thermocouple(self, radius: float, depth: float) -> ClutchConfig:
+        """The same clutch read by a thermocouple at ``radius`` [m], ``depth`` [m] from the
+        interface into the separator (a rig trace's own position)."""
+        raw = copy.deepcopy(self.raw)
+        raw["thermocouple"] = {"radius": float(radius), "depth": float(depth)}
+        return from_dict(raw, name=self.name)
+
     def with_effects(self, effects: dict[str, dict[str, float]]) -> ClutchConfig:
         raw = copy.deepcopy(self.raw)
         raw["effects"] = effects

@@ -78,3 +78,18 @@ def from_trace(trace: xr.Dataset, force: float | None = None,
     t0 = float(trace["temperature"].values[0]) if start_temperature is None \
         else float(start_temperature)
     return DutyCycle(t - t[0], slip, f, t0, trace.attrs.get("store_id", "trace"))
+
+
+def trace_duty_name(trace: xr.Dataset) -> str:
+    """The duty a rig trace records (``case1``, ``case2``, ``paper_e``...), from its file's
+    metadata, or ``"trace"``."""
+    import json
+
+    meta = json.loads(trace.attrs.get("source_metadata", "{}"))
+    return str(meta.get("duty", "trace"))
+
+
+def for_trace(cfg, trace: xr.Dataset):
+    """``cfg`` read at the trace's thermocouple position."""
+    return cfg.with_thermocouple(trace.attrs["thermocouple_radius"],
+                                 trace.attrs["thermocouple_depth"])

@@ -152,6 +152,14 @@ def cmd_calibrate(args) -> int:
     if args.what == "friction":
         done = run.calibrate_friction(store, args.material, args.fluid,
                                       None if args.pooled else _pressure(args.pressure))
+    elif args.what == "cooling-flow":
+        if not args.friction:
+            raise InputError("calibrate cooling-flow needs --friction FITTED.nc")
+        import xarray as xr
+
+        friction = xr.load_dataset(args.friction)
+        done = run.calibrate_cooling_flow(store, args.material, args.fluid, friction,
+                                          args.preset)
     elif args.what == "matrix":
         done = run.calibrate_matrix(store, args.material, args.fluid,
                                     c4_slope_high=args.c4_slope_high,
@@ -167,7 +175,7 @@ def cmd_simulate(args) -> int:
     import xarray as xr
 
     from simulate import config as clutch
-    from simulate.duty import CASES, from_trace
+    from simulate.duty import CASES, for_trace, from_trace
     from simulate.effects import parse_effects
     from simulate.friction_eval import FrictionRangeWarning
     from simulate.run import run
@@ -196,6 +204,7 @@ def cmd_simulate(args) -> int:
             raise InputError("--trace needs --store")
         measured = Store(args.store).open(args.trace)
         duty = from_trace(measured, args.force, args.start_temperature)
+        cfg = for_trace(cfg, measured)
     elif args.duty in CASES:
         if args.force is None or args.start_temperature is None:
             raise InputError(f"--duty {args.duty} needs --force and --start-temperature")
@@ -274,10 +283,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("calibrate", help="fit models to the datasets of a store")
     p.add_argument("what", choices=["friction", "matrix", "permeability", "roughness",
-                                    "modulus"],
+                                    "modulus", "cooling-flow"],
                    help="friction: Eq. 7.1 surface; matrix: Eq. A.13 load x temperature matrix; "
                         "permeability: Eq. C.3 per specimen; roughness: ISO 25178/4287; "
-                        "modulus: the lining's Young's modulus")
+                        "modulus: the lining's Young's modulus; cooling-flow: Eq. A.12 a..e "
+                        "from the pair's rig traces")
     p.add_argument("--store", required=True, metavar="DIR")
     p.add_argument("--material", required=True)
     p.add_argument("--fluid", required=True)
@@ -291,6 +301,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "paper A used --c4-slope-high=-2.1e-4)")
     p.add_argument("--c4-slope-low", type=float, metavar="PER_DEGC",
                    help="matrix: d(mu)/dT below the measured temperatures (default: fitted)")
+    p.add_argument("--friction", metavar="FITTED.nc", help="cooling-flow: the friction to use")
+    p.add_argument("--preset", default="rig", help="cooling-flow: the clutch model "
+                   "(default: %(default)s)")
     p.add_argument("--out", metavar="FILE.nc", help="also write the fitted dataset here")
     p.set_defaults(func=cmd_calibrate)
 
