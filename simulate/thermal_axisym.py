@@ -244,6 +244,8 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, scheme: str = "i
     rho_oil = fl.rho_40 * (1 - fl.expansion * (T0 - 40.0))
     oil_capacity = rho_oil * fl.cp * sump["V_sump"] if sump else np.inf
     p_ref = load.get("p_ref") if load else None
+    if load and p_ref is None:  # no friction dataset to take it from: the duty's first pressure
+        p_ref = float(duty.axial_force[0]) / cfg.net_area
     K_total = op.K + sp.diags(op.boundary_G.sum(axis=0))
     M_adv = (rho_oil * fl.cp) * (op.E @ op.D @ op.W)  # sink per unit Q_oil [W/(K m3/s)]
     inlet = np.zeros(nr)
