@@ -344,3 +344,108 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
     report["_model"] = model
     report["_traces"] = traces
     return report
+
+
+def report_json(report: dict) -> dict:
+    """The report without the in-memory model and traces (for ``--json``)."""
+    return {k: v for k, v in report.items() if not k.startswith("_")}
+
+
+def plot_gap(report: dict, path) -> None:
+    """Measured against simulated before and after each step (first trace per row), and the
+    gap per step against the noise floor."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    traces = report["_traces"]
+    final = report["_model"]
+    base = Model(final.cfg, {k: v for k, v in final.effects.items()
+                             if k not in report["added"]}, final.mu, final.step,
+                 final.defaults)
+    n = min(len(traces), 3)
+    fig, axes = plt.subplots(n + 1, 2, figsize=(11, 3 * (n + 1)), squeeze=False)
+    for row, tr in enumerate(traces[:n]):
+        for col, (name, measured, unit) in enumerate((("torque", tr.torque, "N m"),
+                                                      ("temperature", tr.temperature, "degC"))):
+            ax = axes[row, col]
+            ax.plot(tr.time, measured, ".", ms=2, color="k", label="measured")
+            for label, model, style in (("before", base, "--"), ("after", final, "-")):
+                t, M, T = model.run(tr)
+                ax.plot(t, M if col == 0 else T, style, label=f"simulated, {label}")
+            ax.set(xlabel="time [s]", ylabel=f"{name} [{unit}]", title=tr.id)
+            ax.legend(fontsize=7)
+    ax = axes[n, 0]
+    gaps = [report["gap_initial"]] + [s["gap_after"] for s in report["steps"]]
+    labels = ["baseline"] + [f"+ {s['effect']}" for s in report["steps"]]
+    ax.plot(range(len(gaps)), gaps, "o-", label="gap")
+    ax.axhline(report["noise_floor"], color="r", ls="--", label="noise floor")
+    ax.set_xticks(range(len(gaps)), labels, rotation=15, fontsize=8)
+    ax.set(ylabel="gap [-]", yscale="log",
+           title="unexplained" if report["unexplained"] else "explained to the noise")
+    ax.legend(fontsize=8)
+    axes[n, 1].axis("off")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def friction_gap(datasets: list[xr.Dataset], progress=print) -> dict:
+    """The same mechanism on a pooled Eq. 7.1 fit: do the residuals against sweeps at several
+    pressures call for ``load_dependent_friction``? BIC on the effective sample size and a
+    hold-out by pressure (fit on all but one pressure, score on it)."""
+    from .friction import fit_load_exponent, fit_surface, flooded_samples
+    from .run import pressure_levels
+
+    s = flooded_samples(datasets)
+    levels = pressure_levels(s.sources)
+    if len(levels) < 2:
+        raise CalibrationError("friction gap needs sweeps at two or more pressures")
+    p_ref = float(np.median(levels))
+    pooled = fit_surface(s)
+    r0 = pooled.residual
+    rho = float(np.clip(np.corrcoef(r0[:-1], r0[1:])[0, 1], 0, 0.999))
+    n_eff = r0.size * (1 - rho) / (1 + rho)
+    n, n_err = fit_load_exponent(s, pooled, p_ref)
+    from simulate.friction_eval import friction_surface
+
+    def rms_with(a, exponent, sel):
+        model = friction_surface(s.v[sel], s.T[sel], a) * (s.p[sel] / p_ref) ** -exponent
+        return float(np.sqrt(np.mean((model - s.mu[sel]) ** 2)))
+
+    everything = np.ones(s.v.size, bool)
+    rms0 = rms_with(pooled.a, 0.0, everything)
+    # the joint fit's surface: refit with the exponent fixed at n
+    scaled = flooded_samples(datasets)
+    scaled.mu = s.mu * (s.p / p_ref) ** n
+    rms1 = rms_with(fit_surface(scaled).a, n, everything)
+    d_bic = n_eff * np.log(rms0**2 / rms1**2) - np.log(n_eff)
+    hold_base, hold_cand = [], []
+    for level in levels:
+        test = np.abs(s.p - level) < 0.1 * level
+        sub = flooded_samples([d for d in s.sources
+                               if abs(np.median(d["nominal_pressure"].values) - level)
+                               > 0.1 * level])
+        base = fit_surface(sub)
+        n_sub, _ = fit_load_exponent(sub, base, p_ref)
+        sub_scaled = flooded_samples(sub.sources)
+        sub_scaled.mu = sub.mu * (sub.p / p_ref) ** n_sub
+        hold_base.append(rms_with(base.a, 0.0, test))
+        hold_cand.append(rms_with(fit_surface(sub_scaled).a, n_sub, test))
+    hold = 1 - np.mean(hold_cand) / np.mean(hold_base)
+    floor = float(np.std(np.diff(r0)) / np.sqrt(2))
+    added = d_bic > BIC_MIN and hold >= HOLDOUT_MIN
+    progress(f"  load_dependent_friction: n = {n:.4f} +- {n_err:.1g}, rms {rms0:.2e} -> "
+             f"{rms1:.2e}, dBIC {d_bic:.0f} (rho {rho:.2f}), hold-out improvement "
+             f"{100 * hold:.0f} %")
+    return {"metric": "rms of mu residual (pooled Eq. 7.1 fit)", "gap_initial": rms0,
+            "gap_final": rms1 if added else rms0, "noise_floor": floor,
+            "added": ["load_dependent_friction"] if added else [],
+            "not_identifiable": [], "rejected": [] if added else ["load_dependent_friction"],
+            "steps": [{"effect": "load_dependent_friction", "gap_before": rms0,
+                       "gap_after": rms1, "where": [{"pressures": levels}],
+                       "parameters": {"n": n, "n_stderr": n_err, "p_ref": p_ref},
+                       "delta_bic": float(d_bic), "holdout_improvement": float(hold)}]
+            if added else [],
+            "unexplained": bool((rms1 if added else rms0) > UNEXPLAINED * floor)}

@@ -1,3 +1,4 @@
+import json
 import re
 from pathlib import Path
 
@@ -35,15 +36,29 @@ def test_ingest_reports_noop(cli, data, tmp_path):
     assert code == 0 and "already in the store, unchanged" in out
 
 
-def test_demo_ingests_every_shipped_file(cli, tmp_path, manifest):
+def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest):
     code, out, err = cli("demo", "--out", tmp_path / "demo", "--quiet")
     assert code == 0, err
     assert f"ingested {len(manifest)} shipped files" in out
     assert re.search(r"80 datasets: 3 compression, 12 permeability, 24 pin_on_disc, "
                      r"38 rig_trace, 3 topography", out)
-    # a second demo replaces its own store
-    code, out, _ = cli("demo", "--out", tmp_path / "demo", "--quiet")
-    assert code == 0 and "80 datasets" in out
+    assert out.count("friction_surface ") == 24 and out.count("friction_matrix ") == 6
+    assert "validation, rig preset vs" in out
+    # the worked example: paper A's model names the axial heat loss first
+    report = json.loads((tmp_path / "demo" / "gap.json").read_text())
+    assert report["added"][0] == "axial_heat_loss"
+    assert report["gap_final"] < 0.1 * report["gap_initial"]
+    assert (tmp_path / "demo" / "figures" / "gap.png").exists()
+
+
+def test_fresh_store_replaces_an_earlier_demo_store(tmp_path, data):
+    from wetclutch.demo import fresh_store
+
+    store = fresh_store(tmp_path)
+    store.ingest("rig_trace", data / "rig_trace.csv", material="m", fluid="f")
+    assert (tmp_path / "store" / "catalog.sqlite").exists()
+    fresh_store(tmp_path)
+    assert not (tmp_path / "store").exists()  # replaced: the next ingest starts empty
 
 
 def test_demo_refuses_to_delete_a_foreign_folder(cli, tmp_path):

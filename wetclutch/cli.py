@@ -248,6 +248,54 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+def cmd_gap(args) -> int:
+    import xarray as xr
+
+    from calibration.gap import close_the_gap, plot_gap, report_json
+    from simulate import config as clutch
+    from simulate.effects import EFFECTS, parse_effects
+    from simulate.friction_eval import Friction
+
+    if args.trace and not args.store:
+        raise InputError("--trace needs --store")
+    if args.store and not args.trace:
+        raise InputError("--store needs one or more --trace ID")
+    traces = ([Store(args.store).open(t) for t in args.trace] if args.trace
+              else [read("rig_trace", path) for path in args.measured])
+    if not traces:
+        raise InputError("give MEASURED.nc files or --store DIR --trace ID ...")
+    for ds, name in zip(traces, args.trace or args.measured, strict=True):
+        t = ds["time"].values
+        if t.size < 10 or t[-1] - t[0] <= 0:
+            raise InputError("no time overlap to compare over (fewer than 10 samples)",
+                             file=str(name))
+    cfg = clutch.preset(args.preset)
+    baseline = parse_effects(args.effects) if args.effects is not None else None
+    candidates = None
+    if args.candidates:
+        candidates = [c.strip() for c in args.candidates.split(",") if c.strip()]
+        unknown = [c for c in candidates if c not in EFFECTS]
+        if unknown:
+            raise InputError(f"unknown effect {unknown[0]!r}; effects: {', '.join(EFFECTS)}")
+    try:
+        friction = xr.load_dataset(args.friction)
+    except (OSError, ValueError) as err:
+        raise InputError(f"cannot read the friction dataset ({err})", file=args.friction
+                         ) from None
+    report = close_the_gap(cfg, traces, Friction(friction), baseline=baseline,
+                           candidates=candidates,
+                           progress=(lambda _: None) if args.quiet else print)
+    Path(args.json).write_text(json.dumps(report_json(report), indent=2))
+    print(f"gap {report['gap_initial']:.4f} -> {report['gap_final']:.4f} (noise floor "
+          f"{report['noise_floor']:.4f}); added: {', '.join(report['added']) or 'nothing'}; "
+          f"not identifiable: {', '.join(report['not_identifiable']) or 'none'}; "
+          f"{'UNEXPLAINED' if report['unexplained'] else 'explained'}; wrote {args.json}")
+    if args.plot:
+        plot_gap(report, args.plot)
+        print(f"wrote {args.plot}")
+    return 0
+
+
 def cmd_demo(args) -> int:
     from .demo import DATASETS, run_demo
 
@@ -330,6 +378,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="RESULT.nc")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("gap", help="find the physical effect the model misses on rig traces")
+    p.add_argument("measured", nargs="*", metavar="MEASURED.nc", help="rig traces (netCDF)")
+    p.add_argument("--store", metavar="DIR")
+    p.add_argument("--trace", action="append", metavar="ID", help="a stored rig trace "
+                   "(repeatable)")
+    p.add_argument("--friction", required=True, metavar="FITTED.nc")
+    p.add_argument("--preset", default="rig")
+    p.add_argument("--effects", metavar="a,b,...", help="the baseline's effects (default: the "
+                   "preset's)")
+    p.add_argument("--candidates", metavar="a,b,...", help="effects the workflow may add "
+                   "(default: every library effect not in the baseline)")
+    p.add_argument("--json", required=True, metavar="OUT.json")
+    p.add_argument("--plot", metavar="OUT.png")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_gap)
 
     p = sub.add_parser("catalog", help="list the datasets of a store")
     p.add_argument("--store", required=True, metavar="DIR")

@@ -1,6 +1,7 @@
 """``wetclutch demo``: the whole pipeline on the shipped datasets (``datasets/manifest.json``).
 
-Today the pipeline is ingest, catalog and friction calibration; later steps join as they land.
+Ingest and catalog, calibration of every pair and material, a validation simulation against a
+rig trace, and the worked example of the gap workflow.
 """
 
 from __future__ import annotations
@@ -64,7 +65,65 @@ def run_demo(out: Path, *, datasets: Path = DATASETS, quiet: bool = False) -> in
     _print_catalog(store.records(), as_json=False)
     print()
     calibrate_shipped(store, out, quiet=quiet)
+    print()
+    close_the_gap_example(store, out, quiet=quiet)
     return 0
+
+
+def _pooled_surface(store: Store, material: str, fluid: str):
+    rec = next(r for r in store.records(kind="friction_surface", material=material, fluid=fluid)
+               if r.conditions.get("pressure") == "pooled")
+    return store.open(rec.id)
+
+
+def close_the_gap_example(store: Store, out: Path, *, quiet: bool = False,
+                          material: str = "bronze_normal", fluid: str = "lsc_fluid") -> None:
+    """One validation simulation against a rig trace, and the worked example of the gap
+    workflow: paper A's model against the single-pair rig traces."""
+    import json
+    import warnings
+
+    from calibration.gap import close_the_gap, friction_gap, plot_gap, report_json
+    from simulate.config import preset
+    from simulate.duty import for_trace, from_trace, trace_duty_name
+    from simulate.friction_eval import Friction, FrictionRangeWarning
+    from simulate.plots import plot_result
+    from simulate.run import run
+
+    friction = _pooled_surface(store, material, fluid)
+    traces = [ds for ds in store.open_all(kind="rig_trace", material=material, fluid=fluid)
+              if trace_duty_name(ds) != "paper_e"]
+    trace = next(t for t in traces if trace_duty_name(t) == "case1"
+                 and abs(float(t["axial_force"].mean()) - 10300) < 200)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FrictionRangeWarning)
+        ds = run(for_trace(preset("rig"), trace), from_trace(trace), friction)
+    dM = np.interp(trace["time"].values, ds["time"].values, ds["torque"].values) - \
+        trace["torque"].values
+    dT = np.interp(trace["time"].values, ds["time"].values, ds["temperature"].values) - \
+        trace["temperature"].values
+    figure = plot_result(ds, out / "figures" / "validation_case1_10.3kN.png", trace)
+    print(f"validation, rig preset vs {trace.attrs['store_id']} (Case 1, 10.3 kN): torque rms "
+          f"{np.sqrt(np.mean(dM**2)):.2f} N m, thermocouple rms {np.sqrt(np.mean(dT**2)):.2f} K;"
+          f" figure {figure}")
+    print(f"\nclosing the gap: paper A's model (paper_a) against the {len(traces)} single-pair "
+          f"rig traces of {material}/{fluid}")
+    report = close_the_gap(preset("paper_a"), traces, Friction(friction),
+                           progress=(lambda _: None) if quiet else print)
+    (out / "gap.json").write_text(json.dumps(report_json(report), indent=2))
+    plot_gap(report, out / "figures" / "gap.png")
+    for step in report["steps"]:
+        print(f"  added {step['effect']} {step['parameters']}: gap {step['gap_before']:.4f} -> "
+              f"{step['gap_after']:.4f}")
+    print(f"  gap {report['gap_initial']:.4f} -> {report['gap_final']:.4f}, noise floor "
+          f"{report['noise_floor']:.4f}; {'unexplained' if report['unexplained'] else 'explained'}"
+          f"; {out / 'gap.json'}, {out / 'figures' / 'gap.png'}")
+    pod = [d for d in store.open_all(kind="pin_on_disc", material=material, fluid=fluid)
+           if d.attrs.get("lubrication") == "flooded"]
+    fr = friction_gap(pod, progress=(lambda _: None) if quiet else print)
+    print(f"  pin-on-disc sweeps at {len(pod)} pressures: added "
+          f"{', '.join(fr['added']) or 'nothing'} (rms {fr['gap_initial']:.2e} -> "
+          f"{fr['gap_final']:.2e}, noise {fr['noise_floor']:.2e})")
 
 
 def calibrate_shipped(store: Store, out: Path, *, quiet: bool = False) -> None:
