@@ -1,0 +1,177 @@
+"""The gap workflow on traces in which an effect is hidden.
+
+Traces come from the model (rig preset, the shipped friction truth) with the generator's sensor
+noise and thermocouple lag (datasets/generate.py ``rig_readings``); the set has Case 1 and
+Case 2 at several forces and start temperatures. The baseline is the truth minus what is hidden,
+and carries the generator's lag unless the lag is what is hidden.
+"""
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import generate
+from calibration.gap import Model, close_the_gap, friction_gap, prepare, trace_gap
+from simulate.config import preset
+from simulate.duty import case1, case2
+
+DUTIES = (case1(10300, 77), case2(15000, 85), case1(25300, 77), case2(25300, 75))
+LAG = generate.RIG["thermocouple_lag"]
+
+
+def mu(v, T, p):
+    return generate.friction_truth(v, T, p, "lsc_fluid", "bronze_normal")
+
+
+def as_dataset(r):
+    var = {"units": "1", "long_name": "x"}
+    return xr.Dataset({k: ("time", r[k], var) for k in ("slip_speed", "axial_force", "torque",
+                                                         "temperature")},
+                      coords={"time": ("time", r["time"], var)},
+                      attrs={"thermocouple_radius": r["thermocouple_radius"],
+                             "thermocouple_depth": r["thermocouple_depth"], "interfaces": 1})
+
+
+def traces_with(truth_effects, lag=LAG, friction=mu, seed=0):
+    rng = np.random.default_rng(seed)
+    out = []
+    for duty in DUTIES:
+        if friction is mu:
+            r = generate.rig_readings(rng, duty, "bronze_normal", "lsc_fluid",
+                                      effects=truth_effects, lag=lag)
+        else:
+            r = _readings_with(rng, duty, truth_effects, lag, friction)
+        out.append(as_dataset(r))
+    return out
+
+
+def _readings_with(rng, duty, effects, lag, friction):
+    """Like generate.rig_readings, with a friction of its own (for an effect outside the
+    library)."""
+    from simulate.thermal_axisym import simulate
+
+    cfg = preset("rig").with_effects({**effects, "thermocouple_lag": {"tau": lag}})
+    r = simulate(cfg, duty, friction(), dt=0.1)
+    s, n = r.series, r.time.size
+    return {"time": r.time, "slip_speed": s["slip_speed"],
+            "axial_force": s["axial_force"] + rng.normal(0, 20.0, n),
+            "torque": s["torque"] + rng.normal(0, generate.RIG["torque_noise"], n),
+            "temperature": np.round((s["temperature"] + rng.normal(
+                0, generate.RIG["temperature_noise"], n)) / 0.1) * 0.1,
+            "thermocouple_radius": cfg.thermocouple_radius,
+            "thermocouple_depth": cfg.thermocouple_depth, "interfaces": 1}
+
+
+RIG = preset("rig").effects
+P_REF = float(np.median([d.axial_force[0] for d in DUTIES])) / preset("rig").net_area
+HIDDEN = {
+    "axial_heat_loss": RIG["axial_heat_loss"],
+    "interface_cooling_flow": {"e": 0.5},
+    "sump_heating": {"V_sump": 1e-4},
+    "temperature_dependent_friction": {},
+    "load_dependent_friction": {"n": 0.15, "p_ref": P_REF},
+    "hydrodynamic_torque": {"h_film": 1e-5},
+    "thermocouple_lag": {"tau": 1.0},
+}
+
+
+def true_contribution(truth, baseline, traces):
+    """The gap between the truth and the baseline, noise-free, on the measured ranges."""
+    prepared = prepare(traces)
+    g = []
+    for tr in prepared:
+        t, M1, T1 = Model(preset("rig"), truth, mu).run(tr)
+        _, M0, T0 = Model(preset("rig"), baseline, mu).run(tr)
+        g.append(trace_gap(np.interp(tr.time, t, M1 - M0), np.interp(tr.time, t, T1 - T0), tr))
+    return float(np.sqrt(np.mean(np.square(g))))
+
+
+@pytest.mark.parametrize("hidden", sorted(HIDDEN))
+def test_a_hidden_effect_is_named_when_it_shows(hidden):
+    base_effects = {k: v for k, v in RIG.items() if k != hidden}
+    truth = {**base_effects, hidden: HIDDEN[hidden]}
+    lag = 1.0 if hidden == "thermocouple_lag" else LAG
+    if hidden != "thermocouple_lag":
+        truth = {**truth, "thermocouple_lag": {"tau": LAG}}
+        base_effects = {**base_effects, "thermocouple_lag": {"tau": LAG}}
+    traces = traces_with({k: v for k, v in truth.items() if k != "thermocouple_lag"}, lag=lag)
+    report = close_the_gap(preset("rig"), traces, mu, baseline=base_effects,
+                           progress=lambda _: None)
+    contribution = true_contribution(truth, base_effects, traces)
+    floor = report["noise_floor"]
+    if contribution > 3 * floor:
+        assert report["added"] and report["added"][0] == hidden, report["added"]
+        assert report["gap_final"] - floor <= 0.5 * (report["gap_initial"] - floor)
+        assert not report["unexplained"]
+    elif contribution < floor:
+        assert hidden not in report["added"]
+        assert hidden in report["not_identifiable"] + report["rejected"]
+    # the report is the DESIGN.md contract
+    for key in ("metric", "gap_initial", "gap_final", "noise_floor", "added",
+                "not_identifiable", "steps", "unexplained"):
+        assert key in report
+
+
+def test_hydrodynamic_torque_of_a_10_um_film_is_below_the_noise():
+    base_effects = {**RIG, "thermocouple_lag": {"tau": LAG}}
+    truth = {**base_effects, "hydrodynamic_torque": {"h_film": 1e-5}}
+    traces = traces_with(truth, lag=LAG)
+    assert true_contribution(truth, base_effects, traces) < close_the_gap(
+        preset("rig"), traces, mu, baseline=base_effects, candidates=["hydrodynamic_torque"],
+        progress=lambda _: None)["noise_floor"]
+
+
+def test_axial_heat_loss_and_thermocouple_lag_hidden_together_are_both_found():
+    truth = dict(RIG)
+    baseline = {k: v for k, v in RIG.items() if k != "axial_heat_loss"}
+    traces = traces_with(truth, lag=1.0)
+    report = close_the_gap(preset("rig"), traces, mu, baseline=baseline,
+                           progress=lambda _: None)
+    assert set(report["added"][:2]) == {"axial_heat_loss", "thermocouple_lag"}
+    step = {s["effect"]: s["parameters"] for s in report["steps"]}
+    assert step["axial_heat_loss"]["alpha_z"] == pytest.approx(2500, rel=0.1)
+    assert step["thermocouple_lag"]["tau"] == pytest.approx(1.0, rel=0.2)
+    assert not report["unexplained"]
+
+
+def test_nothing_hidden_nothing_added():
+    baseline = {**RIG, "thermocouple_lag": {"tau": LAG}}
+    report = close_the_gap(preset("rig"), traces_with(RIG), mu, baseline=baseline,
+                           progress=lambda _: None)
+    assert report["added"] == [] and report["unexplained"] is False
+    assert report["gap_final"] < 2 * report["noise_floor"]
+
+
+def test_an_effect_outside_the_library_is_left_unexplained():
+    """A slow friction drift (additive depletion: -10 % over 30 s) is no library effect."""
+    def drifting():
+        calls = {"n": 0}
+
+        def friction(v, T, p):
+            t = 0.1 * calls["n"]
+            calls["n"] += 1
+            return mu(v, T, p) * (1 - 0.1 * t / 30.0)
+        return friction
+
+    baseline = {**RIG, "thermocouple_lag": {"tau": LAG}}
+    traces = traces_with(RIG, friction=drifting)
+    report = close_the_gap(preset("rig"), traces, mu, baseline=baseline,
+                           progress=lambda _: None)
+    assert report["unexplained"] is True
+    for step in report["steps"]:  # nothing claimed that closes it
+        assert step["gap_after"] > 2 * report["noise_floor"]
+
+
+def test_pin_on_disc_sweeps_reveal_load_dependent_friction(manifest):
+    import wcdata
+
+    from .conftest import DATASETS
+
+    datasets = [wcdata.read("pin_on_disc", DATASETS / e["path"]) for e in manifest
+                if e["kind"] == "pin_on_disc" and e["material"] == "bronze_normal"
+                and e["fluid"] == "lsc_fluid"]
+    report = friction_gap(datasets, progress=lambda _: None)
+    assert report["added"] == ["load_dependent_friction"]
+    n = report["steps"][0]["parameters"]
+    assert abs(n["n"] - generate.LOAD_EXPONENT_N) < 3 * n["n_stderr"]
+    assert report["gap_final"] == pytest.approx(report["noise_floor"], rel=0.1)
