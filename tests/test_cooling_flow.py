@@ -2,12 +2,13 @@
 
 import numpy as np
 import pytest
-import xarray as xr
 
 import generate
 from calibration.cooling_flow import fit_cooling_flow
 from simulate.config import preset
 from simulate.duty import case1, case2
+
+from .conftest import trace_dataset
 
 
 def truth_mu(v, T, p):
@@ -17,13 +18,8 @@ def truth_mu(v, T, p):
 def trace(rng, duty, e_true):
     effects = {**preset("rig").effects,
                "interface_cooling_flow": {"e": e_true}}
-    r = generate.rig_readings(rng, duty, "bronze_normal", "lsc_fluid", effects=effects)
-    var = {"units": "1", "long_name": "x"}
-    return xr.Dataset({k: ("time", r[k], var) for k in ("slip_speed", "axial_force", "torque",
-                                                         "temperature")},
-                      coords={"time": ("time", r["time"], var)},
-                      attrs={"thermocouple_radius": r["thermocouple_radius"],
-                             "thermocouple_depth": r["thermocouple_depth"], "interfaces": 1})
+    return trace_dataset(generate.rig_readings(rng, duty, "bronze_normal", "lsc_fluid",
+                                               effects=effects))
 
 
 def test_cooling_flow_constant_recovered_and_judged_identifiable():

@@ -8,12 +8,13 @@ and carries the generator's lag unless the lag is what is hidden.
 
 import numpy as np
 import pytest
-import xarray as xr
 
 import generate
 from calibration.gap import Model, close_the_gap, friction_gap, prepare, trace_gap
 from simulate.config import preset
 from simulate.duty import case1, case2
+
+from .conftest import trace_dataset
 
 DUTIES = (case1(10300, 77), case2(15000, 85), case1(25300, 77), case2(25300, 75))
 LAG = generate.RIG["thermocouple_lag"]
@@ -21,15 +22,6 @@ LAG = generate.RIG["thermocouple_lag"]
 
 def mu(v, T, p):
     return generate.friction_truth(v, T, p, "lsc_fluid", "bronze_normal")
-
-
-def as_dataset(r):
-    var = {"units": "1", "long_name": "x"}
-    return xr.Dataset({k: ("time", r[k], var) for k in ("slip_speed", "axial_force", "torque",
-                                                         "temperature")},
-                      coords={"time": ("time", r["time"], var)},
-                      attrs={"thermocouple_radius": r["thermocouple_radius"],
-                             "thermocouple_depth": r["thermocouple_depth"], "interfaces": 1})
 
 
 def traces_with(truth_effects, lag=LAG, friction=mu, seed=0):
@@ -41,7 +33,7 @@ def traces_with(truth_effects, lag=LAG, friction=mu, seed=0):
                                       effects=truth_effects, lag=lag)
         else:
             r = _readings_with(rng, duty, truth_effects, lag, friction)
-        out.append(as_dataset(r))
+        out.append(trace_dataset(r))
     return out
 
 
