@@ -91,7 +91,13 @@ class Material:
 @dataclass(frozen=True)
 class Fluid:
     """Lubricant: density rho(T) = rho_40 (1 - expansion (T - 40)), viscosity
-    eta(T) = eta_40 exp(-viscosity_beta (T - 40)) (Reynolds' exponential law)."""
+    eta(T) = eta_40 exp(-viscosity_beta (T - 40)) (Reynolds' exponential law).
+
+    The thesis gives eta only at 40 degC (0.0296 Pa s, Table 6.1) and rho 855-868 kg/m3 with
+    expansion 6.5e-4 1/K. eta_40 / rho_40 = 34.6 cSt is an ISO VG 32 oil; such oils have about
+    5.9 cSt at 100 degC, so viscosity_beta = ln(34.6 / 5.9) / 60 K = 0.0295 1/K (an assumption
+    of this toolkit, not a thesis value; 20 % on beta moves eta at 100 degC by about 35 %).
+    """
 
     rho_40: float
     cp: float

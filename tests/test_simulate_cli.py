@@ -107,3 +107,30 @@ def test_duty_from_a_stored_trace(cli, friction_file, tmp_path, data):
     assert ds.attrs["start_temperature"] == duty.start_temperature == 77.0
     assert float(ds["axial_force"].max()) == pytest.approx(10300.0)
     np.testing.assert_allclose(ds["time"].values[-1], trace["time"].values[-1])
+
+
+def test_clutch_from_a_toml_file(cli, friction_file, tmp_path):
+    from simulate.config import PRESETS
+
+    raw = PRESETS["rig"]
+    lines = []
+    for section, body in raw.items():
+        flat = {k: v for k, v in body.items() if not isinstance(v, dict)}
+        lines.append(f"[{section}]")
+        lines += [f"{k} = {v!r}".replace("'", '"') for k, v in flat.items()]
+        for sub, inner in ((k, v) for k, v in body.items() if isinstance(v, dict)):
+            lines.append(f"[{section}.{sub}]")
+            lines += [f"{k} = {v!r}" for k, v in inner.items() if not isinstance(v, dict)]
+    toml = tmp_path / "clutch.toml"
+    text = "\n".join(lines).replace("lining = 0.00056", "lining = -0.00056")
+    toml.write_text(text)
+    code, _, err = cli("simulate", "--preset", toml, "--duty", "case1", "--force", "1e4",
+                       "--start-temperature", "70", "--friction", friction_file, "--out",
+                       tmp_path / "R.nc")
+    assert code == 2 and "'geometry.thickness.lining' must be positive" in err
+    toml.write_text(text.replace("lining = -0.00056", "lining = 0.00056"))
+    code, out, err = cli("simulate", "--preset", toml, "--duty", "case1", "--force", "1e4",
+                         "--start-temperature", "70", "--friction", friction_file, "--out",
+                         tmp_path / "R.nc", "--quiet")
+    assert code == 0, err
+    assert xr.load_dataset(tmp_path / "R.nc").attrs["preset"] == "clutch"

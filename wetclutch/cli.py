@@ -186,7 +186,7 @@ def cmd_simulate(args) -> int:
     if args.model != "axisym":
         raise InputError("the sector3d model is not in this version of wetclutch; use "
                          "--model axisym")
-    cfg = clutch.preset(args.preset)
+    cfg = clutch.load(args.preset) if args.preset.endswith(".toml") else clutch.preset(args.preset)
     if args.effects is not None:
         cfg = cfg.with_effects(parse_effects(args.effects))
     try:
@@ -358,7 +358,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="simulate a duty cycle with a fitted friction dataset")
     p.add_argument("--model", default="axisym", choices=["axisym", "sector3d"])
     p.add_argument("--preset", default="rig", help="clutch preset (default: %(default)s; "
-                   "rig, paper_a, paper_e)")
+                   "rig, paper_a, paper_e) or a CLUTCH.toml with the presets' keys")
     p.add_argument("--friction", required=True, metavar="FITTED.nc",
                    help="a friction_surface or friction_matrix dataset")
     p.add_argument("--duty", metavar="FILE|case1|case2",
