@@ -33,23 +33,12 @@ def mu(v, T, p):
     return generate.friction_truth(v, T, p, "lsc_fluid", "bronze_normal")
 
 
-def dataset(r):
-    import xarray as xr
-
-    var = {"units": "1", "long_name": "x"}
-    return xr.Dataset({k: ("time", r[k], var) for k in ("slip_speed", "axial_force", "torque",
-                                                         "temperature")},
-                      coords={"time": ("time", r["time"], var)},
-                      attrs={"thermocouple_radius": r["thermocouple_radius"],
-                             "thermocouple_depth": r["thermocouple_depth"], "interfaces": 1})
-
-
 def scenario(hidden, seed):
     lag = 1.0 if hidden == "thermocouple_lag" else generate.RIG["thermocouple_lag"]
     base = {k: v for k, v in RIG.items() if k != hidden}
     truth = {**base, hidden: HIDDEN[hidden]} if hidden != "thermocouple_lag" else dict(base)
     rng = np.random.default_rng(seed)
-    traces = [dataset(generate.rig_readings(rng, d, "bronze_normal", "lsc_fluid",
+    traces = [generate.rig_dataset(generate.rig_readings(rng, d, "bronze_normal", "lsc_fluid",
                                             effects=truth, lag=lag)) for d in DUTIES]
     if hidden != "thermocouple_lag":
         base = {**base, "thermocouple_lag": {"tau": lag}}

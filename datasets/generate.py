@@ -462,6 +462,19 @@ def rig_readings(rng, duty, material: str, fluid: str, preset: str = "rig",
             "effects": sorted(chosen)}
 
 
+def rig_dataset(readings: dict):
+    """``rig_readings`` as a minimal in-memory rig-trace dataset (for tests and benchmarks)."""
+    import xarray as xr
+
+    var = {"units": "1", "long_name": "x"}
+    return xr.Dataset({k: ("time", readings[k], var) for k in ("slip_speed", "axial_force",
+                                                                "torque", "temperature")},
+                      coords={"time": ("time", readings["time"], var)},
+                      attrs={"thermocouple_radius": readings["thermocouple_radius"],
+                             "thermocouple_depth": readings["thermocouple_depth"],
+                             "interfaces": readings["interfaces"]})
+
+
 def write_rig_trace(raw: Path, rng, material: str, fluid: str, duty, preset: str) -> dict:
     r = rig_readings(rng, duty, material, fluid, preset)
     kn = r["axial_force"].mean() / 1e3

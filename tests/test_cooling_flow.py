@@ -8,8 +8,6 @@ from calibration.cooling_flow import fit_cooling_flow
 from simulate.config import preset
 from simulate.duty import case1, case2
 
-from .conftest import trace_dataset
-
 
 def truth_mu(v, T, p):
     return generate.friction_truth(v, T, p, "lsc_fluid", "bronze_normal")
@@ -18,7 +16,7 @@ def truth_mu(v, T, p):
 def trace(rng, duty, e_true):
     effects = {**preset("rig").effects,
                "interface_cooling_flow": {"e": e_true}}
-    return trace_dataset(generate.rig_readings(rng, duty, "bronze_normal", "lsc_fluid",
+    return generate.rig_dataset(generate.rig_readings(rng, duty, "bronze_normal", "lsc_fluid",
                                                effects=effects))
 
 

@@ -14,8 +14,6 @@ from calibration.gap import Model, close_the_gap, friction_gap, prepare, trace_g
 from simulate.config import preset
 from simulate.duty import case1, case2
 
-from .conftest import trace_dataset
-
 DUTIES = (case1(10300, 77), case2(15000, 85), case1(25300, 77), case2(25300, 75))
 LAG = generate.RIG["thermocouple_lag"]
 
@@ -33,7 +31,7 @@ def traces_with(truth_effects, lag=LAG, friction=mu, seed=0):
                                       effects=truth_effects, lag=lag)
         else:
             r = _readings_with(rng, duty, truth_effects, lag, friction)
-        out.append(trace_dataset(r))
+        out.append(generate.rig_dataset(r))
     return out
 
 
@@ -51,7 +49,7 @@ def _readings_with(rng, duty, effects, lag, friction):
             "temperature": np.round((s["temperature"] + rng.normal(
                 0, generate.RIG["temperature_noise"], n)) / 0.1) * 0.1,
             "thermocouple_radius": cfg.thermocouple_radius,
-            "thermocouple_depth": cfg.thermocouple_depth, "interfaces": 1}
+            "thermocouple_depth": cfg.thermocouple_depth, "interfaces": cfg.interfaces}
 
 
 RIG = preset("rig").effects
