@@ -45,10 +45,15 @@ def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest):
     assert out.count("friction_surface ") == 24 and out.count("friction_matrix ") == 6
     assert "validation, rig preset vs" in out
     # the worked example: paper A's model names the axial heat loss first
-    report = json.loads((tmp_path / "demo" / "gap.json").read_text())
+    report = json.loads((tmp_path / "demo" / "reports" / "gap_bronze_normal_lsc_fluid.json")
+                        .read_text())
     assert report["added"][0] == "axial_heat_loss"
     assert report["gap_final"] < 0.1 * report["gap_initial"]
     assert (tmp_path / "demo" / "figures" / "gap.png").exists()
+    # it ends with a report per shipped pair and the index
+    reports = tmp_path / "demo" / "reports"
+    assert len(list(reports.glob("report_*.html"))) == 6
+    assert "the paper_a model misses axial_heat_loss" in (reports / "index.html").read_text()
 
 
 def test_fresh_store_replaces_an_earlier_demo_store(tmp_path, data):

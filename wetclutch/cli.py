@@ -296,6 +296,23 @@ def cmd_gap(args) -> int:
     return 0
 
 
+def cmd_report(args) -> int:
+    from .reports import ReportError, render, render_all
+
+    try:
+        if args.all:
+            render_all(args.store, args.out, progress=(lambda _: None) if args.quiet else print)
+        else:
+            if not (args.material and args.fluid):
+                raise InputError("give --material and --fluid, or --all")
+            r = render(args.store, args.material, args.fluid, args.out)
+            print(f"report {args.material}/{args.fluid}: {r['html']} ({r['seconds']:.1f} s)")
+    except ReportError as err:
+        print(f"wetclutch report: {err}", file=sys.stderr)
+        return EXIT_BUG
+    return 0
+
+
 def cmd_demo(args) -> int:
     from .demo import DATASETS, run_demo
 
@@ -394,6 +411,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="OUT.png")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_gap)
+
+    p = sub.add_parser("report", help="render the report of a material/fluid pair (papermill)")
+    p.add_argument("--store", required=True, metavar="DIR")
+    p.add_argument("--material")
+    p.add_argument("--fluid")
+    p.add_argument("--all", action="store_true", help="every pair in the store, and index.html")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_report)
 
     p = sub.add_parser("catalog", help="list the datasets of a store")
     p.add_argument("--store", required=True, metavar="DIR")

@@ -67,6 +67,10 @@ def run_demo(out: Path, *, datasets: Path = DATASETS, quiet: bool = False) -> in
     calibrate_shipped(store, out, quiet=quiet)
     print()
     close_the_gap_example(store, out, quiet=quiet)
+    print()
+    from .reports import render_all
+
+    render_all(store.root, out / "reports")
     return 0
 
 
@@ -110,14 +114,16 @@ def close_the_gap_example(store: Store, out: Path, *, quiet: bool = False,
           f"rig traces of {material}/{fluid}")
     report = close_the_gap(preset("paper_a"), traces, Friction(friction),
                            progress=(lambda _: None) if quiet else print)
-    (out / "gap.json").write_text(json.dumps(report_json(report), indent=2))
+    gap_json = out / "reports" / f"gap_{material}_{fluid}.json"
+    gap_json.parent.mkdir(parents=True, exist_ok=True)
+    gap_json.write_text(json.dumps(report_json(report), indent=2))
     plot_gap(report, out / "figures" / "gap.png")
     for step in report["steps"]:
         print(f"  added {step['effect']} {step['parameters']}: gap {step['gap_before']:.4f} -> "
               f"{step['gap_after']:.4f}")
     print(f"  gap {report['gap_initial']:.4f} -> {report['gap_final']:.4f}, noise floor "
           f"{report['noise_floor']:.4f}; {'unexplained' if report['unexplained'] else 'explained'}"
-          f"; {out / 'gap.json'}, {out / 'figures' / 'gap.png'}")
+          f"; {gap_json}, {out / 'figures' / 'gap.png'}")
     pod = [d for d in store.open_all(kind="pin_on_disc", material=material, fluid=fluid)
            if d.attrs.get("lubrication") == "flooded"]
     fr = friction_gap(pod, progress=(lambda _: None) if quiet else print)

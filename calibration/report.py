@@ -1,0 +1,357 @@
+"""The sections of a material/fluid report, called from ``notebooks/calibration_report.ipynb``.
+
+Each section reads what the store holds for the pair (the fitted datasets the calibration
+stored, the lab datasets, the rig traces), shows it as figures and tables, and says so where the
+data does not exist. The key numbers go to a JSON sidecar beside the report.
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import xarray as xr
+
+from simulate.friction_eval import SURFACE_PARAMS, Friction, FrictionRangeWarning
+from wcdata.store import Store
+
+
+def _md(text: str) -> None:
+    from IPython.display import Markdown, display
+
+    display(Markdown(text))
+
+
+def _table(rows: list[list], header: list[str]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+@dataclass
+class Context:
+    """What one report is about, and the numbers collected for its sidecar."""
+
+    store: str
+    material: str
+    fluid: str
+    out: str
+    numbers: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.db = Store(self.store)
+
+    def records(self, kind: str, pair_only: bool = False):
+        recs = self.db.records(kind=kind, material=self.material, fluid=self.fluid)
+        return [r for r in recs if not pair_only or r.fluid == self.fluid]
+
+    def latest(self, kind: str, **conditions) -> xr.Dataset | None:
+        recs = [r for r in self.records(kind)
+                if all(r.conditions.get(k) == v for k, v in conditions.items())]
+        return self.db.open(recs[-1].id) if recs else None
+
+
+def title(ctx: Context) -> None:
+    _md(f"# {ctx.material} with {ctx.fluid}\n\nwetclutch report from the store "
+        f"`{Path(ctx.store).resolve()}`. Equation and figure numbers refer to Marklund (2008).")
+
+
+def inventory(ctx: Context) -> None:
+    _md("## Data inventory")
+    rows = []
+    for r in ctx.db.records(material=ctx.material, fluid=ctx.fluid):
+        if r.source_file:
+            rows.append([r.kind, r.fluid, Path(r.source_file).name, r.created, r.id])
+    if not rows:
+        _md("No lab data for this pair in the store.")
+        return
+    _md(_table(rows, ["kind", "fluid", "source file", "ingested", "id"]))
+    ctx.numbers["datasets"] = len(rows)
+
+
+def friction(ctx: Context) -> None:
+    _md("## Friction surface (Eq. 7.1)")
+    ds = ctx.latest("friction_surface", pressure="pooled")
+    if ds is None:
+        _md("No friction surface has been fitted for this pair "
+            "(`wetclutch calibrate friction`).")
+        return
+    mu = Friction(ds)
+    v = np.linspace(ds.attrs["v_min"], ds.attrs["v_max"], 100)
+    T = np.linspace(ds.attrs["T_min"], ds.attrs["T_max"], 100)
+    p = float(np.median(ds["sample_pressure"].values))
+    band = float(ds["prediction_band"].mean())
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FrictionRangeWarning)
+        for temp in np.linspace(ds.attrs["T_min"] + 5, ds.attrs["T_max"] - 5, 4):
+            curve = mu(v, temp, p)
+            axes[0].plot(v, curve, label=f"{temp:.0f} degC")
+            axes[0].fill_between(v, curve - band, curve + band, alpha=0.15)
+        for speed in (0.05, 0.15, 0.3, 0.45):
+            axes[1].plot(T, mu(speed, T, p), label=f"{speed} m/s")
+    axes[0].set(xlabel="sliding speed [m/s]", ylabel="mu [-]", title="mu against v (Fig. 7.7)")
+    axes[1].set(xlabel="temperature [degC]", ylabel="mu [-]", title="mu against T")
+    for ax in axes[:2]:
+        ax.legend(fontsize=8)
+    rms = ds["residual_rms_region"].values
+    mesh = axes[2].imshow(rms.T * 1e3, origin="lower", aspect="auto", cmap="viridis")
+    axes[2].set(xticks=range(rms.shape[0]), yticks=range(rms.shape[1]),
+                xticklabels=[f"{x:g}" for x in ds["speed_region_lower"].values],
+                yticklabels=[f"{x:g}" if np.isfinite(x) else "below"
+                             for x in ds["temperature_region_lower"].values],
+                xlabel="speed region from [m/s]", ylabel="temperature region from [degC]",
+                title="rms residual by region [1e-3]")
+    fig.colorbar(mesh, ax=axes[2])
+    fig.tight_layout()
+    plt.show()
+    spread = ds.attrs.get("series_spread_max", float("nan"))
+    _md(f"Pooled fit of {ds.attrs['n_samples']} samples from {ds.attrs['n_series']} series: "
+        f"rmse {ds.attrs['rmse']:.2e}; valid for {ds.attrs['v_min']:.3g}-"
+        f"{ds.attrs['v_max']:.3g} m/s, {ds.attrs['T_min']:.0f}-{ds.attrs['T_max']:.0f} degC, "
+        f"{ds.attrs['p_min'] / 1e6:.1f}-{ds.attrs['p_max'] / 1e6:.1f} MPa. Repeatability: the "
+        f"largest deviation of one series' fit from their mean at 60 degC, 0.05-0.4 m/s, is "
+        f"{spread:.4f} (paper B: below 0.004).")
+    ctx.numbers["friction_surface"] = {
+        "id": ds.attrs["store_id"], "rmse": ds.attrs["rmse"],
+        "value": dict(zip(SURFACE_PARAMS, map(float, ds["value"].values), strict=True)),
+        "stderr": dict(zip(SURFACE_PARAMS, map(float, ds["stderr"].values), strict=True))}
+
+
+def parameters(ctx: Context) -> None:
+    _md("## Parameters with uncertainties and correlations")
+    ds = ctx.latest("friction_surface", pressure="pooled")
+    if ds is None:
+        _md("No friction surface: no parameters.")
+        return
+    cov = ds["covariance"].values
+    s = np.sqrt(np.diag(cov))
+    corr = cov / np.outer(s, s)
+    rows = [[k, f"{v:.5g}", f"{e:.2g}", f"{abs(e / v) * 100:.2g} %" if v else "-"]
+            for k, v, e in zip(SURFACE_PARAMS, ds["value"].values, ds["stderr"].values,
+                               strict=True)]
+    _md(_table(rows, ["parameter", "value", "standard error", "relative"]))
+    fig, ax = plt.subplots(figsize=(5, 4))
+    im = ax.imshow(corr, vmin=-1, vmax=1, cmap="RdBu")
+    ax.set(xticks=range(9), yticks=range(9), xticklabels=SURFACE_PARAMS,
+           yticklabels=SURFACE_PARAMS, title="correlation of the coefficients")
+    fig.colorbar(im, ax=ax)
+    plt.show()
+    _md(f"Known only in combination: {ds.attrs['jointly_identifiable']}.")
+
+
+def load(ctx: Context) -> None:
+    _md("## Load dependence (section B.3.4)")
+    ds = ctx.latest("friction_surface", pressure="pooled")
+    if ds is None or "load_difference" not in ds:
+        _md("Fewer than two pressures were measured: no load dependence can be shown.")
+        return
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    ax.bar(ds["load_temperature"].values, 100 * ds["load_difference"].values, width=8)
+    ax.axhline(5, color="r", ls="--", label="paper B: about 5 % at 30 degC")
+    ax.set(xlabel="temperature [degC]", ylabel="largest difference between loads [%]")
+    ax.legend(fontsize=8)
+    plt.show()
+    verdict = "adequate" if ds.attrs["pooled_adequate"] else "NOT adequate"
+    _md(f"Load exponent n of mu ~ p^-n: {ds.attrs['load_exponent_n']:.4f} +- "
+        f"{ds.attrs['load_exponent_n_stderr']:.1g}; a pooled surface is {verdict} "
+        f"({ds.attrs['pooled_adequate_rule']}).")
+    ctx.numbers["load_exponent_n"] = ds.attrs["load_exponent_n"]
+
+
+def shudder(ctx: Context) -> None:
+    from .shudder import slope_map
+
+    _md("## Anti-shudder map")
+    ds = ctx.latest("friction_surface", pressure="pooled")
+    if ds is None:
+        _md("No friction surface: no anti-shudder map.")
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FrictionRangeWarning)
+        sm = slope_map(Friction(ds), float(np.median(ds["sample_pressure"].values)))
+    fig, ax = plt.subplots(figsize=(6, 4))
+    data = sm["friction_slope"].values.T
+    lim = np.nanmax(np.abs(data))
+    mesh = ax.pcolormesh(sm["v"], sm["T"], data, cmap="RdBu", vmin=-lim, vmax=lim,
+                         shading="auto")
+    ax.contour(sm["v"], sm["T"], data, levels=[0], colors="k")
+    fig.colorbar(mesh, ax=ax, label="d(mu)/dv [s/m]")
+    ax.set(xlabel="sliding speed [m/s]", ylabel="temperature [degC]")
+    plt.show()
+    _md(f"Class (Fig. 3.5): **{sm.attrs['classification']}**.")
+    ctx.numbers["shudder"] = sm.attrs["classification"]
+
+
+def starved(ctx: Context) -> None:
+    from .starved import starved_summary
+
+    _md("## Starved-run endurance (paper D)")
+    runs = [d for d in ctx.db.open_all(kind="pin_on_disc", material=ctx.material,
+                                       fluid=ctx.fluid)
+            if d.attrs.get("lubrication") == "starved"]
+    if not runs:
+        _md("No starved runs for this pair.")
+        return
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    rows = []
+    for d in runs:
+        s = starved_summary(d)
+        ax.plot(d["time"].values / 60, d["friction_coefficient"].values, lw=0.5,
+                label=f"{s['edge']} edges")
+        rows.append([s["edge"], f"{s['plateau']:.3f}",
+                     f"{s['time_to_rise'] / 60:.1f} min" if np.isfinite(s["time_to_rise"])
+                     else "never", f"{s['final_level']:.3f}"])
+    ax.set(xlabel="time [min]", ylabel="mu [-]", xlim=(0, 30))
+    ax.legend(fontsize=8)
+    plt.show()
+    _md(_table(rows, ["edge", "plateau", "rise by 0.02 after", "final level"]))
+
+
+def permeability(ctx: Context) -> None:
+    _md("## Permeability (paper C)")
+    ds = ctx.latest("permeability_result")
+    if ds is None:
+        _md("No permeability result for this material.")
+        return
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    names = list(ds["specimen"].values)
+    ax.bar(names, ds["permeability"].values, yerr=ds["permeability_stderr"].values,
+           color=["k" if g else "C0" for g in ds["grooved"].values])
+    ax.set(ylabel="K [m2]", yscale="log", title="bulk (sealed) and total (steel); grooved black")
+    plt.setp(ax.get_xticklabels(), rotation=20, fontsize=8)
+    plt.show()
+    layer = ds.attrs.get("surface_layer_permeability")
+    text = ", ".join(f"{n} {k:.3g} m2" for n, k in zip(names, ds["permeability"].values,
+                                                        strict=True))
+    if layer:
+        text += (f". Surface layer ({ds.attrs['surface_layer_thickness'] * 1e6:.0f} um): "
+                 f"{layer:.3g} m2")
+    _md(text + ".")
+    ctx.numbers["permeability"] = dict(zip(names, map(float, ds["permeability"].values),
+                                           strict=True))
+
+
+def roughness(ctx: Context) -> None:
+    _md("## Roughness and bearing ratio")
+    ds = ctx.latest("roughness")
+    if ds is None:
+        _md("No roughness result for this material.")
+        return
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    ax.plot(100 * ds["bearing_ratio"].values, ds["height_level"].values * 1e6)
+    ax.set(xlabel="material ratio [%]", ylabel="height [um]", title="Abbott-Firestone curve")
+    plt.show()
+    keys = ("Sa", "Sq", "Ssk", "Sku", "Sz", "Ra", "Rq", "Rt", "Rsk")
+    _md(_table([[k, f"{float(ds[k]) * (1 if ds[k].attrs['units'] == '1' else 1e6):.3g}",
+                 "1" if ds[k].attrs["units"] == "1" else "um"] for k in keys],
+               ["parameter", "value", "unit"]))
+    ctx.numbers["roughness"] = {k: float(ds[k]) for k in keys}
+
+
+def modulus(ctx: Context) -> None:
+    _md("## Young's modulus of the lining (section 6.1)")
+    ds = ctx.latest("modulus")
+    if ds is None:
+        _md("No modulus result for this material.")
+        return
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    p = ds["pressure"].values / 1e6
+    E = ds["youngs_modulus"].values / 1e9
+    err = ds["youngs_modulus_stderr"].values / 1e9
+    ax.plot(p, E)
+    ax.fill_between(p, E - err, E + err, alpha=0.3, label="+- 1 standard error")
+    ax.set(xlabel="nominal pressure [MPa]", ylabel="E [GPa]")
+    ax.legend(fontsize=8)
+    plt.show()
+    a = ds.attrs
+    _md(f"E = {a['youngs_modulus_at_max_load'] / 1e9:.1f} +- "
+        f"{a['youngs_modulus_at_max_load_stderr'] / 1e9:.1f} GPa at "
+        f"{a['pressure_at_max_load'] / 1e6:.2f} MPa; the lining shortens "
+        f"{a['lining_shortening_max'] * 1e6:.2f} um against a machine precision of +-4 um.")
+    ctx.numbers["youngs_modulus"] = [a["youngs_modulus_at_max_load"],
+                                     a["youngs_modulus_at_max_load_stderr"]]
+
+
+def simulation(ctx: Context, band_samples: int = 8) -> None:
+    from simulate.config import preset
+    from simulate.duty import for_trace, from_trace, trace_duty_name
+    from simulate.run import run
+
+    from .gap import Trace, trace_gap
+
+    _md("## Simulation against the rig traces (rig preset)")
+    ds = ctx.latest("friction_surface", pressure="pooled")
+    traces = ctx.db.open_all(kind="rig_trace", material=ctx.material, fluid=ctx.fluid)
+    traces = [t for t in traces if trace_duty_name(t) != "paper_e"]
+    if ds is None or not traces:
+        _md("No rig traces (or no friction surface) for this pair: nothing to compare.")
+        return
+    fig, axes = plt.subplots(len(traces), 2, figsize=(12, 2.6 * len(traces)), squeeze=False)
+    rows, gaps = [], {}
+    for row, tr in enumerate(traces):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FrictionRangeWarning)
+            sim = run(for_trace(preset("rig"), tr), from_trace(tr), ds,
+                      band_samples=band_samples)
+        t = tr["time"].values - tr["time"].values[0]
+        for col, name in enumerate(("torque", "temperature")):
+            ax = axes[row, col]
+            ax.plot(t, tr[name].values, ".", ms=2, color="k", label="measured")
+            ax.plot(sim["time"], sim[name], label="simulated")
+            ax.fill_between(sim["time"], sim[f"{name}_band_low"], sim[f"{name}_band_high"],
+                            alpha=0.3, label="95 % friction band")
+            ax.set(ylabel=f"{name} [{sim[name].attrs['units']}]", xlabel="time [s]")
+        axes[row, 0].set_title(f"{trace_duty_name(tr)}, {float(tr['axial_force'].mean()) / 1e3:.1f}"
+                               " kN", fontsize=9)
+        axes[0, 0].legend(fontsize=7)
+        dM = np.interp(t, sim["time"].values, sim["torque"].values) - tr["torque"].values
+        dT = np.interp(t, sim["time"].values, sim["temperature"].values) - \
+            tr["temperature"].values
+        g = trace_gap(dM, dT, Trace(tr.attrs["store_id"], t, tr["torque"].values,
+                                    tr["temperature"].values, tr["slip_speed"].values, tr))
+        gaps[tr.attrs["store_id"]] = g
+        rows.append([trace_duty_name(tr), f"{float(tr['axial_force'].mean()) / 1e3:.1f} kN",
+                     f"{np.sqrt(np.mean(dM**2)):.2f} N m", f"{np.sqrt(np.mean(dT**2)):.2f} K",
+                     f"{g:.4f}"])
+    fig.tight_layout()
+    plt.show()
+    _md(_table(rows, ["duty", "force", "torque rms", "temperature rms", "gap g_k"]))
+    total = float(np.sqrt(np.mean(np.square(list(gaps.values())))))
+    _md(f"Gap over the {len(traces)} traces (DESIGN.md metric): **{total:.4f}**.")
+    ctx.numbers["simulation_gap"] = total
+
+
+def gap(ctx: Context) -> None:
+    _md("## What the model misses (gap workflow)")
+    path = Path(ctx.out) / f"gap_{ctx.material}_{ctx.fluid}.json"
+    if not path.is_file():
+        _md(f"The gap workflow has not been run for this pair (`wetclutch gap --store ... "
+            f"--json {path.name}`).")
+        return
+    rep = json.loads(path.read_text())
+    _md(f"Baseline: the `{rep.get('preset', '?')}` preset with "
+        f"{', '.join(rep['baseline_effects']) or 'no effects'}.")
+    rows = [[s["effect"], f"{s['gap_before']:.4f}", f"{s['gap_after']:.4f}",
+             ", ".join(f"{k} = {v:.3g}" for k, v in s["parameters"].items())]
+            for s in rep["steps"]]
+    _md(_table(rows, ["added", "gap before", "gap after", "parameters"]) if rows
+        else "Nothing was added.")
+    _md(f"Gap {rep['gap_initial']:.4f} -> {rep['gap_final']:.4f} against a noise floor of "
+        f"{rep['noise_floor']:.4f}; not identifiable: "
+        f"{', '.join(rep['not_identifiable']) or 'none'}; "
+        f"{'**unexplained**' if rep['unexplained'] else 'explained to the noise'}.")
+    ctx.numbers["gap"] = {k: rep.get(k) for k in ("preset", "gap_initial", "gap_final",
+                                                  "noise_floor", "added", "unexplained")}
+
+
+def sidecar(ctx: Context) -> Path:
+    """Write the key numbers beside the report and return the path."""
+    path = Path(ctx.out) / f"report_{ctx.material}_{ctx.fluid}.json"
+    path.write_text(json.dumps({"material": ctx.material, "fluid": ctx.fluid, **ctx.numbers},
+                               indent=2, default=float))
+    return path

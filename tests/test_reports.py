@@ -1,0 +1,130 @@
+"""Reports: rendered by papermill for the shipped pairs, sections and figures, sidecars."""
+
+import json
+import re
+import shutil
+import subprocess
+
+import pytest
+
+from wcdata.store import Store
+
+from .conftest import DATASETS
+
+SECTIONS = ("Data inventory", "Friction surface (Eq. 7.1)", "Parameters with uncertainties",
+            "Load dependence", "Anti-shudder map", "Starved-run endurance", "Permeability",
+            "Roughness and bearing ratio", "Young's modulus", "Simulation against the rig traces",
+            "What the model misses")
+
+
+@pytest.fixture(scope="module")
+def pair_store(tmp_path_factory, manifest):
+    """bronze_high/atf with all its data, calibrated; and pod_only/lsc_fluid with one sweep."""
+    from calibration.run import (
+        calibrate_friction,
+        calibrate_modulus,
+        calibrate_permeability,
+        calibrate_roughness,
+    )
+
+    root = tmp_path_factory.mktemp("rep")
+    store = Store(root / "store")
+    for e in manifest:
+        if e["material"] == "bronze_high" and e["fluid"] in ("atf", "water", "none"):
+            store.ingest(e["kind"], DATASETS / e["path"], material=e["material"],
+                         fluid=e["fluid"], attrs=e.get("attrs"))
+    one = next(e for e in manifest if e["path"].endswith("bronze_low_lsc_fluid_4MPa.csv"))
+    store.ingest("pin_on_disc", DATASETS / one["path"], material="pod_only", fluid="lsc_fluid")
+    fits = {"friction": calibrate_friction(store, "bronze_high", "atf")}
+    for name, func in (("roughness", calibrate_roughness), ("permeability",
+                       calibrate_permeability), ("modulus", calibrate_modulus)):
+        fits[name] = func(store, "bronze_high")
+    calibrate_friction(store, "pod_only", "lsc_fluid")
+    return store, fits, root
+
+
+def test_report_renders_with_every_section_and_figure(pair_store, cli):
+    store, fits, root = pair_store
+    out = root / "out"
+    code, stdout, err = cli("report", "--store", store.root, "--all", "--out", out)
+    assert code == 0, err
+    page = (out / "report_bronze_high_atf.html").read_text()
+    for section in SECTIONS:
+        assert section in page, section
+    # friction, correlations, load, shudder, permeability, roughness, modulus, rig traces (the
+    # atf pair has no starved runs: that section says so instead)
+    assert len(re.findall(r'<img [^>]*src="data:image/png;base64,', page)) == 8
+    assert "No starved runs for this pair." in page
+    assert "The gap workflow has not been run for this pair" in page
+    index = (out / "index.html").read_text()
+    assert "bronze_high" in index and "pod_only" in index
+    assert "anti-shudder: positive at low speed only" in index
+
+
+def test_sidecar_numbers_equal_the_calibration(pair_store):
+    store, fits, root = pair_store
+    side = json.loads((root / "out" / "report_bronze_high_atf.json").read_text())
+    fr = fits["friction"].dataset
+    assert side["friction_surface"]["id"] == fits["friction"].record.id
+    assert side["friction_surface"]["rmse"] == fr.attrs["rmse"]
+    assert side["friction_surface"]["value"]["a3"] == float(fr["value"].sel(param="a3"))
+    assert side["load_exponent_n"] == fr.attrs["load_exponent_n"]
+    perm = fits["permeability"].dataset
+    for name, k in zip(perm["specimen"].values, perm["permeability"].values, strict=True):
+        assert side["permeability"][str(name)] == float(k)
+    assert side["youngs_modulus"][0] == fits["modulus"].dataset.attrs[
+        "youngs_modulus_at_max_load"]
+    assert side["roughness"]["Sa"] == float(fits["roughness"].dataset["Sa"])
+    assert side["simulation_gap"] > 0
+
+
+def test_a_pair_with_only_pin_on_disc_data_renders(pair_store):
+    store, fits, root = pair_store
+    page = (root / "out" / "report_pod_only_lsc_fluid.html").read_text()
+    assert "Friction surface (Eq. 7.1)" in page
+    assert "No starved runs for this pair." in page
+    assert "No permeability result for this material." in page
+    assert "No rig traces (or no friction surface) for this pair" in page
+    assert "Fewer than two pressures were measured" in page
+
+
+def test_a_failing_cell_fails_the_command_clearly(pair_store, tmp_path, monkeypatch, cli):
+    import nbformat
+
+    from wetclutch import reports
+
+    store, _, _ = pair_store
+    nb = nbformat.read(reports.TEMPLATE, as_version=4)
+    nb.cells.append(nbformat.v4.new_code_cell("raise RuntimeError('deliberate failure')"))
+    broken = tmp_path / "broken.ipynb"
+    nbformat.write(nb, broken)
+    monkeypatch.setattr(reports, "TEMPLATE", broken)
+    code, _, err = cli("report", "--store", store.root, "--material", "pod_only", "--fluid",
+                       "lsc_fluid", "--out", tmp_path / "o")
+    assert code == 1
+    assert "report pod_only/lsc_fluid failed in cell" in err
+    assert "RuntimeError: deliberate failure" in err
+
+
+def test_report_in_a_real_headless_browser(pair_store, tmp_path):
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        pytest.skip("Chromium is not installed (.ci/run installs Debian's chromium when apt "
+                    "is available)")
+    _, _, root = pair_store
+    shot = tmp_path / "report.png"
+    subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                    "--no-first-run", "--disable-background-networking",
+                    "--disable-component-update", "--disable-sync",
+                    f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1200,3000",
+                    f"--screenshot={shot}",
+                    (root / "out" / "report_bronze_high_atf.html").as_uri()],
+                   capture_output=True, timeout=120, check=False)
+    from PIL import Image
+
+    image = Image.open(shot).convert("L")
+    assert image.size == (1200, 3000)
+    # a rendered report is mostly white page with dark text and coloured figures in it
+    histogram = image.histogram()
+    white = sum(histogram[250:]) / sum(histogram)
+    assert 0.4 < white < 0.98
