@@ -313,6 +313,44 @@ def cmd_report(args) -> int:
     return 0
 
 
+def cmd_screen(args) -> int:
+    from simulate.screen import load_screen, ranking, run_screen
+
+    screen = load_screen(args.config)
+    total = len(screen.combinations())
+    shown = {"n": 0}
+    bar = progress(range(total), "screen", quiet=args.quiet, total=total)
+    ticks = iter(bar)
+
+    def advance(done: int, _total: int) -> None:
+        while shown["n"] < done:
+            next(ticks, None)
+            shown["n"] += 1
+
+    ds = run_screen(screen, args.out, scheduler=args.scheduler, workers=args.workers,
+                    progress=advance)
+    for _ in ticks:
+        pass
+    failed = int((ds["error"] != "").sum())
+    print(f"{args.out}: {total} combinations ({failed} failed)")
+    print(ranking_table(ranking(ds)[: args.top]))
+    return 0
+
+
+def ranking_table(rows: list[dict]) -> str:
+    head = (f"{'rank':>4}  {'pair':<16} {'r_out [mm]':>10} {'net':>5} {'ifaces':>6} "
+            f"{'peak T [degC]':>13} {'fade [%]':>8}  verdict")
+    lines = [head]
+    for k, r in enumerate(rows, 1):
+        verdict = "FAILED" if r["failed"] else ("within limits" if r["within_limits"]
+                                                else "outside limits")
+        lines.append(f"{k:>4}  {r['pair']:<16} {r['r_out'] * 1e3:>10.1f} "
+                     f"{r['net_fraction']:>5.2f} {r['interfaces']:>6d} "
+                     f"{r['peak_interface_temperature']:>13.1f} {r['torque_fade']:>8.1f}  "
+                     f"{verdict}")
+    return "\n".join(lines)
+
+
 def cmd_demo(args) -> int:
     from .demo import DATASETS, run_demo
 
@@ -420,6 +458,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_report)
+
+    p = sub.add_parser("screen", help="screen material/fluid x geometry x duty combinations")
+    p.add_argument("--config", required=True, metavar="SCREEN.toml")
+    p.add_argument("--scheduler", metavar="ADDRESS|local", help="a Dask scheduler address, or "
+                   "'local' for a LocalCluster (default: local processes; "
+                   "DASK_SCHEDULER_ADDRESS is honoured)")
+    p.add_argument("--workers", type=int, help="local processes (default: all cores)")
+    p.add_argument("--top", type=int, default=10, help="rows of the ranking to print")
+    p.add_argument("--out", required=True, metavar="RESULTS.nc")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_screen)
 
     p = sub.add_parser("catalog", help="list the datasets of a store")
     p.add_argument("--store", required=True, metavar="DIR")

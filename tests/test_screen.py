@@ -1,0 +1,98 @@
+"""Screening: combinations, physics of the ranking, local vs Dask, failures, resume."""
+
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import wcdata
+from calibration.friction import fit_surface, flooded_samples, surface_dataset
+from simulate.screen import load_screen, ranking, run_screen
+
+from .conftest import DATASETS
+
+
+@pytest.fixture(scope="module")
+def screen_file(tmp_path_factory, manifest):
+    root = tmp_path_factory.mktemp("screen")
+    datasets = [wcdata.read("pin_on_disc", DATASETS / e["path"]) for e in manifest
+                if e["kind"] == "pin_on_disc" and e["material"] == "bronze_normal"
+                and e["fluid"] == "lsc_fluid"]
+    surface_dataset(fit_surface(flooded_samples(datasets)), material="bronze_normal",
+                    fluid="lsc_fluid", pressure=None, parents=[]).to_netcdf(root / "fit.nc")
+    (root / "screen.toml").write_text(
+        'preset = "rig"\n[[pairs]]\nname = "normal_lsc"\nfriction = "fit.nc"\n'
+        "[geometry]\nr_out = [0.0564, 0.062]\nnet_fraction = [0.49, 1.5]\ninterfaces = [1, 2]\n"
+        '[duty]\ncases = ["case1"]\nforces = [10300, 25300]\nstart_temperature = 77\n'
+        "[limits]\nmax_interface_temperature = 110\ntorque_fade = 5\n")
+    return root / "screen.toml"
+
+
+def test_screen_results_and_ranking(screen_file, tmp_path):
+    ds = run_screen(load_screen(screen_file), tmp_path / "r.nc", workers=2)
+    assert dict(ds.sizes) == {"pair": 1, "r_out": 2, "net_fraction": 2, "interfaces": 2,
+                              "duty": 1, "force": 2}
+    ok = ds.sel(net_fraction=0.49)
+    # a larger disc spreads the same heat over more area; a larger force makes more heat
+    peak = ok["peak_interface_temperature"]
+    assert np.all(peak.sel(r_out=0.062) < peak.sel(r_out=0.0564))
+    assert np.all(peak.sel(force=25300) > peak.sel(force=10300))
+    # two interfaces carry the same force each: twice the torque, the same heating
+    np.testing.assert_allclose(ok["final_torque"].sel(interfaces=2),
+                               2 * ok["final_torque"].sel(interfaces=1), rtol=1e-9)
+    assert np.all(ok["torque_fade"] > 0) and np.all(ok["worst_friction_slope"] > 0)
+    # the impossible net fraction is recorded as a failure, the rest ran
+    bad = ds["error"].sel(net_fraction=1.5).values
+    assert all("net_area" in str(e) for e in bad.ravel())
+    assert np.all(ds["error"].sel(net_fraction=0.49).values == "")
+    rows = ranking(ds)
+    assert rows[0]["r_out"] == 0.062 and not rows[0]["failed"]
+    assert rows[-1]["failed"]
+    back = xr.load_dataset(tmp_path / "r.nc")
+    assert back["peak_interface_temperature"].attrs["units"] == "degC"
+
+
+def test_local_processes_and_a_dask_cluster_agree(screen_file, tmp_path):
+    screen = load_screen(screen_file)
+    local = run_screen(screen, tmp_path / "a.nc", workers=1)
+    dask = run_screen(screen, tmp_path / "b.nc", scheduler="local")
+    for name in local.data_vars:
+        same_nan = name != "error"  # the error strings compare as they are
+        assert np.array_equal(local[name].values, dask[name].values, equal_nan=same_nan), name
+
+
+def test_an_interrupted_screen_resumes(screen_file, tmp_path):
+    screen = load_screen(screen_file)
+    out = tmp_path / "r.nc"
+    run_screen(screen, out, workers=2)
+    journal = out.with_suffix(".journal.jsonl")
+    lines = journal.read_text().splitlines()
+    assert len(lines) == 16
+    journal.write_text("\n".join(lines[:5]) + "\n")  # as if stopped after five
+    calls = []
+    ds = run_screen(screen, out, workers=2, progress=lambda done, total: calls.append(done))
+    after = journal.read_text().splitlines()
+    assert len(after) == 16 and after[:5] == lines[:5]
+    assert calls == list(range(6, 17))  # only the eleven missing ones ran
+    assert int((ds["error"] == "").sum()) == 8
+
+
+def test_bad_screens_exit_2(tmp_path, cli, screen_file):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('preset = "rig"\n[[pairs]]\nname = "x"\nfriction = "missing.nc"\n')
+    code, _, err = cli("screen", "--config", bad, "--out", tmp_path / "r.nc")
+    assert code == 2 and "pairs[0].friction': no file" in err
+    bad.write_text(screen_file.read_text().replace('"case1"', '"case9"').replace(
+        'friction = "fit.nc"', f'friction = "{screen_file.parent / "fit.nc"}"'))
+    code, _, err = cli("screen", "--config", bad, "--out", tmp_path / "r.nc")
+    assert code == 2 and "unknown duty 'case9'" in err
+
+
+def test_screen_cli_prints_the_ranking(screen_file, tmp_path, cli):
+    code, out, err = cli("screen", "--config", screen_file, "--out", tmp_path / "r.nc",
+                         "--quiet", "--workers", "2")
+    assert code == 0, err
+    assert "16 combinations (8 failed)" in out
+    assert out.splitlines()[2].split()[0] == "1"
+    json.loads((tmp_path / "r.journal.jsonl").read_text().splitlines()[0])
