@@ -44,6 +44,7 @@ def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest):
                      r"38 rig_trace, 3 topography", out)
     assert out.count("friction_surface ") == 24 and out.count("friction_matrix ") == 6
     assert "validation, rig preset vs" in out
+    assert "screen (" in out and "within limits" in out
     # the worked example: paper A's model names the axial heat loss first
     report = json.loads((tmp_path / "demo" / "reports" / "gap_bronze_normal_lsc_fluid.json")
                         .read_text())

@@ -338,13 +338,13 @@ def cmd_screen(args) -> int:
 
 
 def ranking_table(rows: list[dict]) -> str:
-    head = (f"{'rank':>4}  {'pair':<16} {'r_out [mm]':>10} {'net':>5} {'ifaces':>6} "
+    head = (f"{'rank':>4}  {'pair':<24} {'r_out [mm]':>10} {'net':>5} {'ifaces':>6} "
             f"{'peak T [degC]':>13} {'fade [%]':>8}  verdict")
     lines = [head]
     for k, r in enumerate(rows, 1):
         verdict = "FAILED" if r["failed"] else ("within limits" if r["within_limits"]
                                                 else "outside limits")
-        lines.append(f"{k:>4}  {r['pair']:<16} {r['r_out'] * 1e3:>10.1f} "
+        lines.append(f"{k:>4}  {r['pair']:<24} {r['r_out'] * 1e3:>10.1f} "
                      f"{r['net_fraction']:>5.2f} {r['interfaces']:>6d} "
                      f"{r['peak_interface_temperature']:>13.1f} {r['torque_fade']:>8.1f}  "
                      f"{verdict}")

@@ -68,10 +68,40 @@ def run_demo(out: Path, *, datasets: Path = DATASETS, quiet: bool = False) -> in
     print()
     close_the_gap_example(store, out, quiet=quiet)
     print()
+    screen_example(store, out)
+    print()
     from .reports import render_all
 
     render_all(store.root, out / "reports")
     return 0
+
+
+def screen_example(store: Store, out: Path) -> None:
+    """A small screen: the two fluids on normal bronze, two disc sizes, Case 2 at two forces."""
+    from simulate.screen import load_screen, ranking, run_screen
+
+    from .cli import ranking_table
+
+    folder = out / "screen"
+    folder.mkdir(parents=True, exist_ok=True)
+    pairs = []
+    for fluid in ("lsc_fluid", "atf"):
+        ds = _pooled_surface(store, "bronze_normal", fluid)
+        path = folder / f"bronze_normal_{fluid}.nc"
+        ds.to_netcdf(path)
+        pairs.append(f'[[pairs]]\nname = "bronze_normal/{fluid}"\nfriction = "{path.name}"\n')
+    config = folder / "screen.toml"
+    config.write_text('preset = "rig"\n' + "".join(pairs) +
+                      "[geometry]\nr_out = [0.0564, 0.062]\n"
+                      '[duty]\ncases = ["case2"]\nforces = [15000, 25300]\n'
+                      "start_temperature = 85\n"
+                      "[limits]\nmax_interface_temperature = 130\ntorque_fade = 5\n")
+    for stale in folder.glob("results*"):
+        stale.unlink()
+    ds = run_screen(load_screen(config), folder / "results.nc")
+    print(f"screen ({config}): {ds['error'].size} combinations, ranked by worst peak "
+          "interface temperature and torque fade over Case 2 at 15 and 25.3 kN")
+    print(ranking_table(ranking(ds)))
 
 
 def _pooled_surface(store: Store, material: str, fluid: str):
