@@ -20,6 +20,7 @@ import os
 import tomllib
 import warnings
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -112,12 +113,18 @@ def _config(screen: Screen, combo: dict):
     return from_dict(raw, name=screen.preset)
 
 
+@lru_cache(maxsize=16)
+def _friction_dataset(path: str) -> xr.Dataset:
+    """Each worker reads a pair's friction file once."""
+    return xr.load_dataset(path)
+
+
 def run_combination(screen: Screen, combo: dict) -> dict:
     """Simulate one combination; the metrics, or the error that stopped it."""
     try:
         cfg = _config(screen, combo)
         duty = CASES[combo["duty"]](combo["force"], screen.start_temperature)
-        mu = Friction(xr.load_dataset(screen.pairs[combo["pair"]]))
+        mu = Friction(_friction_dataset(screen.pairs[combo["pair"]]))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", FrictionRangeWarning)
             r = simulate(cfg, duty, mu)
