@@ -28,7 +28,7 @@ def sha256_of(path: str | Path) -> str:
     return h.hexdigest()
 
 
-def _attr_value(spec: Attr, raw, file: str):
+def attr_value(spec: Attr, raw, file: str):
     """Convert a metadata or ``--attr`` value to the schema's type and SI unit."""
     if spec.kind == "str":
         return str(raw).strip()
@@ -76,7 +76,7 @@ def resolve_attrs(kind: Kind, metadata: dict[str, str], given: dict[str, str],
         for name in (spec.name, *spec.aliases):
             key = normalize_name(name)
             if key in by_key:
-                attrs[spec.name] = _attr_value(spec, by_key[key], file)
+                attrs[spec.name] = attr_value(spec, by_key[key], file)
                 used.add(key)
                 break
     for key in ("material", "fluid"):
@@ -89,7 +89,7 @@ def resolve_attrs(kind: Kind, metadata: dict[str, str], given: dict[str, str],
         except KeyError:
             attrs[name] = raw
             continue
-        attrs[name] = _attr_value(spec, raw, file)
+        attrs[name] = attr_value(spec, raw, file)
     for spec in kind.attrs:
         if spec.name not in attrs and spec.default is not None:
             attrs[spec.name] = spec.default

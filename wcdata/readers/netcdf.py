@@ -14,7 +14,7 @@ from ..errors import InputError
 from ..schema import KINDS, Kind
 from ..units import convert
 from . import register
-from .assemble import _attr_value, finalize
+from .assemble import attr_value, finalize
 
 
 def _read_netcdf(path: Path, kind: Kind, given: dict, mapping: dict) -> xr.Dataset:
@@ -52,7 +52,7 @@ def _read_netcdf(path: Path, kind: Kind, given: dict, mapping: dict) -> xr.Datas
     attrs = {k: v for k, v in ds.attrs.items() if k in ("material", "fluid")}
     for name, raw in given.items():
         spec = next((a for a in kind.attrs if a.name == name), None)
-        ds.attrs[name] = _attr_value(spec, raw, file) if spec else raw
+        ds.attrs[name] = attr_value(spec, raw, file) if spec else raw
         attrs.pop(name, None)
     history = ds.attrs.get("history")
     finalize(ds, kind, path, "netcdf", {**attrs, **{k: ds.attrs[k] for k in given}})
