@@ -1,17 +1,25 @@
-"""Figures of fits, for people who would rather look than read (matplotlib, Agg backend)."""
+"""Figures of fits, for people who would rather look than read (matplotlib)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt  # any backend: Agg when headless, inline in the report kernel
+import numpy as np
+import xarray as xr
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import xarray as xr  # noqa: E402
+from simulate.friction_eval import Friction
 
-from simulate.friction_eval import Friction  # noqa: E402
+
+def draw_slope_map(fig, ax, slope: xr.Dataset) -> None:
+    """d(mu)/dv over (v, T), diverging around zero, with the zero contour."""
+    data = slope["friction_slope"].values.T
+    lim = np.nanmax(np.abs(data))
+    mesh = ax.pcolormesh(slope["v"], slope["T"], data, cmap="RdBu", vmin=-lim, vmax=lim,
+                         shading="auto")
+    ax.contour(slope["v"], slope["T"], data, levels=[0.0], colors="k")
+    fig.colorbar(mesh, ax=ax, label="d(mu)/dv [s/m]")
+    ax.set(xlabel="sliding speed [m/s]", ylabel="temperature [degC]")
 
 
 def plot_friction_surface(ds: xr.Dataset, path: str | Path, slope: xr.Dataset | None = None
@@ -42,16 +50,8 @@ def plot_friction_surface(ds: xr.Dataset, path: str | Path, slope: xr.Dataset | 
                  f"rmse {ds.attrs['rmse']:.1e}")
     ax.legend(fontsize=8)
     if slope is not None:
-        ax = axes[0, 1]
-        data = slope["friction_slope"].values.T
-        lim = np.nanmax(np.abs(data))
-        mesh = ax.pcolormesh(slope["v"], slope["T"], data, cmap="RdBu", vmin=-lim, vmax=lim,
-                             shading="auto")
-        ax.contour(slope["v"], slope["T"], data, levels=[0.0], colors="k")
-        fig.colorbar(mesh, ax=ax, label="d(mu)/dv [s/m]")
-        ax.set_xlabel("sliding speed [m/s]")
-        ax.set_ylabel("temperature [degC]")
-        ax.set_title(f"anti-shudder map: {slope.attrs['classification']}")
+        draw_slope_map(fig, axes[0, 1], slope)
+        axes[0, 1].set_title(f"anti-shudder map: {slope.attrs['classification']}")
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -164,6 +164,7 @@ def load(ctx: Context) -> None:
 
 
 def shudder(ctx: Context) -> None:
+    from .plots import draw_slope_map
     from .shudder import slope_map
 
     _md("## Anti-shudder map")
@@ -175,13 +176,7 @@ def shudder(ctx: Context) -> None:
         warnings.simplefilter("ignore", FrictionRangeWarning)
         sm = slope_map(Friction(ds), float(np.median(ds["sample_pressure"].values)))
     fig, ax = plt.subplots(figsize=(6, 4))
-    data = sm["friction_slope"].values.T
-    lim = np.nanmax(np.abs(data))
-    mesh = ax.pcolormesh(sm["v"], sm["T"], data, cmap="RdBu", vmin=-lim, vmax=lim,
-                         shading="auto")
-    ax.contour(sm["v"], sm["T"], data, levels=[0], colors="k")
-    fig.colorbar(mesh, ax=ax, label="d(mu)/dv [s/m]")
-    ax.set(xlabel="sliding speed [m/s]", ylabel="temperature [degC]")
+    draw_slope_map(fig, ax, sm)
     plt.show()
     _md(f"Class (Fig. 3.5): **{sm.attrs['classification']}**.")
     ctx.numbers["shudder"] = sm.attrs["classification"]
