@@ -6,8 +6,11 @@ Case 2 at several forces and start temperatures. The baseline is the truth minus
 and carries the generator's lag unless the lag is what is hidden.
 """
 
+import json
+
 import numpy as np
 import pytest
+import xarray as xr
 
 import generate
 from calibration.gap import Model, close_the_gap, friction_gap, prepare, trace_gap
@@ -165,3 +168,74 @@ def test_pin_on_disc_sweeps_reveal_load_dependent_friction(manifest):
     n = report["steps"][0]["parameters"]
     assert abs(n["n"] - generate.LOAD_EXPONENT_N) < 3 * n["n_stderr"]
     assert report["gap_final"] == pytest.approx(report["noise_floor"], rel=0.1)
+
+
+@pytest.fixture(scope="module")
+def gap_inputs(tmp_path_factory, manifest):
+    import wcdata
+    from calibration.friction import fit_surface, flooded_samples, surface_dataset
+
+    from .conftest import DATASETS
+
+    root = tmp_path_factory.mktemp("gapcli")
+    pods = [wcdata.read("pin_on_disc", DATASETS / e["path"]) for e in manifest
+            if e["kind"] == "pin_on_disc" and e["material"] == "bronze_normal"
+            and e["fluid"] == "lsc_fluid"]
+    surface_dataset(fit_surface(flooded_samples(pods)), material="bronze_normal",
+                    fluid="lsc_fluid", pressure=None, parents=[]).to_netcdf(root / "fit.nc")
+    paths = []
+    for e in manifest:
+        if e["kind"] == "rig_trace" and e["material"] == "bronze_normal" and \
+                e["fluid"] == "lsc_fluid" and "case1" in e["path"] and "25.3" not in e["path"]:
+            ds = wcdata.read("rig_trace", DATASETS / e["path"])
+            paths.append(root / (e["path"].split("/")[-1] + ".nc"))
+            ds.to_netcdf(paths[-1])
+    return root, paths
+
+
+def test_gap_cli_on_netcdf_files(gap_inputs, cli):
+    root, paths = gap_inputs
+    out = root / "gap.json"
+    code, stdout, err = cli("gap", *paths, "--friction", root / "fit.nc", "--preset", "rig",
+                            "--candidates", "hydrodynamic_torque", "--json", out, "--plot",
+                            root / "gap.png", "--quiet")
+    assert code == 0, err
+    report = json.loads(out.read_text())
+    assert report["metric"].startswith("g_k") and report["preset"] == "rig"
+    assert "hydrodynamic_torque" not in report["added"]
+    assert (root / "gap.png").stat().st_size > 10_000
+
+
+def test_gap_cli_on_store_traces(gap_inputs, cli, tmp_path):
+    root, paths = gap_inputs
+    store = tmp_path / "s"
+    ids = []
+    for p in paths:
+        code, out, err = cli("ingest", "rig_trace", p, "--store", store, "--material", "m",
+                             "--fluid", "f")
+        assert code == 0, err
+        ids += ["--trace", out.split(" as ")[-1].strip()]
+    code, stdout, err = cli("gap", "--store", store, *ids, "--friction", root / "fit.nc",
+                            "--candidates", "hydrodynamic_torque", "--json",
+                            tmp_path / "g.json", "--quiet")
+    assert code == 0, err
+    report = json.loads((tmp_path / "g.json").read_text())
+    assert len(report["nuisances"]) == 2 and report["noise_floor"] > 0
+
+
+def test_gap_cli_bad_input_exits_2(gap_inputs, cli, tmp_path):
+    root, paths = gap_inputs
+    code, _, err = cli("gap", *paths, "--friction", root / "fit.nc", "--candidates", "magic",
+                       "--json", tmp_path / "g.json")
+    assert code == 2 and "unknown effect 'magic'" in err
+    short = xr.load_dataset(paths[0]).isel(time=slice(0, 5))
+    short.to_netcdf(tmp_path / "short.nc")
+    code, _, err = cli("gap", tmp_path / "short.nc", paths[1], "--friction", root / "fit.nc",
+                       "--json", tmp_path / "g.json")
+    assert code == 2 and "no time overlap" in err
+    torn = xr.load_dataset(paths[0]).drop_vars("torque")
+    torn.to_netcdf(tmp_path / "torn.nc")
+    code, _, err = cli("gap", tmp_path / "torn.nc", paths[1], "--friction", root / "fit.nc",
+                       "--json", tmp_path / "g.json")
+    assert code == 2 and "variable 'torque' is missing" in err
+    assert not (tmp_path / "g.json").exists()
