@@ -351,6 +351,51 @@ def ranking_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def cmd_contact(args) -> int:
+    import xarray as xr
+
+    from simulate.contact import contact_dataset
+
+    try:
+        topo = xr.load_dataset(args.topography)
+    except (OSError, ValueError) as err:
+        raise InputError(f"cannot read the topography ({err})", file=args.topography) from None
+    if topo.attrs.get("kind") != "topography" or "height" not in topo:
+        raise InputError("not a topography dataset (ingest the instrument file first)",
+                         file=args.topography)
+    pressures = [_pressure(p) for p in args.pressure.split(",")]
+    modulus = _pressure(args.modulus)
+    if args.poisson is not None:  # --modulus is the lining's E against a rigid flat
+        if not 0 <= args.poisson < 0.5:
+            raise InputError(f"--poisson {args.poisson} is outside 0..0.5")
+        modulus = modulus / (1 - args.poisson**2)
+    hardness = _pressure(args.hardness) if args.hardness else None
+    for p in pressures:
+        if not p > 0 or (hardness and p >= hardness):
+            raise InputError(f"--pressure {p:g} Pa must be positive and below --hardness")
+    ds = contact_dataset(topo, pressures, modulus, hardness=hardness)
+    out = {"contact_area_fraction": float(ds["contact_area_fraction"][0]),
+           "mean_separation": float(ds["mean_separation"][0]),
+           "max_pressure": float(ds["max_pressure"][0]),
+           "iterations": int(ds["iterations"][0]),
+           "contact_modulus": modulus,
+           "by_pressure": [{"nominal_pressure": float(p), "contact_area_fraction": float(a),
+                            "mean_separation": float(h), "max_pressure": float(m)}
+                           for p, a, h, m in zip(pressures, ds["contact_area_fraction"].values,
+                                                 ds["mean_separation"].values,
+                                                 ds["max_pressure"].values, strict=True)]}
+    Path(args.json).write_text(json.dumps(out, indent=2))
+    if args.out:
+        write_netcdf_atomic(ds, args.out)
+    for row in out["by_pressure"]:
+        print(f"{row['nominal_pressure'] / 1e6:.3g} MPa: contact area "
+              f"{100 * row['contact_area_fraction']:.2f} %, mean separation "
+              f"{row['mean_separation'] * 1e6:.2f} um, max pressure "
+              f"{row['max_pressure'] / 1e6:.0f} MPa")
+    print(f"wrote {args.json}" + (f" and {args.out}" if args.out else ""))
+    return 0
+
+
 def cmd_demo(args) -> int:
     from .demo import DATASETS, run_demo
 
@@ -469,6 +514,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="RESULTS.nc")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_screen)
+
+    p = sub.add_parser("contact", help="rough-surface contact of a topography against a flat")
+    p.add_argument("topography", metavar="TOPOGRAPHY.nc",
+                   help="a topography dataset (a store's datasets/<id>.nc, see catalog --json)")
+    p.add_argument("--pressure", required=True, metavar="PA[,PA...]", help="nominal pressure(s)")
+    p.add_argument("--modulus", required=True, metavar="PA",
+                   help="contact modulus E*; with --poisson, the lining's Young's modulus")
+    p.add_argument("--poisson", type=float, metavar="NU")
+    p.add_argument("--hardness", metavar="PA", help="plasticity pressure p_p (default: elastic)")
+    p.add_argument("--json", required=True, metavar="OUT.json")
+    p.add_argument("--out", metavar="FIELDS.nc")
+    p.set_defaults(func=cmd_contact)
 
     p = sub.add_parser("catalog", help="list the datasets of a store")
     p.add_argument("--store", required=True, metavar="DIR")

@@ -1,0 +1,122 @@
+"""Rough-surface contact: Westergaard, Hertz, linearity, the plastic cap, a peer solver, CLI."""
+
+import json
+
+import numpy as np
+import pytest
+
+from simulate.contact import solve
+
+E_STAR = 5e9 / (1 - 0.3**2)   # the thesis' 5.0 GPa lining, Poisson 0.3 (an assumption)
+
+
+def wavy(n=256, length=1e-4, amplitude=1e-6, rows=8):
+    dx = length / n
+    x = (np.arange(n) + 0.5) * dx
+    return np.tile(amplitude * np.cos(2 * np.pi * x / length), (rows, 1)), dx
+
+
+def self_affine(n=128, size=1e-3, rms=5e-6, hurst=0.8, seed=1):
+    rng = np.random.default_rng(seed)
+    k = np.fft.fftfreq(n, size / n)
+    q = np.hypot(*np.meshgrid(k, k))
+    q[0, 0] = 1.0
+    amp = q ** -(1 + hurst)
+    amp[0, 0] = 0.0
+    amp[q > n / (4 * size)] = 0.0
+    z = np.real(np.fft.ifft2(np.fft.fft2(rng.normal(size=(n, n))) * amp))
+    return z * rms / z.std(), size / n
+
+
+@pytest.mark.parametrize("fraction", [0.05, 0.3, 0.7])
+def test_wavy_surface_partial_contact_as_westergaard(fraction):
+    z, dx = wavy()
+    p_star = np.pi * E_STAR * 1e-6 / 1e-4        # full-contact pressure of the wave
+    r = solve(z, dx, dx, fraction * p_star, E_STAR)
+    exact = 2 / np.pi * np.arcsin(np.sqrt(fraction))  # 2a/lambda with sin^2(pi a/lambda)
+    assert r.contact_area_fraction == pytest.approx(exact, abs=2 / 256)
+    assert r.pressure.mean() == pytest.approx(fraction * p_star, rel=1e-9)
+
+
+def test_wavy_surface_full_contact_pressure_is_exact():
+    z, dx = wavy()
+    p_star = np.pi * E_STAR * 1e-6 / 1e-4
+    r = solve(z, dx, dx, 1.5 * p_star, E_STAR)
+    x = (np.arange(256) + 0.5) * dx
+    exact = 1.5 * p_star + p_star * np.cos(2 * np.pi * x / 1e-4)
+    assert r.contact_area_fraction == 1.0
+    np.testing.assert_allclose(r.pressure[0], exact, rtol=1e-6)
+
+
+def test_hertz_sphere_with_dc_fft():
+    """A non-periodic patch (zero padding): a sphere on a flat, a = (3 W R / 4 E*)^(1/3)."""
+    n, size, R = 128, 2e-3, 0.05
+    dx = size / n
+    x = (np.arange(n) - n / 2 + 0.5) * dx
+    X, Y = np.meshgrid(x, x)
+    z = -(X**2 + Y**2) / (2 * R)
+    W = 10.0
+    r = solve(z, dx, dx, W / size**2, E_STAR, periodic=False)
+    a = (3 * W * R / (4 * E_STAR)) ** (1 / 3)
+    area = r.contact_area_fraction * size**2
+    assert np.sqrt(area / np.pi) == pytest.approx(a, rel=0.03)
+    assert r.max_pressure == pytest.approx(3 * W / (2 * np.pi * a**2), rel=0.05)
+
+
+def test_contact_area_proportional_to_load_at_small_loads():
+    """Below a few per cent of contact the area grows in proportion to the load (Persson;
+    Hyun et al.): A / p stays within 5 % while the load grows 4x (0.7 to 2.9 % of the area)."""
+    z, dx = self_affine(n=256)
+    loads = np.array([2e6, 4e6, 8e6])
+    areas = np.array([solve(z, dx, dx, p, E_STAR).contact_area_fraction for p in loads])
+    per_load = areas / loads
+    assert np.ptp(per_load) / per_load.mean() < 0.05
+
+
+def test_plastic_cap_and_load_balance():
+    z, dx = self_affine()
+    r = solve(z, dx, dx, 4e6, E_STAR, hardness=2e8)
+    assert r.max_pressure <= 2e8 * (1 + 1e-12)
+    assert r.plastic_area_fraction > 0
+    assert r.pressure.mean() == pytest.approx(4e6, rel=1e-9)
+    elastic = solve(z, dx, dx, 4e6, E_STAR)
+    assert r.contact_area_fraction > elastic.contact_area_fraction  # flattened peaks spread
+
+
+@pytest.mark.parametrize("hardness", [None, 2e8])
+def test_agrees_with_contactmechanics(hardness):
+    cm = pytest.importorskip("ContactMechanics", reason="peer solver: pip install "
+                             "ContactMechanics")
+    from ContactMechanics.Optimization import constrained_conjugate_gradients
+    from SurfaceTopography import Topography
+
+    z, dx = self_affine(n=256)
+    size = dx * 256
+    ours = solve(z, dx, dx, 4e6, E_STAR, hardness=hardness, tol=1e-10)
+    substrate = cm.PeriodicFFTElasticHalfSpace((256, 256), E_STAR, physical_sizes=(size, size))
+    res = constrained_conjugate_gradients(
+        substrate, Topography(z.T.copy(), (size, size)), external_force=4e6 * size**2,
+        hardness=None if hardness is None else hardness * dx**2, pentol=5e-18)
+    theirs = float((res.jac > 0).mean())
+    assert ours.contact_area_fraction == pytest.approx(theirs, rel=0.01)
+
+
+def test_contact_cli_on_a_stored_topography(tmp_path, cli, data):
+    store = tmp_path / "s"
+    code, out, err = cli("ingest", "topography", data / "topography.opd", "--store", store,
+                         "--material", "m", "--fluid", "none")
+    assert code == 0, err
+    code, out, _ = cli("catalog", "--store", store, "--json")
+    path = json.loads(out)[0]["path"]
+    code, out, err = cli("contact", path, "--pressure", "4MPa,8e6", "--modulus", "5GPa",
+                         "--poisson", "0.3", "--hardness", "300MPa", "--json",
+                         tmp_path / "c.json", "--out", tmp_path / "c.nc")
+    assert code == 0, err
+    result = json.loads((tmp_path / "c.json").read_text())
+    for key in ("contact_area_fraction", "mean_separation", "max_pressure", "iterations"):
+        assert key in result
+    assert 0 < result["contact_area_fraction"] <= 1
+    assert result["by_pressure"][1]["contact_area_fraction"] >= result["contact_area_fraction"]
+    code, _, err = cli("contact", path, "--pressure", "4e8", "--modulus", "5e9", "--hardness",
+                       "3e8", "--json", tmp_path / "x.json")
+    assert code == 2 and "below --hardness" in err
