@@ -22,6 +22,21 @@ def manifest() -> list[dict]:
     return json.loads((DATASETS / "manifest.json").read_text())
 
 
+@pytest.fixture(scope="session")
+def pooled_fit_file(tmp_path_factory, manifest) -> Path:
+    """The pooled Eq. 7.1 fit of the shipped bronze_normal/lsc_fluid sweeps, as a netCDF."""
+    import wcdata
+    from calibration.friction import fit_surface, flooded_samples, surface_dataset
+
+    datasets = [wcdata.read("pin_on_disc", DATASETS / e["path"]) for e in manifest
+                if e["kind"] == "pin_on_disc" and e["material"] == "bronze_normal"
+                and e["fluid"] == "lsc_fluid"]
+    path = tmp_path_factory.mktemp("pooled") / "fit.nc"
+    surface_dataset(fit_surface(flooded_samples(datasets)), material="bronze_normal",
+                    fluid="lsc_fluid", pressure=None, parents=[]).to_netcdf(path)
+    return path
+
+
 @pytest.fixture
 def cli(capsys):
     """Run the CLI in-process; returns (exit code, stdout, stderr)."""

@@ -171,18 +171,15 @@ def test_pin_on_disc_sweeps_reveal_load_dependent_friction(manifest):
 
 
 @pytest.fixture(scope="module")
-def gap_inputs(tmp_path_factory, manifest):
+def gap_inputs(tmp_path_factory, manifest, pooled_fit_file):
+    import shutil
+
     import wcdata
-    from calibration.friction import fit_surface, flooded_samples, surface_dataset
 
     from .conftest import DATASETS
 
     root = tmp_path_factory.mktemp("gapcli")
-    pods = [wcdata.read("pin_on_disc", DATASETS / e["path"]) for e in manifest
-            if e["kind"] == "pin_on_disc" and e["material"] == "bronze_normal"
-            and e["fluid"] == "lsc_fluid"]
-    surface_dataset(fit_surface(flooded_samples(pods)), material="bronze_normal",
-                    fluid="lsc_fluid", pressure=None, parents=[]).to_netcdf(root / "fit.nc")
+    shutil.copy(pooled_fit_file, root / "fit.nc")
     paths = []
     for e in manifest:
         if e["kind"] == "rig_trace" and e["material"] == "bronze_normal" and \

@@ -6,21 +6,15 @@ import numpy as np
 import pytest
 import xarray as xr
 
-import wcdata
-from calibration.friction import fit_surface, flooded_samples, surface_dataset
 from simulate.screen import load_screen, ranking, run_screen
-
-from .conftest import DATASETS
 
 
 @pytest.fixture(scope="module")
-def screen_file(tmp_path_factory, manifest):
+def screen_file(tmp_path_factory, pooled_fit_file):
+    import shutil
+
     root = tmp_path_factory.mktemp("screen")
-    datasets = [wcdata.read("pin_on_disc", DATASETS / e["path"]) for e in manifest
-                if e["kind"] == "pin_on_disc" and e["material"] == "bronze_normal"
-                and e["fluid"] == "lsc_fluid"]
-    surface_dataset(fit_surface(flooded_samples(datasets)), material="bronze_normal",
-                    fluid="lsc_fluid", pressure=None, parents=[]).to_netcdf(root / "fit.nc")
+    shutil.copy(pooled_fit_file, root / "fit.nc")
     (root / "screen.toml").write_text(
         'preset = "rig"\n[[pairs]]\nname = "normal_lsc"\nfriction = "fit.nc"\n'
         "[geometry]\nr_out = [0.0564, 0.062]\nnet_fraction = [0.49, 1.5]\ninterfaces = [1, 2]\n"

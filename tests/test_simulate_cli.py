@@ -7,23 +7,13 @@ import pytest
 import xarray as xr
 
 import wcdata
-from calibration.friction import fit_surface, flooded_samples, surface_dataset
 from simulate.duty import RPM, from_trace
 from simulate.run import VARIABLES
 
-from .conftest import DATASETS
-
 
 @pytest.fixture(scope="module")
-def friction_file(tmp_path_factory, manifest):
-    datasets = [wcdata.read("pin_on_disc", DATASETS / e["path"]) for e in manifest
-                if e["kind"] == "pin_on_disc" and e["material"] == "bronze_normal"
-                and e["fluid"] == "lsc_fluid"]
-    ds = surface_dataset(fit_surface(flooded_samples(datasets)), material="bronze_normal",
-                         fluid="lsc_fluid", pressure=None, parents=[])
-    path = tmp_path_factory.mktemp("fric") / "fit.nc"
-    ds.to_netcdf(path)
-    return path
+def friction_file(pooled_fit_file):
+    return pooled_fit_file
 
 
 def test_simulate_case1_prints_final_torque_and_temperature(cli, friction_file, tmp_path):
