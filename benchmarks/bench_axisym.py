@@ -8,13 +8,14 @@ this process (best of 3 for the fast runs).
 """
 
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "datasets"))
+from timing import best_of  # noqa: E402
+
 import generate  # noqa: E402
 from simulate.config import preset  # noqa: E402
 from simulate.duty import case2  # noqa: E402
@@ -25,21 +26,12 @@ def mu(v, T, p):
     return generate.friction_truth(v, T, p, "lsc_fluid", "bronze_normal")
 
 
-def best_of(n, func):
-    best, out = np.inf, None
-    for _ in range(n):
-        t0 = time.perf_counter()
-        out = func()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
-
-
 def main():
     cfg = preset("paper_a")
     duty = case2(25300, 77)
-    t_imp, imp = best_of(3, lambda: simulate(cfg, duty, mu))
+    t_imp, imp = best_of(lambda: simulate(cfg, duty, mu))
     fine = simulate(cfg, duty, mu, dt=cfg.dt / 16)
-    t_exp, exp = best_of(1, lambda: simulate(cfg, duty, mu, scheme="explicit"))
+    t_exp, exp = best_of(lambda: simulate(cfg, duty, mu, scheme="explicit"), 1)
     ref_t = fine.time
     dev_fine = np.max(np.abs(np.interp(ref_t, imp.time, imp.series["temperature"])
                              - fine.series["temperature"]))

@@ -7,12 +7,13 @@ plasticity pressure. Both solvers stop at the same relative pressure change / pe
 """
 
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from timing import best_of  # noqa: E402
+
 from simulate.contact import solve  # noqa: E402
 
 N, SIZE, RMS, E_STAR, P = 512, 1e-3, 5e-6, 5e9 / (1 - 0.3**2), 4e6
@@ -30,15 +31,6 @@ def surface(seed=1):
     return z * RMS / z.std()
 
 
-def best(func, n=3):
-    out, t = None, np.inf
-    for _ in range(n):
-        t0 = time.perf_counter()
-        out = func()
-        t = min(t, time.perf_counter() - t0)
-    return t, out
-
-
 def main():
     from ContactMechanics import PeriodicFFTElasticHalfSpace
     from ContactMechanics.Optimization import constrained_conjugate_gradients
@@ -47,7 +39,7 @@ def main():
     z = surface()
     dx = SIZE / N
     for hardness in (None, 2e8):
-        t_ours, ours = best(lambda h=hardness: solve(z, dx, dx, P, E_STAR, hardness=h,
+        t_ours, ours = best_of(lambda h=hardness: solve(z, dx, dx, P, E_STAR, hardness=h,
                                                       tol=1e-8))
 
         def peer(h=hardness):
@@ -56,7 +48,7 @@ def main():
                 sub, Topography(z.T.copy(), (SIZE, SIZE)), external_force=P * SIZE**2,
                 hardness=None if h is None else h * dx**2, pentol=1e-8 * RMS)
 
-        t_cm, res = best(peer)
+        t_cm, res = best_of(peer)
         a_cm = float((res.jac > 0).mean())
         label = "elastic" if hardness is None else f"plastic (p_p {hardness / 1e6:.0f} MPa)"
         print(f"{label:24s} ours {t_ours:6.2f} s, area {ours.contact_area_fraction:.5f}, "

@@ -8,7 +8,6 @@ function's defaults), and from a hand-picked start (a1 = 0.1, a3 = 10, the rest 
 """
 
 import sys
-import time
 from pathlib import Path
 
 import lmfit
@@ -16,6 +15,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "datasets"))
+from timing import best_of  # noqa: E402
+
 import generate  # noqa: E402
 from calibration.friction import Samples, fit_surface  # noqa: E402
 from simulate.friction_eval import SURFACE_PARAMS, friction_surface  # noqa: E402
@@ -41,15 +42,6 @@ def data(fluid, seed=1, a3=None):
     return v, T, mu + rng.normal(0, sigma, N), sigma, truth
 
 
-def timed(func):
-    best, out = np.inf, None
-    for _ in range(REPEATS):
-        t0 = time.perf_counter()
-        out = func()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
-
-
 CASES = (("lsc_fluid truth", "lsc_fluid", None), ("atf truth", "atf", None),
          ("lsc_fluid, sharp knee a3 = 80 s/m", "lsc_fluid", 80.0),
          ("lsc_fluid, very sharp knee a3 = 300 s/m", "lsc_fluid", 300.0))
@@ -64,14 +56,15 @@ def main():
     for title, fluid, a3 in CASES:
         v, T, mu, sigma, truth = data(fluid, a3=a3)
         s = Samples(v, T, np.full(N, 8e6), mu, np.zeros(N, int))
-        ours_t, ours = timed(lambda s=s: fit_surface(s))
+        ours_t, ours = best_of(lambda s=s: fit_surface(s), REPEATS)
         print(f"{title}:")
         print(f"  wetclutch fit_surface               : {ours_t * 1e3:7.1f} ms, rmse "
               f"{ours.rmse:.3e} (noise {sigma:.3e}), max |a - truth| / stderr = "
               f"{np.max(np.abs(ours.a - truth) / ours.stderr):.2f}")
         for label, start in starts:
             params = model.make_params(**start)
-            plain_t, res = timed(lambda p=params, mu=mu, v=v, T=T: model.fit(mu, p, v=v, T=T))
+            plain_t, res = best_of(lambda p=params, mu=mu, v=v, T=T: model.fit(mu, p, v=v, T=T),
+                                   REPEATS)
             a = np.array([res.params[k].value for k in SURFACE_PARAMS])
             rmse = float(np.sqrt(np.mean((friction_surface(v, T, a) - mu) ** 2)))
             verdict = "converged" if rmse < 1.1 * sigma else "did NOT converge"
