@@ -193,3 +193,32 @@ def calibrate_cooling_flow(store: Store, material: str, fluid: str, friction: xr
                f"identifiable: {ds.attrs['identifiable']}; not identifiable: "
                f"{ds.attrs['not_identifiable']}; stored as {record.id}")
     return Calibrated(ds, record, summary)
+
+
+def calibrate_flow_factors(store: Store, material: str, fluid: str, modulus: float, *,
+                           hardness: float | None = None, h_min: float | None = None,
+                           progress=None) -> Calibrated:
+    """Flow factors (E.31-E.35) of the material's (first) topography, plane-levelled, against
+    a smooth separator with contact modulus ``modulus`` E* [Pa]; stored as ``flow_factors``
+    under the pair (the fluid's viscosity enters only when the factors are used)."""
+    from simulate.flow_factors import flow_factor_table
+
+    from .fitted import fitted_attrs
+    from .roughness import level_plane
+
+    topo = _material_level(store, "topography", material)[0]
+    x, y = topo["x"].values, topo["y"].values
+    z = level_plane(topo["height"].values, x, y)
+    ds = flow_factor_table(z, float(x[1] - x[0]), float(y[1] - y[0]), modulus,
+                           hardness=hardness, h_min=h_min, progress=progress)
+    ds.attrs.update(fitted_attrs("flow_factors", material, fluid, parents_of([topo])))
+    record = store.add(ds)
+    s, a = ds["separation"].values, ds["contact_area_fraction"].values
+    full = ds.isel(separation=-1)
+    summary = (f"flow_factors {material}/{fluid}: {s.size} separations {s[0] * 1e6:.1f}.."
+               f"{s[-1] * 1e6:.1f} um, contact area {100 * a.min():.1f}..{100 * a.max():.1f} %, "
+               f"up to {ds['contact_pressure'].values.max() / 1e6:.3g} MPa; full film "
+               f"B11/h^3 {float(full['B11'] / full['mean_gap'] ** 3):.2f}, B22/h^3 "
+               f"{float(full['B22'] / full['mean_gap'] ** 3):.2f}; h_min "
+               f"{ds.attrs['h_min'] * 1e6:.2g} um; stored as {record.id}")
+    return Calibrated(ds, record, summary)

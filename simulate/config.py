@@ -24,6 +24,7 @@ from pathlib import Path
 from wcdata.errors import InputError
 
 from .effects import EFFECTS, effect_parameters
+from .grooves import PadPattern
 
 LAYERS = ("separator", "lining", "core")
 
@@ -127,6 +128,7 @@ class ClutchConfig:
     nr: int
     nz: dict[str, int]
     dt: float
+    grooves: dict[str, float] = field(default_factory=dict)
     raw: dict = field(repr=False, default_factory=dict)
 
     @property
@@ -137,6 +139,15 @@ class ClutchConfig:
     def net_fraction(self) -> float:
         """phi = A_net / A_annulus: the pads' share of each annulus."""
         return self.net_area / self.annulus_area
+
+    @property
+    def pattern(self) -> PadPattern:
+        """The groove pattern (optional ``grooves`` table: ``sectors``, ``pads_theta``,
+        ``pads_r``, ``width``, ``depth``; default the waffle of paper E) with pads sized for the
+        net contact fraction."""
+        g = self.grooves
+        return PadPattern(self.r_in, self.r_out, int(g["sectors"]), int(g["pads_theta"]),
+                          int(g["pads_r"]), g["width"], g["depth"], self.net_fraction)
 
     def with_thermocouple(self, radius: float, depth: float) -> ClutchConfig:
         """The same clutch read by a thermocouple at ``radius`` [m], ``depth`` [m] from the
@@ -216,8 +227,32 @@ def from_dict(raw: dict, name: str = "custom") -> ClutchConfig:
     nr = int(_positive(raw, "grid.nr", where))
     nz = {layer: int(_positive(raw, f"grid.nz.{layer}", where)) for layer in LAYERS}
     dt = _positive(raw, "grid.dt", where)
+    grooves = _grooves(raw, where, r_in, r_out, net_area)
     return ClutchConfig(name, r_in, r_out, thickness, net_area, interfaces, materials, fluid,
-                        tc_r, tc_d, radial, alpha_r, effects, nr, nz, dt, copy.deepcopy(raw))
+                        tc_r, tc_d, radial, alpha_r, effects, nr, nz, dt, grooves,
+                        copy.deepcopy(raw))
+
+
+GROOVES = {"sectors": 64, "pads_theta": 1, "pads_r": 3, "width": 1.5e-3, "depth": 0.3e-3}
+
+
+def _grooves(raw: dict, where: str, r_in: float, r_out: float, net_area: float) -> dict:
+    given = raw.get("grooves", {})
+    if not isinstance(given, dict):
+        raise InputError(f"{where}: field 'grooves' must be a table")
+    unknown = set(given) - set(GROOVES)
+    if unknown:
+        raise InputError(f"{where}: unknown field 'grooves.{sorted(unknown)[0]}' (fields: "
+                         f"{', '.join(GROOVES)})")
+    out = {key: _positive({"grooves": {**GROOVES, **given}}, f"grooves.{key}", where)
+           for key in GROOVES}
+    try:
+        PadPattern(r_in, r_out, int(out["sectors"]), int(out["pads_theta"]), int(out["pads_r"]),
+                   out["width"], out["depth"],
+                   net_area / (math.pi * (r_out**2 - r_in**2))).radial_pads()
+    except ValueError as err:
+        raise InputError(f"{where}: {err}") from None
+    return out
 
 
 def preset(name: str, **overrides) -> ClutchConfig:

@@ -18,23 +18,30 @@ RPM = 2 * np.pi / 60  # rad/s per rpm
 
 @dataclass(frozen=True)
 class DutyCycle:
-    """Piecewise-linear slip speed [rad/s] and axial force [N] at the given times [s]."""
+    """Piecewise-linear slip speed [rad/s] and axial force [N] at the given times [s]; the
+    separator's absolute speed [rad/s] (default standing) sets the film's centrifugal term."""
 
     time: np.ndarray
     slip_speed: np.ndarray
     axial_force: np.ndarray
     start_temperature: float
     name: str = "custom"
+    separator_speed: np.ndarray | None = None
 
     def __post_init__(self):
         t = np.asarray(self.time, float)
-        for label, arr in (("slip_speed", self.slip_speed), ("axial_force", self.axial_force)):
+        if self.separator_speed is None:
+            object.__setattr__(self, "separator_speed", np.zeros(t.size))
+        for label, arr in (("slip_speed", self.slip_speed), ("axial_force", self.axial_force),
+                           ("separator_speed", self.separator_speed)):
             arr = np.asarray(arr, float)
             if arr.shape != t.shape:
                 raise InputError(f"duty cycle {self.name!r}: {label} has {arr.size} values for "
                                  f"{t.size} times")
-            if not np.all(np.isfinite(arr)) or np.any(arr < 0):
-                raise InputError(f"duty cycle {self.name!r}: {label} must be finite and >= 0")
+            if not np.all(np.isfinite(arr)):
+                raise InputError(f"duty cycle {self.name!r}: {label} must be finite")
+            if label != "separator_speed" and np.any(arr < 0):
+                raise InputError(f"duty cycle {self.name!r}: {label} must be >= 0")
         if t.size < 2 or np.any(np.diff(t) <= 0):
             raise InputError(f"duty cycle {self.name!r}: time must be strictly increasing "
                              "with at least two points")
@@ -47,6 +54,10 @@ class DutyCycle:
         """Slip speed [rad/s] and axial force [N] at times ``t`` [s]."""
         return (np.interp(t, self.time, self.slip_speed),
                 np.interp(t, self.time, self.axial_force))
+
+    def separator_at(self, t) -> np.ndarray:
+        """Absolute separator speed [rad/s] at times ``t`` [s]."""
+        return np.interp(t, self.time, self.separator_speed)
 
 
 def case1(force: float, start_temperature: float) -> DutyCycle:
@@ -77,7 +88,8 @@ def from_trace(trace: xr.Dataset, force: float | None = None,
     f = trace["axial_force"].values if force is None else np.full(t.size, float(force))
     t0 = float(trace["temperature"].values[0]) if start_temperature is None \
         else float(start_temperature)
-    return DutyCycle(t - t[0], slip, f, t0, trace.attrs.get("store_id", "trace"))
+    sep = trace["separator_speed"].values if "separator_speed" in trace else None
+    return DutyCycle(t - t[0], slip, f, t0, trace.attrs.get("store_id", "trace"), sep)
 
 
 def trace_duty_name(trace: xr.Dataset) -> str:

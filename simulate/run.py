@@ -17,6 +17,7 @@ from wcdata.schema import CONVENTIONS
 
 from .config import ClutchConfig
 from .duty import DutyCycle
+from .flow_factors import FlowFactors
 from .friction_eval import Friction
 from .thermal_axisym import Result, simulate
 
@@ -39,6 +40,11 @@ VARIABLES = {
     "cooling_flow": ("m3 s-1", "interface cooling oil flow Q_oil (Eq. A.12)"),
     "friction_mean": ("1", "area-mean boundary friction coefficient"),
 }
+FILM_VARIABLES = {
+    "separation": ("m", "separation of the flat above the lining's mean plane (force balance)"),
+    "film_load": ("N", "axial load carried by the film (E.31)"),
+    "film_thickness": ("m", "mean film thickness on the pads"),
+}
 
 
 def default_p_ref(friction: xr.Dataset) -> float:
@@ -54,6 +60,9 @@ def result_dataset(result: Result, cfg: ClutchConfig, duty: DutyCycle,
                    friction: xr.Dataset | None) -> xr.Dataset:
     data = {name: ("time", result.series[name], {"units": u, "long_name": ln})
             for name, (u, ln) in VARIABLES.items()}
+    data.update({name: ("time", result.series[name], {"units": u, "long_name": ln})
+                 for name, (u, ln) in FILM_VARIABLES.items()
+                 if np.isfinite(result.series[name]).any()})
     coords = {"time": ("time", result.time, {"units": "s", "long_name": "time"})}
     if result.fields:
         g = result.grid
@@ -86,19 +95,25 @@ def result_dataset(result: Result, cfg: ClutchConfig, duty: DutyCycle,
 
 
 def run(cfg: ClutchConfig, duty: DutyCycle, friction: xr.Dataset, *,
-        field_times: tuple[float, ...] = (), progress=None, band_samples: int = 0
-        ) -> xr.Dataset:
+        field_times: tuple[float, ...] = (), progress=None, band_samples: int = 0,
+        flow_factors: xr.Dataset | None = None) -> xr.Dataset:
     """Simulate ``duty`` with the fitted ``friction`` dataset; returns the result dataset.
 
     With ``band_samples``, also the 95 % band of torque and temperature from that many
-    friction parameter sets drawn from the fit's uncertainty (``simulate.band``)."""
+    friction parameter sets drawn from the fit's uncertainty (``simulate.band``). With a
+    ``flow_factors`` dataset, ``hydrodynamic_torque`` uses the surface's film (E.31-E.37)."""
     load = cfg.effects.get("load_dependent_friction")
     if load is not None and load.get("p_ref") is None:
         cfg = cfg.with_effects({**cfg.effects, "load_dependent_friction":
                                 {**load, "p_ref": default_p_ref(friction)}})
     mu = Friction(friction)
-    result = simulate(cfg, duty, mu, field_times=field_times, progress=progress)
+    film = FlowFactors(flow_factors) if flow_factors is not None else None
+    result = simulate(cfg, duty, mu, field_times=field_times, progress=progress,
+                      flow_factors=film)
     ds = result_dataset(result, cfg, duty, friction)
+    if film is not None:
+        ds.attrs["flow_factors_id"] = flow_factors.attrs.get("store_id", "")
+        ds.attrs["h_min"] = flow_factors.attrs["h_min"]
     if band_samples:
         from .band import band
 

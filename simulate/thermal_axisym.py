@@ -41,6 +41,14 @@ correction and the factorisation renewed only when Q_oil moves by half of the re
 ``scheme="explicit"`` is the thesis' first-order explicit method at its stability limit, on the
 same grid, for comparison.
 
+Hydrodynamic torque
+-------------------
+``hydrodynamic_torque`` adds the film shear eta(T_f) v / h on the lands (phi of each annulus) to
+the torque and its power to the source: with a uniform film ``h_film``, or with the surface's flow
+factors (``simulate.reynolds``), where the separation follows from the force balance
+axial force = contact load + film load and the shear is eta v (d + 3 e) at that separation
+(E.35); the boundary friction then acts at the contact pressure (E.36).
+
 Energies (J, cumulative), each from its own flux: ``energy_generated`` (the source applied, equal
 to the integral of torque x slip), ``energy_absorbed`` (sum of rho c_p V dT), ``energy_oil``
 (rho c_p Q_oil (T_out - T_in)), ``energy_boundary`` (all outer faces and rims); ``energy_sump``
@@ -58,6 +66,8 @@ import scipy.sparse.linalg as spla
 
 from .config import LAYERS, ClutchConfig
 from .duty import DutyCycle
+from .flow_factors import FlowFactors
+from .reynolds import force_balance
 
 RPM = 60 / (2 * np.pi)   # rpm per rad/s
 MuFunc = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
@@ -205,7 +215,8 @@ def _thermocouple_weights(cfg: ClutchConfig, g: Grid):
 
 def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, scheme: str = "implicit",
              dt: float | None = None, refine: int = 1, field_times: tuple[float, ...] = (),
-             progress: Callable[[float], None] | None = None) -> Result:
+             progress: Callable[[float], None] | None = None,
+             flow_factors: FlowFactors | None = None) -> Result:
     """Simulate ``duty`` on the clutch ``cfg`` with boundary friction ``mu(v, T, p)``.
 
     Parameters
@@ -225,6 +236,9 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, scheme: str = "i
         Multiplies every cell count of the grid.
     field_times : tuple of float
         Times [s] at which to keep the whole temperature field.
+    flow_factors : FlowFactors, optional
+        With ``hydrodynamic_torque``: the film from the surface's flow factors (E.31-E.37) at
+        the separation where contact and film carry the axial force, instead of ``h_film``.
     """
     g = make_grid(cfg, refine)
     op = assemble(cfg, g)
@@ -261,6 +275,8 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, scheme: str = "i
     step = duty.duration / nsteps
     times = duty.time[0] + step * np.arange(nsteps + 1)
     slip_t, force_t = duty.at(times)
+    separator_t = duty.separator_at(times)
+    pattern = cfg.pattern if (hydro and flow_factors is not None) else None
 
     jz, wz, ir, wr = _thermocouple_weights(cfg, g)
     T = np.full(n, T0)
@@ -272,7 +288,9 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, scheme: str = "i
         "torque", "torque_boundary", "torque_hydrodynamic", "temperature", "temperature_node",
         "interface_temperature_max", "interface_temperature_mean", "sump_temperature",
         "energy_generated", "energy_absorbed", "energy_oil", "energy_boundary", "energy_sump",
-        "cooling_flow", "friction_mean")}
+        "cooling_flow", "friction_mean", "separation", "film_load", "film_thickness")}
+    for key in ("separation", "film_load", "film_thickness"):  # only with a film model
+        out[key][:] = np.nan
     out["temperature"][0] = out["temperature_node"][0] = T0
     for key in ("interface_temperature_max", "interface_temperature_mean", "sump_temperature"):
         out[key][0] = T0
@@ -331,14 +349,28 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, scheme: str = "i
         Tf_est = 2 * Tf - Tf_prev if extrapolate else Tf
         T_mu = Tf_est if "temperature_dependent_friction" in eff else np.full(nr, T0)
         v = g.r * slip
+        if hydro:
+            eta = fl.eta_40 * np.exp(-fl.viscosity_beta * (Tf_est - 40.0))
+        if pattern is not None:
+            # E.31-E.37: contact + film carry the force; for a uniform separation the film
+            # shear is eta v (d + 3 e) exactly (the pressure term integrates to zero per pad)
+            lands = force_balance(pattern, flow_factors, force, float(area_w @ eta),
+                                  float(separator_t[s]) + slip, float(separator_t[s]), rho_oil,
+                                  net_area=cfg.net_area)
+            p_net = max(force - lands.load, 0.0) / cfg.net_area
+            tau_h = eta * v * float(flow_factors("d", lands.separation)
+                                    + 3 * flow_factors("e", lands.separation))
+            out["separation"][s], out["film_load"][s] = lands.separation, lands.load
+            out["film_thickness"][s] = lands.mean_gap
+        elif hydro:
+            tau_h = eta * v / hydro["h_film"]         # shear stress on the lands
+            out["film_thickness"][s] = hydro["h_film"]
         mu_r = np.asarray(mu(v, T_mu, np.full(nr, p_net)), dtype=float)
         if load and load["n"] != 0.0:
             mu_r = mu_r * (p_net / p_ref) ** (-load["n"])
         Q_b = phi * mu_r * p_net * v * ring           # W per ring
         torque_b = float(np.sum(phi * mu_r * p_net * g.r * ring))
         if hydro:
-            eta = fl.eta_40 * np.exp(-fl.viscosity_beta * (Tf_est - 40.0))
-            tau_h = eta * v / hydro["h_film"]         # shear stress on the lands
             torque_h = float(np.sum(phi * tau_h * g.r * ring))
             Q = Q_b + phi * tau_h * v * ring
         else:
@@ -405,7 +437,8 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, scheme: str = "i
         if progress is not None:
             progress(t / times[-1])
     out["friction_mean"][0] = out["friction_mean"][1]
-    for key in ("torque", "torque_boundary", "torque_hydrodynamic", "cooling_flow"):
+    for key in ("torque", "torque_boundary", "torque_hydrodynamic", "cooling_flow",
+                "separation", "film_load", "film_thickness"):
         out[key][0] = out[key][1]
     out["slip_speed"] = slip_t
     out["axial_force"] = force_t

@@ -129,14 +129,45 @@ def cmd_catalog(args) -> int:
     return 0
 
 
-def _pressure(text: str | None) -> float | None:
+def _quantity(text: str | None, option: str, unit: str, example: str) -> float | None:
+    """A number in ``unit``, or with its own unit converted (``4MPa``, ``2um``)."""
     if text is None:
         return None
     parsed = split_quantity(text)
     if parsed is None:
-        raise InputError(f"--pressure: {text!r} is not a pressure (e.g. 4e6 or 4MPa)")
-    value, unit = parsed
-    return float(convert(value, unit, "Pa")) if unit else value
+        raise InputError(f"{option}: {text!r} is not a quantity in {unit} (e.g. {example})")
+    value, given = parsed
+    try:
+        return float(convert(value, given, unit)) if given else value
+    except InputError as err:
+        raise InputError(f"{option}: {err}") from None
+
+
+def _pressure(text: str | None, option: str = "--pressure") -> float | None:
+    return _quantity(text, option, "Pa", "4e6 or 4MPa")
+
+
+def _length(text: str | None, option: str) -> float | None:
+    return _quantity(text, option, "m", "2e-6 or 2um")
+
+
+def _ticker(label: str, quiet: bool, total: int = 100):
+    """A ``callback(fraction)`` drawing a ``total``-step progress bar; ``callback.finish()``
+    completes it."""
+    ticks = iter(progress(range(total), label, quiet=quiet, total=total))
+    done = 0
+
+    def advance(fraction: float) -> None:
+        nonlocal done
+        while done < int(total * fraction):
+            next(ticks, None)
+            done += 1
+
+    def finish() -> None:
+        for _ in ticks:
+            pass
+    advance.finish = finish
+    return advance
 
 
 def _write_out(ds, out: str | None) -> None:
@@ -160,6 +191,16 @@ def cmd_calibrate(args) -> int:
         friction = xr.load_dataset(args.friction)
         done = run.calibrate_cooling_flow(store, args.material, args.fluid, friction,
                                           args.preset)
+    elif args.what == "flow-factors":
+        if not args.modulus:
+            raise InputError("calibrate flow-factors needs --modulus PA (the contact modulus "
+                             "E*, or with --poisson the lining's Young's modulus)")
+        modulus, hardness = _contact_moduli(args)
+        h_min = _length(args.h_min, "--h-min") if args.h_min else None
+        tick = _ticker("flow factors", args.quiet)
+        done = run.calibrate_flow_factors(store, args.material, args.fluid, modulus,
+                                          hardness=hardness, h_min=h_min, progress=tick)
+        tick.finish()
     elif args.what == "matrix":
         done = run.calibrate_matrix(store, args.material, args.fluid,
                                     c4_slope_high=args.c4_slope_high,
@@ -169,6 +210,20 @@ def cmd_calibrate(args) -> int:
     print(done.summary)
     _write_out(done.dataset, args.out)
     return 0
+
+
+def _fitted(path: str, kind: str, option: str):
+    """The fitted dataset of ``kind`` at ``path`` (exit 2 naming the file otherwise)."""
+    import xarray as xr
+
+    try:
+        ds = xr.load_dataset(path)
+    except (OSError, ValueError) as err:
+        raise InputError(f"{option}: cannot read the dataset ({err})", file=path) from None
+    if ds.attrs.get("kind") != kind:
+        raise InputError(f"{option}: not a {kind} dataset (kind {ds.attrs.get('kind')!r})",
+                         file=path)
+    return ds
 
 
 def cmd_simulate(args) -> int:
@@ -213,21 +268,18 @@ def cmd_simulate(args) -> int:
         duty = read_duty(args.duty, args.force, args.start_temperature)
     else:
         raise InputError("give --duty case1|case2|FILE or --store DIR --trace ID")
+    flow_factors = None
+    if args.flow_factors:
+        flow_factors = _fitted(args.flow_factors, "flow_factors", "--flow-factors")
+        if "hydrodynamic_torque" not in cfg.effects:
+            cfg = cfg.with_effects({**cfg.effects, "hydrodynamic_torque": {}})
     fields = tuple(float(x) for x in args.fields.split(",")) if args.fields else ()
-    bar = progress(range(100), "simulate", quiet=args.quiet, total=100)
-    ticks = iter(bar)
-
-    def advance(fraction: float) -> None:
-        while advance.done < int(100 * fraction):
-            next(ticks, None)
-            advance.done += 1
-    advance.done = 0
+    advance = _ticker("simulate", args.quiet)
     with warnings.catch_warnings():  # range warnings are summarised below, once each
         warnings.simplefilter("ignore", FrictionRangeWarning)
         ds = run(cfg, duty, friction, field_times=fields, progress=advance,
-                 band_samples=args.band)
-    for _ in ticks:
-        pass
+                 band_samples=args.band, flow_factors=flow_factors)
+    advance.finish()
     write_netcdf_atomic(ds, args.out)
     for w in json.loads(ds.attrs["warnings"]):
         print(f"warning: {w}", file=sys.stderr)
@@ -318,19 +370,10 @@ def cmd_screen(args) -> int:
 
     screen = load_screen(args.config)
     total = len(screen.combinations())
-    shown = {"n": 0}
-    bar = progress(range(total), "screen", quiet=args.quiet, total=total)
-    ticks = iter(bar)
-
-    def advance(done: int, _total: int) -> None:
-        while shown["n"] < done:
-            next(ticks, None)
-            shown["n"] += 1
-
+    tick = _ticker("screen", args.quiet, total)
     ds = run_screen(screen, args.out, scheduler=args.scheduler, workers=args.workers,
-                    progress=advance)
-    for _ in ticks:
-        pass
+                    progress=lambda done, n: tick(done / n))
+    tick.finish()
     failed = int((ds["error"] != "").sum())
     print(f"{args.out}: {total} combinations ({failed} failed)")
     print(ranking_table(ranking(ds)[: args.top]))
@@ -351,6 +394,22 @@ def ranking_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def _contact_moduli(args) -> tuple[float, float | None]:
+    """E* from --modulus (with --poisson: the lining's E against a rigid flat) and the
+    plasticity pressure from --hardness."""
+    modulus = _pressure(args.modulus, "--modulus")
+    if not modulus > 0:
+        raise InputError(f"--modulus {modulus:g} Pa must be positive")
+    if args.poisson is not None:
+        if not 0 <= args.poisson < 0.5:
+            raise InputError(f"--poisson {args.poisson} is outside 0..0.5")
+        modulus = modulus / (1 - args.poisson**2)
+    hardness = _pressure(args.hardness, "--hardness") if args.hardness else None
+    if hardness is not None and not hardness > 0:
+        raise InputError(f"--hardness {hardness:g} Pa must be positive")
+    return modulus, hardness
+
+
 def cmd_contact(args) -> int:
     import xarray as xr
 
@@ -364,12 +423,7 @@ def cmd_contact(args) -> int:
         raise InputError("not a topography dataset (ingest the instrument file first)",
                          file=args.topography)
     pressures = [_pressure(p) for p in args.pressure.split(",")]
-    modulus = _pressure(args.modulus)
-    if args.poisson is not None:  # --modulus is the lining's E against a rigid flat
-        if not 0 <= args.poisson < 0.5:
-            raise InputError(f"--poisson {args.poisson} is outside 0..0.5")
-        modulus = modulus / (1 - args.poisson**2)
-    hardness = _pressure(args.hardness) if args.hardness else None
+    modulus, hardness = _contact_moduli(args)
     for p in pressures:
         if not p > 0 or (hardness and p >= hardness):
             raise InputError(f"--pressure {p:g} Pa must be positive and below --hardness")
@@ -431,11 +485,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("calibrate", help="fit models to the datasets of a store")
     p.add_argument("what", choices=["friction", "matrix", "permeability", "roughness",
-                                    "modulus", "cooling-flow"],
+                                    "modulus", "cooling-flow", "flow-factors"],
                    help="friction: Eq. 7.1 surface; matrix: Eq. A.13 load x temperature matrix; "
                         "permeability: Eq. C.3 per specimen; roughness: ISO 25178/4287; "
                         "modulus: the lining's Young's modulus; cooling-flow: Eq. A.12 a..e "
-                        "from the pair's rig traces")
+                        "from the pair's rig traces; flow-factors: homogenized Reynolds flow "
+                        "factors of the material's topography (E.31-E.35)")
     p.add_argument("--store", required=True, metavar="DIR")
     p.add_argument("--material", required=True)
     p.add_argument("--fluid", required=True)
@@ -452,6 +507,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--friction", metavar="FITTED.nc", help="cooling-flow: the friction to use")
     p.add_argument("--preset", default="rig", help="cooling-flow: the clutch model "
                    "(default: %(default)s)")
+    p.add_argument("--modulus", metavar="PA", help="flow-factors: contact modulus E* (with "
+                   "--poisson, the lining's Young's modulus against a rigid flat)")
+    p.add_argument("--poisson", type=float, metavar="NU", help="flow-factors: the lining's "
+                   "Poisson ratio")
+    p.add_argument("--hardness", metavar="PA", help="flow-factors: plasticity pressure p_p "
+                   "(default: elastic)")
+    p.add_argument("--h-min", metavar="M", help="flow-factors: gap cutoff of the torque "
+                   "factors (default: rms slope x half a pixel)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--out", metavar="FILE.nc", help="also write the fitted dataset here")
     p.set_defaults(func=cmd_calibrate)
 
@@ -474,6 +538,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--band", type=int, nargs="?", const=30, default=0, metavar="N",
                    help="95 %% band of torque and temperature from N friction parameter sets "
                         "drawn from the fit's covariance (default N: 30)")
+    p.add_argument("--flow-factors", metavar="FLOW.nc", help="the lining's flow factors "
+                   "(calibrate flow-factors): hydrodynamic_torque from the homogenized "
+                   "Reynolds film and the force balance instead of a fixed h_film (switches the "
+                   "effect on)")
     p.add_argument("--plot", metavar="OUT.png", help="torque/temperature (and field) figure")
     p.add_argument("--out", required=True, metavar="RESULT.nc")
     p.add_argument("--quiet", action="store_true")
