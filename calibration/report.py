@@ -272,6 +272,57 @@ def modulus(ctx: Context) -> None:
                                      a["youngs_modulus_at_max_load_stderr"]]
 
 
+def flow_factors(ctx: Context, force: float = 10e3, rpm: float = 100.0,
+                 temperature: float = 40.0) -> None:
+    """Flow factors against separation and the film of the paper E clutch they give."""
+    from simulate.config import preset
+    from simulate.duty import RPM
+    from simulate.flow_factors import FlowFactors
+    from simulate.reynolds import force_balance
+
+    _md("## Flow factors of the lining (homogenized Reynolds equation, paper E)")
+    ds = ctx.latest("flow_factors")
+    if ds is None:
+        _md("No flow factors for this material (`wetclutch calibrate flow-factors`).")
+        return
+    s = ds["separation"].values * 1e6
+    h = ds["mean_gap"].values
+    fig, axes = plt.subplots(1, 2, figsize=(12, 3.8))
+    ax = axes[0]
+    ax.plot(s, ds["B11"] / h**3, label="B11 / h^3 (sliding)")
+    ax.plot(s, ds["B22"] / h**3, label="B22 / h^3 (radial)")
+    ax.plot(s, ds["C1"] / h, label="C1 / h (Couette)")
+    ax.plot(s, 1 / (h * (ds["d"] + 3 * ds["e"])), label="1 / (h (d + 3e)) (shear)")
+    ax.set(xlabel="separation [um]", ylabel="flow factor [1]", ylim=(0, None))
+    ax.legend(fontsize=8, loc="center right")
+    twin = ax.twinx()
+    twin.plot(s, 100 * ds["contact_area_fraction"], "k--", label="contact area")
+    twin.set_ylabel("contact area [%] (dashed)")
+    loaded = ds["contact_pressure"].values > 0
+    axes[1].semilogy(s[loaded], ds["contact_pressure"].values[loaded] / 1e6, "o-")
+    axes[1].set(xlabel="separation [um]", ylabel="contact pressure [MPa]")
+    fig.tight_layout()
+    plt.show()
+    cfg = preset("paper_e")
+    fl = cfg.fluid
+    eta = fl.eta_40 * np.exp(-fl.viscosity_beta * (temperature - 40.0))
+    rho = fl.rho_40 * (1 - fl.expansion * (temperature - 40.0))
+    film = force_balance(cfg.pattern, FlowFactors(ds), force, eta, rpm * RPM, 0.0, rho,
+                         net_area=cfg.net_area)
+    a = ds.attrs
+    _md(f"Contact modulus E* {a['contact_modulus'] / 1e9:.2f} GPa, plasticity pressure "
+        f"{'none (elastic)' if np.isnan(a['plasticity_pressure']) else a['plasticity_pressure']}"
+        f", h_min {a['h_min'] * 1e6:.2g} um ({a['h_min_rule']}); {a['cell_axes']}.\n\n"
+        f"Paper E clutch (Table E.1, waffle of Fig. E.3) at {force / 1e3:g} kN, {rpm:g} rpm, "
+        f"{temperature:g} degC (eta {eta * 1e3:.1f} mPa s): separation "
+        f"{film.separation * 1e6:.1f} um, mean film {film.mean_gap * 1e6:.1f} um, contact "
+        f"{film.contact_pressure / 1e6:.2f} MPa on the pads, film load {film.load:.3g} N, "
+        f"hydrodynamic torque **{film.torque:.3f} N m** (section E.3: at most 1.5 N m).")
+    ctx.numbers["flow_factors"] = {"id": a.get("store_id"), "h_min": a["h_min"],
+                                   "separation": film.separation,
+                                   "hydrodynamic_torque": film.torque}
+
+
 def simulation(ctx: Context, band_samples: int = 8) -> None:
     from simulate.config import preset
     from simulate.duty import for_trace, from_trace, trace_duty_name

@@ -20,6 +20,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
+# paper E's constant lining modulus (section 6.1: 5.0 GPa for 3.9-9.7 MPa) against a rigid flat;
+# the Poisson ratio 0.3 is an assumption (the thesis gives none)
+PAPER_E_CONTACT_MODULUS = 5.0e9 / (1 - 0.3**2)
+
 
 def fill_missing(z: np.ndarray) -> np.ndarray:
     """``z`` with NaN replaced by the nearest finite value."""

@@ -5,9 +5,8 @@ import json
 import numpy as np
 import pytest
 
+from simulate.contact import PAPER_E_CONTACT_MODULUS as E_STAR
 from simulate.contact import solve
-
-E_STAR = 5e9 / (1 - 0.3**2)   # the thesis' 5.0 GPa lining, Poisson 0.3 (an assumption)
 
 
 def wavy(n=256, length=1e-4, amplitude=1e-6, rows=8):

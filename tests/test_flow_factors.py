@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-from generate import surface_heights
 
+from generate import surface_heights
 from simulate.flow_factors import FlowFactors, cell_factors, flow_factor_table
 
 DX = 1e-6

@@ -13,7 +13,8 @@ from .conftest import DATASETS
 
 SECTIONS = ("Data inventory", "Friction surface (Eq. 7.1)", "Parameters with uncertainties",
             "Load dependence", "Anti-shudder map", "Starved-run endurance", "Permeability",
-            "Roughness and bearing ratio", "Young's modulus", "Simulation against the rig traces",
+            "Roughness and bearing ratio", "Young's modulus", "Flow factors of the lining",
+            "Simulation against the rig traces",
             "What the model misses")
 
 
@@ -21,11 +22,13 @@ SECTIONS = ("Data inventory", "Friction surface (Eq. 7.1)", "Parameters with unc
 def pair_store(tmp_path_factory, manifest):
     """bronze_high/atf with all its data, calibrated; and pod_only/lsc_fluid with one sweep."""
     from calibration.run import (
+        calibrate_flow_factors,
         calibrate_friction,
         calibrate_modulus,
         calibrate_permeability,
         calibrate_roughness,
     )
+    from simulate.contact import PAPER_E_CONTACT_MODULUS
 
     root = tmp_path_factory.mktemp("rep")
     store = Store(root / "store")
@@ -39,6 +42,8 @@ def pair_store(tmp_path_factory, manifest):
     for name, func in (("roughness", calibrate_roughness), ("permeability",
                        calibrate_permeability), ("modulus", calibrate_modulus)):
         fits[name] = func(store, "bronze_high")
+    fits["flow_factors"] = calibrate_flow_factors(store, "bronze_high", "atf",
+                                                    PAPER_E_CONTACT_MODULUS)
     calibrate_friction(store, "pod_only", "lsc_fluid")
     return store, fits, root
 
@@ -51,9 +56,9 @@ def test_report_renders_with_every_section_and_figure(pair_store, cli):
     page = (out / "report_bronze_high_atf.html").read_text()
     for section in SECTIONS:
         assert section in page, section
-    # friction, correlations, load, shudder, permeability, roughness, modulus, rig traces (the
-    # atf pair has no starved runs: that section says so instead)
-    assert len(re.findall(r'<img [^>]*src="data:image/png;base64,', page)) == 8
+    # friction, correlations, load, shudder, permeability, roughness, modulus, flow factors, rig
+    # traces (the atf pair has no starved runs: that section says so instead)
+    assert len(re.findall(r'<img [^>]*src="data:image/png;base64,', page)) == 9
     assert "No starved runs for this pair." in page
     assert "The gap workflow has not been run for this pair" in page
     index = (out / "index.html").read_text()
@@ -76,6 +81,10 @@ def test_sidecar_numbers_equal_the_calibration(pair_store):
         "youngs_modulus_at_max_load"]
     assert side["roughness"]["Sa"] == float(fits["roughness"].dataset["Sa"])
     assert side["simulation_gap"] > 0
+    ff = fits["flow_factors"]
+    assert side["flow_factors"]["id"] == ff.record.id
+    assert side["flow_factors"]["h_min"] == ff.dataset.attrs["h_min"]
+    assert 0 < side["flow_factors"]["hydrodynamic_torque"] < 1.5
 
 
 def test_a_pair_with_only_pin_on_disc_data_renders(pair_store):

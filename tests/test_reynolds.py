@@ -9,14 +9,13 @@ import pytest
 import xarray as xr
 
 from simulate.config import preset
+from simulate.contact import PAPER_E_CONTACT_MODULUS as E_STAR
 from simulate.duty import RPM, DutyCycle
 from simulate.flow_factors import FlowFactors, _dataset, cell_factors
 from simulate.grooves import PadPattern, paper_e_pattern
 from simulate.reynolds import clutch_film, force_balance, solve_pad
 
 from .conftest import DATASETS
-
-E_STAR = 5e9 / (1 - 0.3**2)   # the thesis' 5.0 GPa lining (paper E), Poisson 0.3 (assumed)
 
 
 @pytest.fixture(scope="module")

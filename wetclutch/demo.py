@@ -203,10 +203,17 @@ def calibrate_shipped(store: Store, out: Path, *, quiet: bool = False) -> None:
 
 
 def calibrate_materials(store: Store, *, quiet: bool = False) -> None:
-    """Roughness, permeability and Young's modulus of every shipped material."""
-    from calibration.run import calibrate_modulus, calibrate_permeability, calibrate_roughness
+    """Roughness, permeability, Young's modulus and flow factors of every shipped material."""
+    from calibration.run import (
+        calibrate_flow_factors,
+        calibrate_modulus,
+        calibrate_permeability,
+        calibrate_roughness,
+    )
+    from simulate.contact import PAPER_E_CONTACT_MODULUS
 
     materials = sorted({r.material for r in store.records(kind="topography")})
     for material in progress(materials, "materials", quiet=quiet):
         for calibrate in (calibrate_roughness, calibrate_permeability, calibrate_modulus):
             print(calibrate(store, material).summary)
+        print(calibrate_flow_factors(store, material, "none", PAPER_E_CONTACT_MODULUS).summary)
