@@ -7,6 +7,8 @@ covariance), each is simulated, and the band is the central interval of the resu
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import xarray as xr
 
@@ -30,12 +32,14 @@ def sample_friction(ds: xr.Dataset, rng: np.random.Generator) -> xr.Dataset:
 
 
 def band(cfg: ClutchConfig, duty: DutyCycle, friction: xr.Dataset, *, samples: int = 30,
-         level: float = 0.95, seed: int = 0) -> dict[str, np.ndarray]:
-    """Lower and upper edges of the ``level`` band of torque and thermocouple temperature."""
+         level: float = 0.95, seed: int = 0, solver: Callable = simulate
+         ) -> dict[str, np.ndarray]:
+    """Lower and upper edges of the ``level`` band of torque and thermocouple temperature
+    (``solver(cfg, duty, mu)``: the thermal model, by default the axisymmetric one)."""
     rng = np.random.default_rng(seed)
     torque, temperature = [], []
     for _ in range(samples):
-        result = simulate(cfg, duty, Friction(sample_friction(friction, rng)))
+        result = solver(cfg, duty, Friction(sample_friction(friction, rng)))
         torque.append(result.series["torque"])
         temperature.append(result.series["temperature"])
     q = [50 * (1 - level), 50 * (1 + level)]

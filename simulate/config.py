@@ -146,8 +146,13 @@ class ClutchConfig:
         ``pads_r``, ``width``, ``depth``; default the waffle of paper E) with pads sized for the
         net contact fraction."""
         g = self.grooves
-        return PadPattern(self.r_in, self.r_out, int(g["sectors"]), int(g["pads_theta"]),
-                          int(g["pads_r"]), g["width"], g["depth"], self.net_fraction)
+        pattern = PadPattern(self.r_in, self.r_out, int(g["sectors"]), int(g["pads_theta"]),
+                             int(g["pads_r"]), g["width"], g["depth"], self.net_fraction)
+        try:
+            pattern.radial_pads()
+        except ValueError as err:
+            raise InputError(f"clutch configuration {self.name!r}: {err}") from None
+        return pattern
 
     def with_thermocouple(self, radius: float, depth: float) -> ClutchConfig:
         """The same clutch read by a thermocouple at ``radius`` [m], ``depth`` [m] from the
@@ -246,12 +251,13 @@ def _grooves(raw: dict, where: str, r_in: float, r_out: float, net_area: float) 
                          f"{', '.join(GROOVES)})")
     out = {key: _positive({"grooves": {**GROOVES, **given}}, f"grooves.{key}", where)
            for key in GROOVES}
-    try:
-        PadPattern(r_in, r_out, int(out["sectors"]), int(out["pads_theta"]), int(out["pads_r"]),
-                   out["width"], out["depth"],
-                   net_area / (math.pi * (r_out**2 - r_in**2))).radial_pads()
-    except ValueError as err:
-        raise InputError(f"{where}: {err}") from None
+    if given:  # a pattern the user wrote must fit; the default one is checked where it is used
+        try:
+            PadPattern(r_in, r_out, int(out["sectors"]), int(out["pads_theta"]),
+                       int(out["pads_r"]), out["width"], out["depth"],
+                       net_area / (math.pi * (r_out**2 - r_in**2))).radial_pads()
+        except ValueError as err:
+            raise InputError(f"{where}: {err}") from None
     return out
 
 

@@ -15,8 +15,14 @@ def plot_result(ds: xr.Dataset, path: str | Path, measured: xr.Dataset | None = 
     """Torque and thermocouple temperature against time (as Figs. A.8, A.12, A.13), with the
     measured trace overlaid when given, and the r-z fields (as Figs. A.9-A.11) when stored."""
     fields = "temperature_field" in ds
+    disc = "disc_temperature_field" in ds
     ncols = 2 + (ds.sizes["field_time"] if fields else 0)
-    fig, axes = plt.subplots(1, ncols, figsize=(4.6 * ncols, 3.8))
+    nrows = 2 if disc else 1
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 3.8 * nrows), squeeze=False)
+    if disc:
+        _disc_surfaces(ds, axes[1])
+        fig.subplots_adjust(hspace=0.4)
+    axes = axes[0]
     t = ds["time"].values
     axes[0].plot(t, ds["torque"], label="simulated")
     axes[1].plot(t, ds["temperature"], label="simulated, thermocouple")
@@ -26,6 +32,9 @@ def plot_result(ds: xr.Dataset, path: str | Path, measured: xr.Dataset | None = 
         axes[1].fill_between(t, ds["temperature_band_low"], ds["temperature_band_high"],
                              alpha=0.3, label="95 % friction band")
     axes[1].plot(t, ds["interface_temperature_max"], "--", label="simulated, interface max")
+    if "pad_temperature_mean" in ds:
+        axes[1].plot(t, ds["pad_temperature_mean"], ":", label="pads, mean")
+        axes[1].plot(t, ds["core_temperature_mean"], "-.", label="core, mean")
     if measured is not None:
         tm = measured["time"].values - measured["time"].values[0]
         axes[0].plot(tm, measured["torque"], ".", ms=2, color="k", label="measured")
@@ -45,10 +54,42 @@ def plot_result(ds: xr.Dataset, path: str | Path, measured: xr.Dataset | None = 
             ax.axhline(ds.attrs["z_interface"] * 1e3, color="w", lw=0.8)
             ax.set(xlabel="r [mm]", ylabel="z [mm]", title=f"t = {ft:g} s")
         fig.colorbar(mesh, ax=axes[2:], label="temperature [degC]")
-    else:
+    elif not disc:
         fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return path
+
+
+def _disc_surfaces(ds: xr.Dataset, axes) -> None:
+    """Sector model: the lining's surface layer over r and theta at each field time (pads hot,
+    grooves cooler, as Fig. E.6), with the pad outlines; the first two panels the section
+    through a pad's middle and through the radial groove."""
+    import numpy as np
+
+    f = ds["disc_temperature_field"]
+    th_mm = ds["theta"].values * float(ds["r"].mean()) * 1e3
+    r_mm = ds["r"].values * 1e3
+    lo, hi = float(f.min()), float(f.max())
+    pad = ds["pad"].values
+    last = f.isel(field_time=-1)
+    pad_col = int(np.argmax(pad.sum(axis=0)))
+    groove_col = int(np.argmin(pad.sum(axis=0)))
+    z_mm = ds["z_disc"].values * 1e3
+    for ax, col, name in ((axes[0], pad_col, "through a pad"),
+                          (axes[1], groove_col, "through the radial groove")):
+        ax.pcolormesh(r_mm, z_mm, last.isel(theta=col), vmin=lo, vmax=hi, cmap="inferno",
+                      shading="auto")
+        ax.invert_yaxis()
+        ax.set(xlabel="r [mm]", ylabel="z [mm] (interface on top)",
+               title=f"disc, {name}, t = {float(last['field_time']):g} s")
+    for ax, ft in zip(axes[2:], ds["field_time"].values, strict=True):
+        mesh = ax.pcolormesh(th_mm, r_mm, f.sel(field_time=ft).isel(z_disc=0), vmin=lo,
+                             vmax=hi, cmap="inferno", shading="auto")
+        ax.contour(th_mm, r_mm, pad, levels=[0.5], colors="w", linewidths=0.6)
+        ax.set(xlabel="arc at mean radius [mm]", ylabel="r [mm]",
+               title=f"lining surface, t = {ft:g} s")
+    if len(axes) > 2:
+        plt.colorbar(mesh, ax=list(axes), label="temperature [degC]")

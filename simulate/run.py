@@ -15,11 +15,15 @@ import xarray as xr
 from wcdata import __version__
 from wcdata.schema import CONVENTIONS
 
+from . import thermal_axisym, thermal_sector3d
 from .config import ClutchConfig
 from .duty import DutyCycle
 from .flow_factors import FlowFactors
 from .friction_eval import Friction
-from .thermal_axisym import Result, simulate
+from .thermal_axisym import Result
+
+# the thermal models by the names of ``wetclutch simulate --model``; one signature
+MODELS = {"axisym": thermal_axisym.simulate, "sector3d": thermal_sector3d.simulate}
 
 VARIABLES = {
     "torque": ("N m", "transmitted torque (boundary + hydrodynamic)"),
@@ -39,6 +43,12 @@ VARIABLES = {
     "energy_sump": ("J", "heat stored in the sump (diagnostic, outside the balance)"),
     "cooling_flow": ("m3 s-1", "interface cooling oil flow Q_oil (Eq. A.12)"),
     "friction_mean": ("1", "area-mean boundary friction coefficient"),
+}
+SECTOR_VARIABLES = {
+    "pad_temperature_mean": ("degC", "area-mean contact temperature of the pads"),
+    "pad_temperature_max": ("degC", "hottest pad contact temperature"),
+    "groove_temperature_mean": ("degC", "mean temperature of the groove oil"),
+    "core_temperature_mean": ("degC", "mean temperature of the core disc"),
 }
 FILM_VARIABLES = {
     "separation": ("m", "separation of the flat above the lining's mean plane (force balance)"),
@@ -61,9 +71,10 @@ def result_dataset(result: Result, cfg: ClutchConfig, duty: DutyCycle,
     data = {name: ("time", result.series[name], {"units": u, "long_name": ln})
             for name, (u, ln) in VARIABLES.items()}
     data.update({name: ("time", result.series[name], {"units": u, "long_name": ln})
-                 for name, (u, ln) in FILM_VARIABLES.items()
-                 if np.isfinite(result.series[name]).any()})
+                 for name, (u, ln) in {**FILM_VARIABLES, **SECTOR_VARIABLES}.items()
+                 if name in result.series and np.isfinite(result.series[name]).any()})
     coords = {"time": ("time", result.time, {"units": "s", "long_name": "time"})}
+    sector = getattr(result, "sector", None)
     if result.fields:
         g = result.grid
         data["temperature_field"] = (("field_time", "z", "r"),
@@ -75,13 +86,30 @@ def result_dataset(result: Result, cfg: ClutchConfig, duty: DutyCycle,
             "z": ("z", g.z, {"units": "m", "long_name": "height from the separator's outer "
                                                           "face (interface at z_interface)"}),
             "r": ("r", g.r, {"units": "m", "long_name": "radius"})})
+    if sector is not None and result.disc_fields:
+        data["disc_temperature_field"] = (
+            ("field_time", "z_disc", "r", "theta"),
+            np.array([result.disc_fields[t] for t in sorted(result.disc_fields)]),
+            {"units": "degC", "long_name": "friction-disc temperature field (lining and core)"})
+        coords.update({
+            "z_disc": ("z_disc", sector.z[sector.n_sd:], {"units": "m", "long_name": "height "
+                       "from the separator's outer face, friction disc cells"}),
+            "theta": ("theta", sector.theta, {"units": "rad", "long_name": "angle in the "
+                                              "sector"})})
+        data["pad"] = (("r", "theta"), sector.pad.astype("i1"),
+                       {"units": "1", "long_name": "1 where the interface cell is a pad"})
+    model = "sector3d" if sector is not None else "axisym"
+    grid = {"nr": int(result.grid.r.size), "nz": int(result.grid.z.size)}
+    if sector is not None:
+        grid.update(ntheta=int(sector.theta.size), sector_angle=sector.sector_angle,
+                    pads=int(sector.pad.sum()))
     now = datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
     attrs = {
         "kind": "simulation", "Conventions": CONVENTIONS, "wetclutch_version": __version__,
         "created": now, "history": f"{now} simulated by wetclutch {__version__}",
-        "model": "axisym", "preset": cfg.name, "effects": json.dumps(cfg.effects),
+        "model": model, "preset": cfg.name, "effects": json.dumps(cfg.effects),
         "duty": duty.name, "start_temperature": duty.start_temperature,
-        "grid": json.dumps({"nr": int(result.grid.r.size), "nz": int(result.grid.z.size)}),
+        "grid": json.dumps(grid),
         "z_interface": float(result.grid.z_faces[result.grid.n_sd]),
         "time_step": result.dt, "steps": result.steps, "scheme": "BDF2, friction at the "
         "extrapolated interface temperature (second order)",
@@ -96,19 +124,24 @@ def result_dataset(result: Result, cfg: ClutchConfig, duty: DutyCycle,
 
 def run(cfg: ClutchConfig, duty: DutyCycle, friction: xr.Dataset, *,
         field_times: tuple[float, ...] = (), progress=None, band_samples: int = 0,
-        flow_factors: xr.Dataset | None = None) -> xr.Dataset:
+        flow_factors: xr.Dataset | None = None, model: str = "axisym") -> xr.Dataset:
     """Simulate ``duty`` with the fitted ``friction`` dataset; returns the result dataset.
 
     With ``band_samples``, also the 95 % band of torque and temperature from that many
     friction parameter sets drawn from the fit's uncertainty (``simulate.band``). With a
-    ``flow_factors`` dataset, ``hydrodynamic_torque`` uses the surface's film (E.31-E.37)."""
+    ``flow_factors`` dataset, ``hydrodynamic_torque`` uses the surface's film (E.31-E.37).
+    ``model`` is ``axisym`` (paper A) or ``sector3d`` (paper E's grooved sector)."""
+    if model not in MODELS:
+        from wcdata.errors import InputError
+
+        raise InputError(f"unknown model {model!r}; models: {', '.join(MODELS)}")
     load = cfg.effects.get("load_dependent_friction")
     if load is not None and load.get("p_ref") is None:
         cfg = cfg.with_effects({**cfg.effects, "load_dependent_friction":
                                 {**load, "p_ref": default_p_ref(friction)}})
     mu = Friction(friction)
     film = FlowFactors(flow_factors) if flow_factors is not None else None
-    result = simulate(cfg, duty, mu, field_times=field_times, progress=progress,
+    result = MODELS[model](cfg, duty, mu, field_times=field_times, progress=progress,
                       flow_factors=film)
     ds = result_dataset(result, cfg, duty, friction)
     if film is not None:
@@ -117,7 +150,8 @@ def run(cfg: ClutchConfig, duty: DutyCycle, friction: xr.Dataset, *,
     if band_samples:
         from .band import band
 
-        edges = band(cfg, duty, friction, samples=band_samples)
+        edges = band(cfg, duty, friction, samples=band_samples,
+                     solver=lambda c, d, m: MODELS[model](c, d, m, flow_factors=film))
         for name, values in edges.items():
             quantity = name.split("_band")[0]
             ds[name] = ("time", values, {"units": ds[quantity].attrs["units"],

@@ -45,3 +45,18 @@ def cli(capsys):
         out, err = capsys.readouterr()
         return code, out, err
     return run
+
+
+@pytest.fixture(scope="session")
+def bronze():
+    """Flow factors of the shipped bronze_normal topography, elastic, E* of paper E."""
+    import wcdata
+    from calibration.roughness import level_plane
+    from simulate.contact import PAPER_E_CONTACT_MODULUS
+    from simulate.flow_factors import flow_factor_table
+
+    topo = wcdata.read("topography", DATASETS / "raw" / "topo_bronze_normal.opd")
+    x, y = topo["x"].values, topo["y"].values
+    z = level_plane(topo["height"].values, x, y)
+    return flow_factor_table(z, float(x[1] - x[0]), float(y[1] - y[0]),
+                             PAPER_E_CONTACT_MODULUS)

@@ -15,8 +15,6 @@ from simulate.flow_factors import FlowFactors, _dataset, cell_factors
 from simulate.grooves import PadPattern, paper_e_pattern
 from simulate.reynolds import clutch_film, force_balance, solve_pad
 
-from .conftest import DATASETS
-
 
 @pytest.fixture(scope="module")
 def smooth() -> FlowFactors:
@@ -24,19 +22,6 @@ def smooth() -> FlowFactors:
     rows = [(s, cell_factors(np.full((4, 4), s), 1e-6, 1e-6, 1e-9), 0.0, 0.0,
              1e6 * np.exp(-s / 1e-5)) for s in np.geomspace(1e-7, 1e-3, 60)]
     return FlowFactors(_dataset(rows, 1e-9, 0.0, E_STAR, None))
-
-
-@pytest.fixture(scope="module")
-def bronze() -> xr.Dataset:
-    """Flow factors of the shipped bronze_normal topography, elastic, E* of paper E."""
-    import wcdata
-    from calibration.roughness import level_plane
-    from simulate.flow_factors import flow_factor_table
-
-    topo = wcdata.read("topography", DATASETS / "raw" / "topo_bronze_normal.opd")
-    x, y = topo["x"].values, topo["y"].values
-    z = level_plane(topo["height"].values, x, y)
-    return flow_factor_table(z, float(x[1] - x[0]), float(y[1] - y[0]), E_STAR)
 
 
 def slider_pressure(x, h, eta, U):

@@ -129,13 +129,13 @@ def cmd_catalog(args) -> int:
     return 0
 
 
-def _quantity(text: str | None, option: str, unit: str, example: str) -> float | None:
+def _quantity(text: str | None, option: str, unit: str, what: str) -> float | None:
     """A number in ``unit``, or with its own unit converted (``4MPa``, ``2um``)."""
     if text is None:
         return None
     parsed = split_quantity(text)
     if parsed is None:
-        raise InputError(f"{option}: {text!r} is not a quantity in {unit} (e.g. {example})")
+        raise InputError(f"{option}: {text!r} is not {what}")
     value, given = parsed
     try:
         return float(convert(value, given, unit)) if given else value
@@ -144,11 +144,11 @@ def _quantity(text: str | None, option: str, unit: str, example: str) -> float |
 
 
 def _pressure(text: str | None, option: str = "--pressure") -> float | None:
-    return _quantity(text, option, "Pa", "4e6 or 4MPa")
+    return _quantity(text, option, "Pa", "a pressure (e.g. 4e6 or 4MPa)")
 
 
 def _length(text: str | None, option: str) -> float | None:
-    return _quantity(text, option, "m", "2e-6 or 2um")
+    return _quantity(text, option, "m", "a length (e.g. 2e-6 or 2um)")
 
 
 def _ticker(label: str, quiet: bool, total: int = 100):
@@ -238,9 +238,6 @@ def cmd_simulate(args) -> int:
 
     from .duty_file import read_duty
 
-    if args.model != "axisym":
-        raise InputError("the sector3d model is not in this version of wetclutch; use "
-                         "--model axisym")
     cfg = clutch.load(args.preset) if args.preset.endswith(".toml") else clutch.preset(args.preset)
     if args.effects is not None:
         cfg = cfg.with_effects(parse_effects(args.effects))
@@ -278,7 +275,7 @@ def cmd_simulate(args) -> int:
     with warnings.catch_warnings():  # range warnings are summarised below, once each
         warnings.simplefilter("ignore", FrictionRangeWarning)
         ds = run(cfg, duty, friction, field_times=fields, progress=advance,
-                 band_samples=args.band, flow_factors=flow_factors)
+                 band_samples=args.band, flow_factors=flow_factors, model=args.model)
     advance.finish()
     write_netcdf_atomic(ds, args.out)
     for w in json.loads(ds.attrs["warnings"]):
@@ -288,6 +285,10 @@ def cmd_simulate(args) -> int:
           f"temperature {float(ds['temperature'][-1]):.1f} degC (interface max "
           f"{float(ds['interface_temperature_max'].max()):.1f} degC); energy generated "
           f"{float(ds['energy_generated'][-1]):.0f} J")
+    if "pad_temperature_max" in ds:
+        print(f"sector model: pads up to {float(ds['pad_temperature_max'].max()):.1f} degC, "
+              f"groove oil {float(ds['groove_temperature_mean'][-1]):.1f} degC and core "
+              f"{float(ds['core_temperature_mean'][-1]):.1f} degC at the end")
     if args.band:
         width = float((ds["temperature_band_high"] - ds["temperature_band_low"]).max())
         print(f"friction-uncertainty band ({args.band} samples): temperature up to "

@@ -1,0 +1,172 @@
+"""The 3-D sector model (paper E): reduction to the axisymmetric model, energy account, the
+paper E checks (Table E.1, 10 and 20 kN, 0 -> 100 rpm in 10 s), the comparison with the
+axisymmetric model, grid refinement, and the command line."""
+
+import copy
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from simulate import thermal_axisym, thermal_sector3d
+from simulate.config import from_dict, preset
+from simulate.duty import RPM, DutyCycle
+from simulate.flow_factors import FlowFactors
+from simulate.friction_eval import Friction
+
+
+def paper_e_duty(force, start=30.0, seconds=10.0):
+    """Table E.1's test: 0 -> 100 rpm in 10 s at constant force; 30 degC start (Fig. E.6:
+    the core at about 35 degC after 4 s at 20 kN)."""
+    return DutyCycle(np.array([0.0, seconds]), np.array([0.0, 100.0 * seconds / 10]) * RPM,
+                     np.full(2, force), start, "paper_e")
+
+
+@pytest.fixture(scope="module")
+def mu(pooled_fit_file):
+    return Friction(xr.load_dataset(pooled_fit_file))
+
+
+@pytest.fixture(scope="module")
+def runs(mu, bronze):
+    """The paper E cases with and without the film, and the axisymmetric model beside them."""
+    ff = FlowFactors(bronze)
+    out = {}
+    for force in (10e3, 20e3):
+        cfg = preset("paper_e")
+        film = cfg.with_effects({**cfg.effects, "hydrodynamic_torque": {}})
+        duty = paper_e_duty(force)
+        out[force] = {
+            "contact": thermal_sector3d.simulate(cfg, duty, mu, field_times=(4.0,)),
+            "film": thermal_sector3d.simulate(film, duty, mu, flow_factors=ff),
+            "axisym": thermal_axisym.simulate(cfg, duty, mu)}
+    return out
+
+
+def ungrooved(name="paper_e"):
+    """The preset with pads over the whole annulus (net area = annulus)."""
+    cfg = preset(name)
+    raw = copy.deepcopy(cfg.raw)
+    raw["geometry"]["net_area"] = cfg.annulus_area
+    return from_dict(raw, name=f"{name}_ungrooved")
+
+
+@pytest.mark.parametrize("force", [10e3, 20e3])
+def test_without_grooves_it_is_the_axisymmetric_model(mu, force):
+    cfg = ungrooved()
+    duty = paper_e_duty(force)
+    r3 = thermal_sector3d.simulate(cfg, duty, mu, grooves=False, field_times=(5.0,))
+    r2 = thermal_axisym.simulate(cfg, duty, mu, field_times=(5.0,))
+    for key in ("torque", "temperature", "interface_temperature_mean", "energy_generated",
+                "energy_absorbed", "energy_boundary"):
+        np.testing.assert_allclose(r3.series[key], r2.series[key], rtol=1e-9, atol=1e-9,
+                                   err_msg=key)
+    # theta-uniform input stays theta-uniform
+    disc = r3.disc_fields[5.0]
+    assert np.ptp(disc, axis=2).max() < 1e-9
+    np.testing.assert_allclose(r3.fields[5.0], r2.fields[5.0], rtol=1e-10)
+
+
+@pytest.mark.parametrize("force", [10e3, 20e3])
+def test_energy_account_closes(runs, force):
+    for name in ("contact", "film"):
+        s = runs[force][name].series
+        balance = s["energy_absorbed"] + s["energy_oil"] + s["energy_boundary"]
+        assert balance[-1] == pytest.approx(s["energy_generated"][-1], rel=5e-3), name
+        power = s["torque"] * s["slip_speed"]
+        assert s["energy_generated"][-1] == pytest.approx(
+            np.sum(power[1:]) * runs[force][name].dt, rel=1e-9), name
+
+
+def test_energy_error_is_the_time_step_s(mu):
+    """The 0.3 % left in the account is BDF2's lag in the stored energy: halving the step
+    halves it."""
+    cfg = preset("paper_e")
+    errors = []
+    for dt in (0.2, 0.1, 0.05):
+        s = thermal_sector3d.simulate(cfg, paper_e_duty(20e3), mu, dt=dt).series
+        errors.append(abs(s["energy_absorbed"][-1] + s["energy_oil"][-1]
+                          + s["energy_boundary"][-1] - s["energy_generated"][-1])
+                      / s["energy_generated"][-1])
+    assert errors[0] / errors[1] == pytest.approx(2, rel=0.15)
+    assert errors[1] / errors[2] == pytest.approx(2, rel=0.15)
+
+
+@pytest.mark.parametrize("force", [10e3, 20e3])
+def test_hydrodynamic_torque_below_three_percent(runs, force):
+    s = runs[force]["film"].series
+    share = s["torque_hydrodynamic"][-1] / s["torque"][-1]
+    assert 0 < share < 0.03
+    assert np.allclose(s["torque"], s["torque_boundary"] + s["torque_hydrodynamic"])
+    assert np.all(s["separation"] > 0)
+
+
+def test_pads_run_hotter_than_the_core_after_four_seconds(runs):
+    """Fig. E.6 (20 kN, 4 s): core about 35 degC, contact above 41 degC."""
+    r = runs[20e3]["contact"]
+    i = int(np.searchsorted(r.time, 4.0))
+    s = r.series
+    assert s["pad_temperature_mean"][i] - s["core_temperature_mean"][i] > 2.5
+    assert s["pad_temperature_max"][i] - s["core_temperature_mean"][i] > 3.0
+    disc = r.disc_fields[4.0]
+    surface = disc[0]
+    pads = r.sector.pad
+    assert surface[pads].mean() > surface[~pads].mean()   # grooves cooler than the pads
+
+
+def test_against_the_axisymmetric_model(runs):
+    """Same inputs: the torque agrees (friction hardly depends on temperature here), the heat
+    generated agrees, the pads run hotter than the smeared interface (the same heat on half
+    the area), and the separator is warmer (the oil grooves insulate the lining, so more of
+    the heat stays in the separator where the thermocouple is)."""
+    for force in (10e3, 20e3):
+        s3, s2 = runs[force]["contact"].series, runs[force]["axisym"].series
+        assert s3["torque"][-1] == pytest.approx(s2["torque"][-1], rel=0.01)
+        assert s3["energy_generated"][-1] == pytest.approx(s2["energy_generated"][-1], rel=0.01)
+        assert s3["pad_temperature_mean"][-1] > s2["interface_temperature_mean"][-1]
+        assert s3["temperature"][-1] > s2["temperature"][-1]
+        share3 = s3["energy_absorbed"][-1] / s3["energy_generated"][-1]
+        assert 0.2 < share3 < 0.6
+
+
+def test_grid_refinement_changes_little(mu):
+    """2, 4 (the default) and 8 cells across a pad: pad and thermocouple temperatures after
+    4 s at 20 kN (an 8 K rise) move by less than 0.15 K."""
+    cfg = preset("paper_e")
+    duty = paper_e_duty(20e3, seconds=4.0)
+    ends = np.array([[r.series[k][-1] for k in ("pad_temperature_mean", "temperature")]
+                     for r in (thermal_sector3d.simulate(cfg, duty, mu, pad_cells_r=n,
+                                                         pad_cells_theta=n + 2)
+                               for n in (2, 4, 8))])
+    assert np.abs(np.diff(ends, axis=0)).max() < 0.15
+
+
+def test_sector_model_from_the_command_line(tmp_path, cli, pooled_fit_file):
+    code, out, err = cli("simulate", "--model", "sector3d", "--preset", "paper_e",
+                         "--friction", pooled_fit_file, "--duty", "case1", "--force", "10e3",
+                         "--start-temperature", "40", "--fields", "5", "--plot",
+                         tmp_path / "s.png", "--out", tmp_path / "s.nc")
+    assert code == 0, err
+    assert "sector model: pads up to" in out
+    ds = xr.load_dataset(tmp_path / "s.nc")
+    assert ds.attrs["model"] == "sector3d"
+    for name in ("torque", "temperature", "pad_temperature_mean", "groove_temperature_mean",
+                 "core_temperature_mean", "disc_temperature_field", "temperature_field"):
+        assert name in ds and ds[name].attrs["units"], name
+    assert (tmp_path / "s.png").stat().st_size > 20_000
+    with pytest.raises(SystemExit) as exc:  # argparse: not one of the models
+        cli("simulate", "--model", "sector2d", "--friction", pooled_fit_file, "--duty", "case1",
+            "--force", "10e3", "--start-temperature", "40", "--out", tmp_path / "x.nc")
+    assert exc.value.code == 2
+
+
+def test_a_groove_table_that_cannot_fit_is_refused():
+    from wcdata.errors import InputError
+
+    raw = copy.deepcopy(preset("paper_e").raw)
+    raw["grooves"] = {"width": 2.5e-3}
+    with pytest.raises(InputError, match="net contact fraction"):
+        from_dict(raw)
+    raw["grooves"] = {"pads": 3}
+    with pytest.raises(InputError, match="grooves.pads"):
+        from_dict(raw)
