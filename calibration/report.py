@@ -372,6 +372,68 @@ def simulation(ctx: Context, band_samples: int = 8) -> None:
     ctx.numbers["simulation_gap"] = total
 
 
+def models(ctx: Context) -> None:
+    """The axisymmetric (paper A) and sector (paper E) models on the same rig traces."""
+    from simulate.config import preset
+    from simulate.duty import for_trace, from_trace, trace_duty_name
+    from simulate.run import run
+
+    _md("## Axisymmetric and sector models on the rig traces")
+    ds = ctx.latest("friction_surface", pressure="pooled")
+    traces = [t for t in ctx.db.open_all(kind="rig_trace", material=ctx.material,
+                                         fluid=ctx.fluid)
+              if trace_duty_name(t) in ("case1", "paper_e")]
+    if ds is None or not traces:
+        _md("No Case 1 or paper E rig traces (or no friction surface) for this pair.")
+        return
+    fig, axes = plt.subplots(len(traces), 2, figsize=(12, 2.6 * len(traces)), squeeze=False)
+    rows, numbers = [], []
+    for row, tr in enumerate(traces):
+        name = "paper_e" if trace_duty_name(tr) == "paper_e" else "rig"
+        cfg = for_trace(preset(name), tr)
+        t = tr["time"].values - tr["time"].values[0]
+        sims = {}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FrictionRangeWarning)
+            for model in ("axisym", "sector3d"):
+                sims[model] = run(cfg, from_trace(tr), ds, model=model)
+        for col, var in enumerate(("torque", "temperature")):
+            ax = axes[row, col]
+            ax.plot(t, tr[var].values, ".", ms=2, color="k", label="measured")
+            for model, sim in sims.items():
+                ax.plot(sim["time"], sim[var], label=model)
+            ax.set(ylabel=f"{var} [{tr[var].attrs.get('units', '')}]", xlabel="time [s]")
+        axes[row, 1].plot(sims["sector3d"]["time"], sims["sector3d"]["pad_temperature_max"],
+                          ":", label="sector3d, hottest pad")
+        axes[row, 0].set_title(f"{trace_duty_name(tr)}, {float(tr['axial_force'].mean()) / 1e3:.1f}"
+                               f" kN ({name} preset)", fontsize=9)
+        for model, sim in sims.items():
+            dT = np.interp(t, sim["time"].values, sim["temperature"].values) - \
+                tr["temperature"].values
+            dM = np.interp(t, sim["time"].values, sim["torque"].values) - tr["torque"].values
+            peak = sim["pad_temperature_max"] if "pad_temperature_max" in sim else \
+                sim["interface_temperature_max"]
+            rows.append([trace_duty_name(tr), f"{float(tr['axial_force'].mean()) / 1e3:.1f} kN",
+                         model, f"{np.sqrt(np.mean(dM**2)):.2f} N m",
+                         f"{np.sqrt(np.mean(dT**2)):.2f} K", f"{float(peak.max()):.1f} degC"])
+            numbers.append({"trace": tr.attrs["store_id"], "model": model,
+                            "temperature_rms": float(np.sqrt(np.mean(dT**2))),
+                            "torque_rms": float(np.sqrt(np.mean(dM**2)))})
+    axes[0, 0].legend(fontsize=7)
+    axes[0, 1].legend(fontsize=7)
+    fig.tight_layout()
+    plt.show()
+    _md(_table(rows, ["duty", "force", "model", "torque rms", "temperature rms",
+                      "hottest interface"]))
+    _md("Same inputs for both models. The sector model puts the friction heat on the pads only "
+        "(about half the area), so the pads run hotter than the axisymmetric model's smeared "
+        "interface; the oil in the grooves insulates the lining there, so more of the heat "
+        "stays in the separator where the thermocouple is; the grooves' centrifugal oil flow "
+        "(Eq. E.39) replaces the interface flow of Eq. A.12. The rig traces were generated with "
+        "the axisymmetric `rig` model (datasets/README.md), so its smaller rms is expected.")
+    ctx.numbers["models"] = numbers
+
+
 def gap(ctx: Context) -> None:
     _md("## What the model misses (gap workflow)")
     path = Path(ctx.out) / f"gap_{ctx.material}_{ctx.fluid}.json"

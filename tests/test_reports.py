@@ -14,7 +14,7 @@ from .conftest import DATASETS
 SECTIONS = ("Data inventory", "Friction surface (Eq. 7.1)", "Parameters with uncertainties",
             "Load dependence", "Anti-shudder map", "Starved-run endurance", "Permeability",
             "Roughness and bearing ratio", "Young's modulus", "Flow factors of the lining",
-            "Simulation against the rig traces",
+            "Simulation against the rig traces", "Axisymmetric and sector models on the rig traces",
             "What the model misses")
 
 
@@ -57,8 +57,8 @@ def test_report_renders_with_every_section_and_figure(pair_store, cli):
     for section in SECTIONS:
         assert section in page, section
     # friction, correlations, load, shudder, permeability, roughness, modulus, flow factors, rig
-    # traces (the atf pair has no starved runs: that section says so instead)
-    assert len(re.findall(r'<img [^>]*src="data:image/png;base64,', page)) == 9
+    # traces, the two models (the atf pair has no starved runs: that section says so instead)
+    assert len(re.findall(r'<img [^>]*src="data:image/png;base64,', page)) == 10
     assert "No starved runs for this pair." in page
     assert "The gap workflow has not been run for this pair" in page
     index = (out / "index.html").read_text()
@@ -85,6 +85,9 @@ def test_sidecar_numbers_equal_the_calibration(pair_store):
     assert side["flow_factors"]["id"] == ff.record.id
     assert side["flow_factors"]["h_min"] == ff.dataset.attrs["h_min"]
     assert 0 < side["flow_factors"]["hydrodynamic_torque"] < 1.5
+    models = side["models"]
+    assert {m["model"] for m in models} == {"axisym", "sector3d"} and len(models) == 6
+    assert all(m["temperature_rms"] > 0 for m in models)
 
 
 def test_a_pair_with_only_pin_on_disc_data_renders(pair_store):
