@@ -39,7 +39,7 @@ from simulate.config import ClutchConfig
 from simulate.duty import for_trace, from_trace
 from simulate.effects import EFFECTS
 from simulate.friction_eval import FrictionRangeWarning
-from simulate.thermal_axisym import simulate
+from simulate.run import MODELS
 
 from .errors import CalibrationError
 
@@ -102,10 +102,11 @@ class Model:
     step: float = 0.2
     defaults: dict = field(default_factory=dict)   # per-effect parameter defaults (p_ref)
     cache: dict = field(default_factory=dict)
+    model: str = "axisym"                          # the thermal model (simulate.run.MODELS)
 
     def with_effect(self, name: str, params: dict) -> Model:
         return Model(self.cfg, {**self.effects, name: params}, self.mu, self.step,
-                     self.defaults)
+                     self.defaults, model=self.model)
 
     def run(self, trace: Trace) -> tuple[np.ndarray, np.ndarray]:
         """Simulated torque and thermocouple temperature on the trace's times."""
@@ -114,7 +115,7 @@ class Model:
             cfg = for_trace(self.cfg, trace.dataset).with_effects(self.effects)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", FrictionRangeWarning)
-                r = simulate(cfg, from_trace(trace.dataset), self.mu, dt=self.step)
+                r = MODELS[self.model](cfg, from_trace(trace.dataset), self.mu, dt=self.step)
             self.cache[key] = (r.time, r.series["torque"], r.series["temperature"])
         t, M, T = self.cache[key]
         return t, M, T
@@ -262,8 +263,9 @@ def signature(model: Model, name: str, traces: list[Trace]) -> float:
 def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
                   baseline: dict[str, dict] | None = None,
                   candidates: list[str] | None = None, step: float = 0.2,
-                  progress=print) -> dict:
-    """Run the workflow; returns the JSON-ready report of DESIGN.md (plus details)."""
+                  progress=print, model: str = "axisym") -> dict:
+    """Run the workflow with the thermal ``model`` (``axisym`` or ``sector3d``); returns the
+    JSON-ready report of DESIGN.md (plus details)."""
     traces = prepare(traces_ds)
     if len(traces) < 2:
         raise CalibrationError("the gap workflow needs at least two traces (for the hold-out)")
@@ -280,12 +282,13 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
     for c in pool:
         if c not in EFFECTS:
             raise CalibrationError(f"unknown candidate effect {c!r}")
-    model = Model(cfg, effects, mu, step, defaults={"load_dependent_friction": {"p_ref": p_ref}})
+    model = Model(cfg, effects, mu, step, defaults={"load_dependent_friction": {"p_ref": p_ref}},
+                  model=model)
     gap0, parts = gap_of(model, traces)
     floor, sigmas = noise_floor(parts, traces)
     report = {"metric": METRIC, "gap_initial": gap0, "gap_final": gap0, "noise_floor": floor,
               "added": [], "not_identifiable": [], "rejected": [], "steps": [],
-              "preset": cfg.name, "baseline_effects": sorted(effects),
+              "preset": cfg.name, "model": model.model, "baseline_effects": sorted(effects),
               "where": _where(parts, traces, sigmas),
               "nuisances": {tr.id: p[2] for tr, p in zip(traces, parts, strict=True)},
               "noise_sigma": {tr.id: s for tr, s in zip(traces, sigmas, strict=True)},
@@ -364,7 +367,7 @@ def plot_gap(report: dict, path) -> None:
     final = report["_model"]
     base = Model(final.cfg, {k: v for k, v in final.effects.items()
                              if k not in report["added"]}, final.mu, final.step,
-                 final.defaults)
+                 final.defaults, model=final.model)
     n = min(len(traces), 3)
     fig, axes = plt.subplots(n + 1, 2, figsize=(11, 3 * (n + 1)), squeeze=False)
     for row, tr in enumerate(traces[:n]):

@@ -170,3 +170,19 @@ def test_a_groove_table_that_cannot_fit_is_refused():
     raw["grooves"] = {"pads": 3}
     with pytest.raises(InputError, match="grooves.pads"):
         from_dict(raw)
+
+
+def test_the_gap_workflow_compares_the_models(manifest, mu):
+    """The shipped paper E traces were generated with the axisymmetric paper_e model: that
+    model must leave the smaller gap on them."""
+    import wcdata
+    from calibration.gap import Model, gap_of, prepare
+
+    from .conftest import DATASETS
+
+    traces = prepare([wcdata.read("rig_trace", DATASETS / e["path"]) for e in manifest
+                      if e["kind"] == "rig_trace" and "paper_e" in e["path"]])
+    cfg = preset("paper_e")
+    gaps = {name: gap_of(Model(cfg, dict(cfg.effects), mu, model=name), traces)[0]
+            for name in ("axisym", "sector3d")}
+    assert 0 < gaps["axisym"] < gaps["sector3d"]

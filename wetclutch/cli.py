@@ -336,7 +336,7 @@ def cmd_gap(args) -> int:
         raise InputError(f"cannot read the friction dataset ({err})", file=args.friction
                          ) from None
     report = close_the_gap(cfg, traces, Friction(friction), baseline=baseline,
-                           candidates=candidates,
+                           candidates=candidates, model=args.model,
                            progress=(lambda _: None) if args.quiet else print)
     Path(args.json).write_text(json.dumps(report_json(report), indent=2))
     print(f"gap {report['gap_initial']:.4f} -> {report['gap_final']:.4f} (noise floor "
@@ -555,6 +555,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "(repeatable)")
     p.add_argument("--friction", required=True, metavar="FITTED.nc")
     p.add_argument("--preset", default="rig")
+    p.add_argument("--model", default="axisym", choices=["axisym", "sector3d"],
+                   help="the thermal model (default: %(default)s)")
     p.add_argument("--effects", metavar="a,b,...", help="the baseline's effects (default: the "
                    "preset's)")
     p.add_argument("--candidates", metavar="a,b,...", help="effects the workflow may add "
