@@ -68,6 +68,8 @@ def run_demo(out: Path, *, datasets: Path = DATASETS, quiet: bool = False) -> in
     print()
     close_the_gap_example(store, out, quiet=quiet)
     print()
+    sector_example(store, out)
+    print()
     screen_example(store, out)
     print()
     from .reports import render_all
@@ -102,6 +104,47 @@ def screen_example(store: Store, out: Path) -> None:
     print(f"screen ({config}): {ds['error'].size} combinations, ranked by worst peak "
           "interface temperature and torque fade over Case 2 at 15 and 25.3 kN")
     print(ranking_table(ranking(ds)))
+
+
+def sector_example(store: Store, out: Path, material: str = "bronze_normal",
+                   fluid: str = "lsc_fluid") -> None:
+    """Paper E's 20 kN trace on the sector model with the lining's film, beside the
+    axisymmetric model: torque split, pads against core after 4 s, and a Fig. E.6-style
+    figure."""
+    import warnings
+
+    from simulate.config import preset
+    from simulate.duty import for_trace, from_trace, trace_duty_name
+    from simulate.friction_eval import FrictionRangeWarning
+    from simulate.plots import plot_result
+    from simulate.run import run
+
+    friction = _pooled_surface(store, material, fluid)
+    flow = store.open(store.records(kind="flow_factors", material=material)[-1].id)
+    trace = next(t for t in store.open_all(kind="rig_trace", material=material, fluid=fluid)
+                 if trace_duty_name(t) == "paper_e" and float(t["axial_force"].mean()) > 15e3)
+    cfg = for_trace(preset("paper_e"), trace)
+    cfg = cfg.with_effects({**cfg.effects, "hydrodynamic_torque": {}})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FrictionRangeWarning)
+        sims = {model: run(cfg, from_trace(trace), friction, flow_factors=flow, model=model,
+                           field_times=(4.0, 10.0)) for model in ("axisym", "sector3d")}
+    s3 = sims["sector3d"]
+    at4 = s3.sel(time=4.0, method="nearest")
+    end = s3.isel(time=-1)
+    rms = {m: float(np.sqrt(np.mean((np.interp(trace["time"].values - trace["time"].values[0],
+                                               d["time"].values, d["temperature"].values)
+                                     - trace["temperature"].values) ** 2)))
+           for m, d in sims.items()}
+    figure = plot_result(s3, out / "figures" / "sector_paper_e_20kN.png", trace)
+    print(f"sector model (paper E, 20 kN, 0 -> 100 rpm, {material} film): torque "
+          f"{float(end['torque']):.1f} N m of which hydrodynamic "
+          f"{float(end['torque_hydrodynamic']):.3f} N m "
+          f"({100 * float(end['torque_hydrodynamic'] / end['torque']):.2f} %); after 4 s the pads "
+          f"at {float(at4['pad_temperature_mean']):.1f} degC (hottest "
+          f"{float(at4['pad_temperature_max']):.1f}), the core at "
+          f"{float(at4['core_temperature_mean']):.1f} degC; thermocouple rms against the trace "
+          f"{rms['sector3d']:.2f} K (axisymmetric {rms['axisym']:.2f} K); figure {figure}")
 
 
 def _pooled_surface(store: Store, material: str, fluid: str):
