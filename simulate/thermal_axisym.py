@@ -202,7 +202,7 @@ class Result:
     warnings: list[str]
 
 
-def _thermocouple_weights(cfg: ClutchConfig, g: Grid):
+def thermocouple_weights(cfg: ClutchConfig, g: Grid):
     """Interpolation of the thermocouple value from the separator's cells and the interface."""
     z_tc = g.z_faces[g.n_sd] - cfg.thermocouple_depth
     zs = np.r_[0.0, g.z[: g.n_sd], g.z_faces[g.n_sd]]  # outer face, cells, interface
@@ -211,6 +211,25 @@ def _thermocouple_weights(cfg: ClutchConfig, g: Grid):
     ir = int(np.clip(np.searchsorted(g.r, cfg.thermocouple_radius) - 1, 0, g.r.size - 2))
     wr = float(np.clip((cfg.thermocouple_radius - g.r[ir]) / (g.r[ir + 1] - g.r[ir]), 0, 1))
     return jz, wz, ir, wr
+
+
+def thermocouple_node(T: np.ndarray, idx_sd: np.ndarray, interface: np.ndarray,
+                      weights: tuple) -> float:
+    """The separator's temperature at the thermocouple: bilinear in its profile (the outer face
+    taken as its cell, the cells, then the interface temperature ``interface`` per ring);
+    ``idx_sd`` are the separator cells' indices in ``T`` (z, r), ``weights`` from
+    ``thermocouple_weights``."""
+    jz, wz, ir, wr = weights
+
+    def value(m: int, i: int) -> float:
+        if m == 0:
+            return T[idx_sd[0, i]]
+        if m <= idx_sd.shape[0]:
+            return T[idx_sd[m - 1, i]]
+        return interface[i]
+
+    return ((value(jz, ir) * (1 - wr) + value(jz, ir + 1) * wr) * (1 - wz)
+            + (value(jz + 1, ir) * (1 - wr) + value(jz + 1, ir + 1) * wr) * wz)
 
 
 def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, scheme: str = "implicit",
@@ -278,7 +297,8 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, scheme: str = "i
     separator_t = duty.separator_at(times)
     pattern = cfg.pattern if (hydro and flow_factors is not None) else None
 
-    jz, wz, ir, wr = _thermocouple_weights(cfg, g)
+    weights = thermocouple_weights(cfg, g)
+    idx_sd = np.arange(g.n_sd * nr).reshape(g.n_sd, nr)
     T = np.full(n, T0)
     T_prev = T.copy()
     Tf_prev = Tf = np.full(nr, T0)
@@ -331,15 +351,6 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, scheme: str = "i
         d = y.copy()
         d[1:] -= y[:-1]
         return d
-
-    def profile_value(m: int, i: int) -> float:
-        """Separator profile node m at ring i: the outer face (insulated: its cell), the
-        cells, then the interface."""
-        if m == 0:
-            return T[i]
-        if m <= g.n_sd:
-            return T[(m - 1) * nr + i]
-        return Tf[i]
 
     for s in range(1, nsteps + 1):
         t = times[s]
@@ -412,9 +423,7 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, scheme: str = "i
         e_bnd += float(bnd_flux.sum()) * step
         if sump:
             T_sump += (p_oil + float(bnd_flux[3].sum())) * step / oil_capacity
-        node = ((profile_value(jz, ir) * (1 - wr) + profile_value(jz, ir + 1) * wr) * (1 - wz)
-                + (profile_value(jz + 1, ir) * (1 - wr) + profile_value(jz + 1, ir + 1) * wr)
-                * wz)
+        node = thermocouple_node(T, idx_sd, Tf, weights)
         reading = node if lag == 0 else reading + (1 - np.exp(-step / lag)) * (node - reading)
         scale = cfg.interfaces
         out["torque_boundary"][s] = scale * torque_b

@@ -66,7 +66,7 @@ from .duty import DutyCycle
 from .flow_factors import FlowFactors
 from .grooves import PadPattern
 from .reynolds import force_balance
-from .thermal_axisym import Grid, MuFunc, Result, _thermocouple_weights
+from .thermal_axisym import Grid, MuFunc, Result, thermocouple_node, thermocouple_weights
 
 
 @dataclass
@@ -274,9 +274,10 @@ def _assemble(cfg: ClutchConfig, g: SectorGrid, with_film: bool, rho_cp_oil: flo
     g_fd = k_fd[0] * area / (dz[nz_sd] / 2)
     sep = np.broadcast_to(idx_sd[-1][:, None], (nr, nt))
     series = g_sd * g_fd / (g_sd + g_fd)
-    closed = ~g.pad if with_film else np.zeros_like(g.pad)
-    contact = ~closed
-    b.couple(sep[contact], idx_fd[0][contact], series[contact])
+    # every cell touches the separator through the two half cells, except pads with a film
+    # (the film's unknowns join them, ``_film_operators``)
+    direct = ~g.pad if with_film else np.ones_like(g.pad)
+    b.couple(sep[direct], idx_fd[0][direct], series[direct])
     # boundaries
     bG = np.zeros((4, n))
     alpha_z = cfg.effects.get("axial_heat_loss", {}).get("alpha_z", 0.0)
@@ -438,7 +439,7 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, dt: float | None
     times = duty.time[0] + step * np.arange(nsteps + 1)
     slip_t, force_t = duty.at(times)
     separator_t = duty.separator_at(times)
-    jz, wz, ir, wr = _thermocouple_weights(cfg, g.axisym(cfg))
+    weights = thermocouple_weights(cfg, g.axisym(cfg))
 
     T = np.full(n, T0)
     T_prev = T.copy()
@@ -570,7 +571,7 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, dt: float | None
         if sump:
             T_sump += (p_oil + float(bnd_flux[3].sum())) * copies * step / oil_capacity
         ring_T = np.sum(Ts * area, axis=1) / area.sum(axis=1)   # separator surface per ring
-        node = _thermocouple_reading(T, sysm.idx_sd, ring_T, jz, wz, ir, wr)
+        node = thermocouple_node(T, sysm.idx_sd, ring_T, weights)
         reading = node if lag == 0 else reading + (1 - np.exp(-step / lag)) * (node - reading)
         scale = cfg.interfaces * copies
         torque_b = float(np.sum(mu_c * p_c * rr[pad] * area[pad]))
@@ -611,15 +612,3 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, dt: float | None
     return SectorResult(times, out, fields, g.axisym(cfg), step, nsteps, warn_list, g,
                         disc_fields)
 
-
-def _thermocouple_reading(T, idx_sd, ring_T, jz, wz, ir, wr) -> float:
-    """The separator profile (outer face = its cell, cells, interface) at the thermocouple,
-    as the axisymmetric model reads it."""
-    def value(m, i):
-        if m == 0:
-            return T[idx_sd[0, i]]
-        if m <= idx_sd.shape[0]:
-            return T[idx_sd[m - 1, i]]
-        return ring_T[i]
-    return ((value(jz, ir) * (1 - wr) + value(jz, ir + 1) * wr) * (1 - wz)
-            + (value(jz + 1, ir) * (1 - wr) + value(jz + 1, ir + 1) * wr) * wz)

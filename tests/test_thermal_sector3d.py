@@ -103,11 +103,12 @@ def test_hydrodynamic_torque_below_three_percent(runs, force):
 
 def test_pads_run_hotter_than_the_core_after_four_seconds(runs):
     """Fig. E.6 (20 kN, 4 s): core about 35 degC, contact above 41 degC."""
+    for name, margin in (("contact", 2.5), ("film", 3.5)):
+        s = runs[20e3][name].series
+        i = int(np.searchsorted(runs[20e3][name].time, 4.0))
+        assert s["pad_temperature_mean"][i] - s["core_temperature_mean"][i] > margin, name
+        assert 32 < s["core_temperature_mean"][i] < 38, name
     r = runs[20e3]["contact"]
-    i = int(np.searchsorted(r.time, 4.0))
-    s = r.series
-    assert s["pad_temperature_mean"][i] - s["core_temperature_mean"][i] > 2.5
-    assert s["pad_temperature_max"][i] - s["core_temperature_mean"][i] > 3.0
     disc = r.disc_fields[4.0]
     surface = disc[0]
     pads = r.sector.pad
@@ -127,6 +128,11 @@ def test_against_the_axisymmetric_model(runs):
         assert s3["temperature"][-1] > s2["temperature"][-1]
         share3 = s3["energy_absorbed"][-1] / s3["energy_generated"][-1]
         assert 0.2 < share3 < 0.6
+        # the oil film between pad and separator insulates: with E.15/E.16 sending 75 % of
+        # the friction heat to the separator, the separator warms and the core stays cooler
+        sf = runs[force]["film"].series
+        assert sf["temperature"][-1] > s3["temperature"][-1]
+        assert sf["core_temperature_mean"][-1] < s3["core_temperature_mean"][-1]
 
 
 def test_grid_refinement_changes_little(mu):
