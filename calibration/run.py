@@ -209,8 +209,12 @@ def calibrate_flow_factors(store: Store, material: str, fluid: str, modulus: flo
     topo = _material_level(store, "topography", material)[0]
     x, y = topo["x"].values, topo["y"].values
     z = level_plane(topo["height"].values, x, y)
-    ds = flow_factor_table(z, float(x[1] - x[0]), float(y[1] - y[0]), modulus,
-                           hardness=hardness, h_min=h_min, progress=progress)
+    try:
+        ds = flow_factor_table(z, float(x[1] - x[0]), float(y[1] - y[0]), modulus,
+                               hardness=hardness, h_min=h_min, progress=progress)
+    except ValueError as err:  # e.g. a plasticity pressure below the table's lightest load
+        raise CalibrationError(f"flow factors of {material}: {err}",
+                               file=topo.attrs.get("source_file")) from None
     ds.attrs.update(fitted_attrs("flow_factors", material, fluid, parents_of([topo])))
     record = store.add(ds)
     s, a = ds["separation"].values, ds["contact_area_fraction"].values

@@ -213,6 +213,9 @@ def flow_factor_table(z: np.ndarray, dx: float, dy: float, modulus: float, *,
         top = 0.02 * modulus if hardness is None else min(0.02 * modulus, 0.8 * hardness)
         pressures = np.geomspace(1e-5 * modulus, top, 22)
     pressures = np.sort(np.asarray(pressures, dtype=float))[::-1]
+    if hardness is not None and pressures[0] >= hardness:
+        raise ValueError(f"the nominal pressures must stay below the plasticity pressure "
+                         f"({hardness:g} Pa); the heaviest is {pressures[0]:g} Pa")
     film = z.max() + sq * np.geomspace(0.02, 3.0, film_points) if film_points else []
     rows = []
     total = len(pressures) + len(film)

@@ -158,7 +158,8 @@ def test_calibrate_flow_factors_command(tmp_path, cli, data, pooled_fit_file):
     assert json.loads(ds.attrs["parents"])[0]["id"]
     for args, message in (((), "needs --modulus"), (("--modulus", "soft"), "--modulus"),
                           (("--modulus=-5GPa",), "positive"),
-                          (("--modulus", "5GPa", "--h-min", "1 kg"), "--h-min")):
+                          (("--modulus", "5GPa", "--h-min", "1 kg"), "--h-min"),
+                          (("--modulus", "5GPa", "--hardness", "10kPa"), "plasticity")):
         code, _, err = cli("calibrate", "flow-factors", "--store", store, "--material", "m",
                            "--fluid", "oil", *args)
         assert code == 2 and message in err, err
