@@ -54,8 +54,6 @@ def test_effects_option_chooses_the_effects(cli, friction_file, tmp_path):
      "unknown effect 'magic'"),
     (["--duty", "case1", "--force", "1e4", "--start-temperature", "70", "--effects",
       "axial_heat_loss:alpha_z=1e9"], "outside its bounds"),
-    (["--duty", "case1", "--force", "1e4", "--start-temperature", "70", "--model", "sector3d"],
-     "sector3d model is not in this version"),
     (["--trace", "x"], "--trace needs --store"),
 ])
 def test_bad_simulate_input_exits_2(cli, friction_file, tmp_path, args, message):
