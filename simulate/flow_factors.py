@@ -8,7 +8,10 @@ equation on the periodic cell Y is
 
 With p = p0(x) + eps p1(x, y) and p1 = chi_j dp0/dx_j + Lambda psi the cell problems (E.34) are
 
-    div(h^3 grad chi_j) = -d(h^3)/dy_j  (j = 1, 2),      div(h^3 grad psi) = dh/dy_1,
+    div(h^3 grad chi_j) = -d(h^3)/dy_j  (j = 1, 2),      div(h^3 grad psi) = dh/dy_1
+
+(E.34a-b as printed have dh/dy on the right of the chi problems; the expansion gives -d(h^3)/dy,
+as in Sahlin et al., and only that makes A = h^3 I for a smooth film).
 
 and the cell-mean flux is q = -(A grad p0) / (12 eta) + U C / 2 with
 
