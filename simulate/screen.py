@@ -31,7 +31,6 @@ from wcdata.errors import InputError
 from .config import PRESETS, from_dict
 from .duty import CASES
 from .friction_eval import Friction, FrictionRangeWarning
-from .thermal_axisym import simulate
 
 FACTORS = ("pair", "r_out", "net_fraction", "interfaces", "duty", "force")
 METRICS = {
@@ -54,6 +53,7 @@ class Screen:
     factors: dict[str, list]       # the varied factors' levels
     start_temperature: float
     limits: dict[str, float]
+    model: str = "axisym"          # the thermal model (``simulate.run.MODELS``)
 
     def combinations(self) -> list[dict]:
         keys = list(self.factors)
@@ -71,6 +71,12 @@ def load_screen(path: str | Path) -> Screen:
     preset = raw.get("preset", "rig")
     if preset not in PRESETS:
         raise InputError(f"field 'preset': unknown preset {preset!r}", file=file)
+    from .run import MODELS
+
+    model = raw.get("model", "axisym")
+    if model not in MODELS:
+        raise InputError(f"field 'model': unknown model {model!r} (models: "
+                         f"{', '.join(MODELS)})", file=file)
     pairs = {}
     for k, pair in enumerate(raw.get("pairs", [])):
         if "friction" not in pair:
@@ -101,7 +107,8 @@ def load_screen(path: str | Path) -> Screen:
                              f"{', '.join(CASES)})", file=file)
     limits = {"max_interface_temperature": 150.0, "torque_fade": 20.0,
               **{k: float(v) for k, v in raw.get("limits", {}).items()}}
-    return Screen(preset, pairs, factors, float(duty.get("start_temperature", 80.0)), limits)
+    return Screen(preset, pairs, factors, float(duty.get("start_temperature", 80.0)), limits,
+                  model)
 
 
 def _config(screen: Screen, combo: dict):
@@ -127,7 +134,9 @@ def run_combination(screen: Screen, combo: dict) -> dict:
         mu = Friction(_friction_dataset(screen.pairs[combo["pair"]]))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", FrictionRangeWarning)
-            r = simulate(cfg, duty, mu)
+            from .run import MODELS
+
+            r = MODELS[screen.model](cfg, duty, mu)
             s = r.series
             slipping = s["slip_speed"] > 0
             r_mid = 0.5 * (cfg.r_in + cfg.r_out)
@@ -254,7 +263,7 @@ def results_dataset(screen: Screen, done: dict[str, dict]) -> xr.Dataset:
         "duty": ("duty", screen.factors["duty"], {"units": "1", "long_name": "duty cycle"}),
         "force": ("force", screen.factors["force"], {"units": "N", "long_name": "axial force"})}
     return xr.Dataset(variables, coords=coords,
-                      attrs={"kind": "screen", "preset": screen.preset,
+                      attrs={"kind": "screen", "preset": screen.preset, "model": screen.model,
                              "limits": json.dumps(screen.limits),
                              "start_temperature": screen.start_temperature,
                              "Conventions": "CF-1.10"})

@@ -90,3 +90,28 @@ def test_screen_cli_prints_the_ranking(screen_file, tmp_path, cli):
     assert "16 combinations (8 failed)" in out
     assert out.splitlines()[2].split()[0] == "1"
     json.loads((tmp_path / "r.journal.jsonl").read_text().splitlines()[0])
+
+
+def test_the_sector_model_resolves_the_pads_the_axisymmetric_one_smears(tmp_path,
+                                                                         pooled_fit_file):
+    """Net contact fraction at a given force: the axisymmetric model spreads the same heat per
+    annulus whatever the fraction (issue 10's note); on the sector model smaller pads run
+    hotter."""
+    import shutil
+
+    shutil.copy(pooled_fit_file, tmp_path / "fit.nc")
+    text = ('preset = "paper_e"\n[[pairs]]\nname = "p"\nfriction = "fit.nc"\n'
+            "[geometry]\nnet_fraction = [0.4, 0.55]\n"
+            '[duty]\ncases = ["case1"]\nforces = [20000]\nstart_temperature = 40\n')
+    peaks = {}
+    for model in ("axisym", "sector3d"):
+        (tmp_path / f"{model}.toml").write_text(f'model = "{model}"\n' + text)
+        ds = run_screen(load_screen(tmp_path / f"{model}.toml"), tmp_path / f"{model}.nc")
+        assert ds.attrs["model"] == model and np.all(ds["error"].values == "")
+        peaks[model] = ds["peak_interface_temperature"].squeeze().values
+    axi, sec = peaks["axisym"], peaks["sector3d"]
+    assert abs(axi[0] - axi[1]) < 0.2
+    assert sec[0] - sec[1] > 1.0
+    (tmp_path / "bad.toml").write_text('model = "sector2d"\n' + text)
+    with pytest.raises(Exception, match="unknown model 'sector2d'"):
+        load_screen(tmp_path / "bad.toml")
