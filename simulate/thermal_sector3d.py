@@ -403,6 +403,9 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, dt: float | None
     """
     eff = cfg.effects
     pattern = cfg.pattern if grooves else None
+    if flow_factors is not None and pattern is None:
+        raise ValueError("the film from flow factors is solved on the pads of the groove "
+                         "pattern: use grooves=True")
     g = make_grid(cfg, pattern, pad_cells_r=pad_cells_r, pad_cells_theta=pad_cells_theta,
                   theta_cells=theta_cells)
     hydro = eff.get("hydrodynamic_torque")
