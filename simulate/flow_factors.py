@@ -291,6 +291,11 @@ class FlowFactors:
             return np.exp(np.interp(x, xs, np.log(self._v[name])))
         return np.interp(x, xs, self._v[name])
 
+    def shear_factor(self, separation):
+        """d + 3 e [1/m]: the film's Couette shear stress is eta U times it (E.35) where the
+        separation is uniform (the pressure term then integrates to zero over a pad)."""
+        return self("d", separation) + 3 * self("e", separation)
+
     @property
     def max_contact_pressure(self) -> float:
         return float(self._v["contact_pressure"].max())

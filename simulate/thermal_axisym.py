@@ -369,8 +369,7 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, scheme: str = "i
                                   float(separator_t[s]) + slip, float(separator_t[s]), rho_oil,
                                   net_area=cfg.net_area)
             p_net = max(force - lands.load, 0.0) / cfg.net_area
-            tau_h = eta * v * float(flow_factors("d", lands.separation)
-                                    + 3 * flow_factors("e", lands.separation))
+            tau_h = eta * v * float(flow_factors.shear_factor(lands.separation))
             out["separation"][s], out["film_load"][s] = lands.separation, lands.load
             out["film_thickness"][s] = lands.mean_gap
         elif hydro:

@@ -504,8 +504,7 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, dt: float | None
                                       float(np.average(eta, weights=area[pad])), w_lin, w_sep,
                                       rho_oil, net_area=pad_area)
                 film_load, h = lands.load, lands.mean_gap
-                shear_factor = float(flow_factors("d", lands.separation)
-                                     + 3 * flow_factors("e", lands.separation))
+                shear_factor = float(flow_factors.shear_factor(lands.separation))
                 out["separation"][s], out["film_load"][s] = lands.separation, lands.load
             else:
                 h = hydro["h_film"]
