@@ -1,0 +1,59 @@
+"""Record the golden results: ``python tests/golden/record.py TAG`` (see ``cases.py``).
+
+With ``--inputs`` it first writes the friction and flow-factor datasets the cases use.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+sys.path[:0] = [str(HERE), str(ROOT / "datasets")]
+
+import cases  # noqa: E402
+
+
+def write_inputs() -> None:
+    import wcdata
+    from calibration.friction import fit_surface, flooded_samples, surface_dataset
+    from calibration.roughness import level_plane
+    from simulate.contact import PAPER_E_CONTACT_MODULUS
+    from simulate.flow_factors import flow_factor_table
+
+    manifest = json.loads((ROOT / "datasets" / "manifest.json").read_text())
+    sweeps = [wcdata.read("pin_on_disc", ROOT / "datasets" / e["path"]) for e in manifest
+              if e["kind"] == "pin_on_disc" and e["material"] == "bronze_normal"
+              and e["fluid"] == "lsc_fluid"]
+    surface_dataset(fit_surface(flooded_samples(sweeps)), material="bronze_normal",
+                    fluid="lsc_fluid", pressure=None, parents=[]).to_netcdf(HERE / "friction.nc")
+    topo = wcdata.read("topography", ROOT / "datasets" / "raw" / "topo_bronze_normal.opd")
+    x, y = topo["x"].values[:64], topo["y"].values[:64]
+    z = level_plane(topo["height"].values[:64, :64], x, y)
+    flow_factor_table(z, float(x[1] - x[0]), float(y[1] - y[0]), PAPER_E_CONTACT_MODULUS
+                      ).to_netcdf(HERE / "flow_factors.nc")
+
+
+def main(tag: str) -> None:
+    out, notes = {}, {}
+    for key, *spec in cases.cases():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ds = cases.run_case(*spec)
+        for name, values in cases.numeric(ds).items():
+            out[f"{key}|{name}"] = values
+        notes[key] = json.loads(ds.attrs["warnings"])
+        print(key, flush=True)
+    np.savez_compressed(HERE / f"golden_{tag}.npz", **out)
+    (HERE / f"golden_{tag}.json").write_text(json.dumps(notes, indent=0, sort_keys=True))
+
+
+if __name__ == "__main__":
+    if "--inputs" in sys.argv:
+        write_inputs()
+    main([a for a in sys.argv[1:] if not a.startswith("--")][0])
