@@ -37,9 +37,10 @@ import xarray as xr
 
 from simulate.config import ClutchConfig
 from simulate.duty import for_trace, from_trace
-from simulate.effects import EFFECTS
+from simulate.effects import EFFECTS, get
 from simulate.friction_eval import FrictionRangeWarning
 from simulate.run import MODELS
+from wcdata.errors import InputError
 
 from .errors import CalibrationError
 
@@ -51,11 +52,12 @@ DETECTABLE = 3.0         # x noise floor
 BIC_MIN = 10.0
 HOLDOUT_MIN = 0.10       # relative hold-out improvement
 UNEXPLAINED = 2.0        # x noise floor
-# the parameters the workflow fits for each candidate (the others stay at their defaults)
-FITTED = {"temperature_dependent_friction": (), "interface_cooling_flow": ("e",),
-          "sump_heating": ("V_sump",), "axial_heat_loss": ("alpha_z",),
-          "hydrodynamic_torque": ("h_film",), "load_dependent_friction": ("n",),
-          "thermocouple_lag": ("tau",)}
+
+
+def fitted_params(name: str) -> tuple[str, ...]:
+    """The parameters the workflow fits for a candidate (each effect declares them; the others
+    stay at their defaults)."""
+    return get(name).fitted_params
 
 
 @dataclass
@@ -218,18 +220,18 @@ def _start_value(p) -> float:
 
 
 def _params_for(model: Model, name: str, values: dict) -> dict:
-    defaults = {p.name: p.default for p in EFFECTS[name].params}
+    defaults = {p.name: p.default for p in get(name).params}
     return {**defaults, **model.defaults.get(name, {}), **values}
 
 
 def fit_candidate(model: Model, name: str, traces: list[Trace]) -> tuple[dict, float]:
     """Fit the candidate's parameters on ``traces``; returns them and the gap reached."""
-    fitted = FITTED[name]
+    fitted = fitted_params(name)
     if not fitted:
         return {}, gap_of(model.with_effect(name, _params_for(model, name, {})), traces)[0]
     params = lmfit.Parameters()
     for pname in fitted:
-        p = EFFECTS[name].param(pname)
+        p = get(name).param(pname)
         params.add(pname, value=_start_value(p), min=p.lower, max=p.upper)
 
     def residual(pars):
@@ -246,8 +248,9 @@ def fit_candidate(model: Model, name: str, traces: list[Trace]) -> tuple[dict, f
 def signature(model: Model, name: str, traces: list[Trace]) -> float:
     """The largest gap between the model with the candidate (at its parameter-bound corners)
     and without it, on the measured ranges."""
-    corners = [dict(zip(FITTED[name], c, strict=True)) for c in product(
-        *[(EFFECTS[name].param(p).lower, EFFECTS[name].param(p).upper) for p in FITTED[name]])]
+    effect = get(name)
+    corners = [dict(zip(effect.fitted_params, c, strict=True)) for c in product(
+        *[(effect.param(p).lower, effect.param(p).upper) for p in effect.fitted_params])]
     base = [model.run(tr) for tr in traces]
     best = 0.0
     for values in corners or [{}]:
@@ -270,20 +273,20 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
     if len(traces) < 2:
         raise CalibrationError("the gap workflow needs at least two traces (for the hold-out)")
     effects = dict(cfg.effects if baseline is None else baseline)
-    if hasattr(mu, "ds"):  # a fitted friction dataset fixes load_dependent_friction's p_ref
-        from simulate.run import default_p_ref
-
-        p_ref = default_p_ref(mu.ds)
-    else:  # a bare mu(v, T, p): the middle of the traces' pressures
-        p_ref = float(np.median([np.median(tr.dataset["axial_force"].values) / cfg.net_area
-                                 for tr in traces]))
+    # a fitted friction dataset fixes load_dependent_friction's p_ref (the effect resolves it);
+    # for a bare mu(v, T, p) one p_ref serves every trace: the middle of their pressures
+    defaults = {} if hasattr(mu, "reference_pressure") else {"load_dependent_friction": {
+        "p_ref": float(np.median([np.median(tr.dataset["axial_force"].values) / cfg.net_area
+                                  for tr in traces]))}}
     pool = [c for c in (candidates or [e for e in EFFECTS if e not in effects])
             if c not in effects]
     for c in pool:
         if c not in EFFECTS:
-            raise CalibrationError(f"unknown candidate effect {c!r}")
-    model = Model(cfg, effects, mu, step, defaults={"load_dependent_friction": {"p_ref": p_ref}},
-                  model=model)
+            try:
+                get(c)
+            except InputError as err:
+                raise CalibrationError(f"candidate: {err}") from None
+    model = Model(cfg, effects, mu, step, defaults=defaults, model=model)
     gap0, parts = gap_of(model, traces)
     floor, sigmas = noise_floor(parts, traces)
     report = {"metric": METRIC, "gap_initial": gap0, "gap_final": gap0, "noise_floor": floor,
@@ -310,7 +313,7 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
                 pool.remove(name)
                 continue
             values, gap_c = fit_candidate(model, name, traces)
-            k = len(FITTED[name]) or 1
+            k = len(fitted_params(name)) or 1
             d_bic = (n_eff * np.log(rss_base / max(gap_c**2, 1e-300))
                      - k * np.log(max(n_eff, 2.0)))
             hold_base, hold_cand = [], []

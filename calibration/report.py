@@ -305,8 +305,8 @@ def flow_factors(ctx: Context, force: float = 10e3, rpm: float = 100.0,
     plt.show()
     cfg = preset("paper_e")
     fl = cfg.fluid
-    eta = fl.eta_40 * np.exp(-fl.viscosity_beta * (temperature - 40.0))
-    rho = fl.rho_40 * (1 - fl.expansion * (temperature - 40.0))
+    eta = float(fl.viscosity(temperature))
+    rho = fl.density(temperature)
     film = force_balance(cfg.pattern, FlowFactors(ds), force, eta, rpm * RPM, 0.0, rho,
                          net_area=cfg.net_area)
     a = ds.attrs

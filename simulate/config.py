@@ -21,12 +21,17 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from wcdata.errors import InputError
 
-from .effects import EFFECTS, effect_parameters
+from .effects import effect_parameters, get
 from .grooves import PadPattern
 
 LAYERS = ("separator", "lining", "core")
+# the interface oil flow's radial advection: van Leer-limited second-order faces (default) or
+# the first round's first-order upwind scheme
+ADVECTION = ("van_leer", "upwind")
 
 _PAPER_A = {
     "geometry": {"r_in": 0.0381, "r_out": 0.0564,
@@ -107,6 +112,14 @@ class Fluid:
     expansion: float
     viscosity_beta: float
 
+    def density(self, T):
+        """Density [kg m-3] at ``T`` [degC]."""
+        return self.rho_40 * (1 - self.expansion * (T - 40.0))
+
+    def viscosity(self, T):
+        """Dynamic viscosity [Pa s] at ``T`` [degC]."""
+        return self.eta_40 * np.exp(-self.viscosity_beta * (np.asarray(T) - 40.0))
+
 
 @dataclass(frozen=True)
 class ClutchConfig:
@@ -130,6 +143,7 @@ class ClutchConfig:
     dt: float
     grooves: dict[str, float] = field(default_factory=dict)
     raw: dict = field(repr=False, default_factory=dict)
+    advection: str = "van_leer"
 
     @property
     def annulus_area(self) -> float:
@@ -225,17 +239,22 @@ def from_dict(raw: dict, name: str = "custom") -> ClutchConfig:
         raise InputError(f"{where}: field 'effects' must be a table of effect names")
     effects = {}
     for eff, params in effects_raw.items():
-        if eff not in EFFECTS:
-            raise InputError(f"{where}: unknown effect {eff!r} in 'effects' "
-                             f"(effects: {', '.join(EFFECTS)})")
+        try:
+            get(eff)
+        except InputError as err:
+            raise InputError(f"{where}, 'effects': {err}") from None
         effects[eff] = effect_parameters(eff, params)
     nr = int(_positive(raw, "grid.nr", where))
     nz = {layer: int(_positive(raw, f"grid.nz.{layer}", where)) for layer in LAYERS}
     dt = _positive(raw, "grid.dt", where)
+    advection = raw["grid"].get("advection", "van_leer")
+    if advection not in ADVECTION:
+        raise InputError(f"{where}: field 'grid.advection' must be one of "
+                         f"{', '.join(ADVECTION)}, found {advection!r}")
     grooves = _grooves(raw, where, r_in, r_out, net_area)
     return ClutchConfig(name, r_in, r_out, thickness, net_area, interfaces, materials, fluid,
                         tc_r, tc_d, radial, alpha_r, effects, nr, nz, dt, grooves,
-                        copy.deepcopy(raw))
+                        copy.deepcopy(raw), advection)
 
 
 GROOVES = {"sectors": 64, "pads_theta": 1, "pads_r": 3, "width": 1.5e-3, "depth": 0.3e-3}

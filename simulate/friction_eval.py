@@ -130,6 +130,16 @@ def friction_matrix(v, T, p, ds: xr.Dataset) -> np.ndarray:
     return out + shift
 
 
+def reference_pressure(ds: xr.Dataset) -> float:
+    """The pressure [Pa] a fitted friction dataset describes: a single-pressure surface's
+    pressure, else the middle of the fitted pressure range (``load_dependent_friction``'s
+    default p_ref)."""
+    pressure = ds.attrs.get("pressure")
+    if isinstance(pressure, (int, float, np.floating)):
+        return float(pressure)
+    return 0.5 * (ds.attrs["p_min"] + ds.attrs["p_max"])
+
+
 class Friction:
     """``mu(v, T, p)`` of a fitted ``friction_surface`` or ``friction_matrix`` dataset.
 
@@ -151,6 +161,11 @@ class Friction:
         self._excursions: dict[str, list] = {}
         if kind == "friction_surface":
             self._a = [float(ds["value"].sel(param=k)) for k in SURFACE_PARAMS]
+
+    @property
+    def reference_pressure(self) -> float:
+        """The pressure [Pa] the fit describes (``reference_pressure``)."""
+        return reference_pressure(self.ds)
 
     @property
     def warnings(self) -> list[str]:

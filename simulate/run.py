@@ -13,14 +13,15 @@ import numpy as np
 import xarray as xr
 
 from wcdata import __version__
+from wcdata.errors import InputError
 from wcdata.schema import CONVENTIONS
 
 from . import thermal_axisym, thermal_sector3d
 from .config import ClutchConfig
+from .core import Result
 from .duty import DutyCycle
 from .flow_factors import FlowFactors
-from .friction_eval import Friction
-from .thermal_axisym import Result
+from .friction_eval import Friction, reference_pressure
 
 # the thermal models by the names of ``wetclutch simulate --model``; one signature
 MODELS = {"axisym": thermal_axisym.simulate, "sector3d": thermal_sector3d.simulate}
@@ -57,14 +58,7 @@ FILM_VARIABLES = {
 }
 
 
-def default_p_ref(friction: xr.Dataset) -> float:
-    """``load_dependent_friction``'s p_ref: a single-pressure surface's pressure, else the
-    middle of the fitted pressure range (DESIGN.md)."""
-    pressure = friction.attrs.get("pressure")
-    if isinstance(pressure, (int, float, np.floating)):
-        return float(pressure)
-    return 0.5 * (friction.attrs["p_min"] + friction.attrs["p_max"])
-
+default_p_ref = reference_pressure   # the name of the first round
 
 def result_dataset(result: Result, cfg: ClutchConfig, duty: DutyCycle,
                    friction: xr.Dataset | None) -> xr.Dataset:
@@ -107,7 +101,7 @@ def result_dataset(result: Result, cfg: ClutchConfig, duty: DutyCycle,
     attrs = {
         "kind": "simulation", "Conventions": CONVENTIONS, "wetclutch_version": __version__,
         "created": now, "history": f"{now} simulated by wetclutch {__version__}",
-        "model": model, "preset": cfg.name, "effects": json.dumps(cfg.effects),
+        "model": model, "preset": cfg.name, "effects": json.dumps(result.effects),
         "duty": duty.name, "start_temperature": duty.start_temperature,
         "grid": json.dumps(grid),
         "z_interface": float(result.grid.z_faces[result.grid.n_sd]),
@@ -132,13 +126,7 @@ def run(cfg: ClutchConfig, duty: DutyCycle, friction: xr.Dataset, *,
     ``flow_factors`` dataset, ``hydrodynamic_torque`` uses the surface's film (E.31-E.37).
     ``model`` is ``axisym`` (paper A) or ``sector3d`` (paper E's grooved sector)."""
     if model not in MODELS:
-        from wcdata.errors import InputError
-
         raise InputError(f"unknown model {model!r}; models: {', '.join(MODELS)}")
-    load = cfg.effects.get("load_dependent_friction")
-    if load is not None and load.get("p_ref") is None:
-        cfg = cfg.with_effects({**cfg.effects, "load_dependent_friction":
-                                {**load, "p_ref": default_p_ref(friction)}})
     mu = Friction(friction)
     film = FlowFactors(flow_factors) if flow_factors is not None else None
     result = MODELS[model](cfg, duty, mu, field_times=field_times, progress=progress,

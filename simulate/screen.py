@@ -30,6 +30,7 @@ from wcdata.errors import InputError
 
 from .config import PRESETS, from_dict
 from .duty import CASES
+from .effects import effect_parameters
 from .friction_eval import Friction, FrictionRangeWarning
 
 FACTORS = ("pair", "r_out", "net_fraction", "interfaces", "duty", "force")
@@ -54,6 +55,7 @@ class Screen:
     start_temperature: float
     limits: dict[str, float]
     model: str = "axisym"          # the thermal model (``simulate.run.MODELS``)
+    effects: dict | None = None    # the effects (with parameters) instead of the preset's
 
     def combinations(self) -> list[dict]:
         keys = list(self.factors)
@@ -107,8 +109,17 @@ def load_screen(path: str | Path) -> Screen:
                              f"{', '.join(CASES)})", file=file)
     limits = {"max_interface_temperature": 150.0, "torque_fade": 20.0,
               **{k: float(v) for k, v in raw.get("limits", {}).items()}}
+    effects = None
+    if "effects" in raw:
+        if not isinstance(raw["effects"], dict):
+            raise InputError("field 'effects' must be a table of effect names", file=file)
+        try:
+            effects = {name: effect_parameters(name, params if isinstance(params, dict) else {})
+                       for name, params in raw["effects"].items()}
+        except InputError as err:
+            raise InputError(f"field 'effects': {err}", file=file) from None
     return Screen(preset, pairs, factors, float(duty.get("start_temperature", 80.0)), limits,
-                  model)
+                  model, effects)
 
 
 def _config(screen: Screen, combo: dict):
@@ -117,6 +128,8 @@ def _config(screen: Screen, combo: dict):
     g["r_out"] = combo["r_out"]
     g["net_area"] = combo["net_fraction"] * np.pi * (combo["r_out"] ** 2 - g["r_in"] ** 2)
     g["interfaces"] = combo["interfaces"]
+    if screen.effects is not None:
+        raw["effects"] = screen.effects
     return from_dict(raw, name=screen.preset)
 
 

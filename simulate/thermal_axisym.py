@@ -27,7 +27,8 @@ lining's k_fl belongs; the conductances here are the lining's.
 
 Boundaries
 ----------
-Outer axial faces: insulated (Eq. A.2) or -k dT/dn = alpha_z (T - T_amb) (``axial_heat_loss``).
+Outer axial faces: insulated (Eq. A.2) or -k dT/dn = alpha_z (T - T_amb) (an effect's
+``axial_faces`` hook).
 Radial rims: fixed temperatures (paper A: the start temperature at r_in, the sump at r_out) or
 -k dT/dn = alpha_r (T - T_ref) (Eq. E.2 with the conductivity).
 
@@ -41,13 +42,16 @@ correction and the factorisation renewed only when Q_oil moves by half of the re
 ``scheme="explicit"`` is the thesis' first-order explicit method at its stability limit, on the
 same grid, for comparison.
 
-Hydrodynamic torque
--------------------
-``hydrodynamic_torque`` adds the film shear eta(T_f) v / h on the lands (phi of each annulus) to
-the torque and its power to the source: with a uniform film ``h_film``, or with the surface's flow
-factors (``simulate.reynolds``), where the separation follows from the force balance
-axial force = contact load + film load and the shear is eta v (d + 3 e) at that separation
-(E.35); the boundary friction then acts at the contact pressure (E.36).
+Film
+----
+An effect's ``film`` hook (the viscous film of E.35 among the built-in effects)
+adds its shear on the lands (phi of each annulus) to the torque and its power to the interface
+source; the boundary friction then acts at the contact pressure (E.36). The model has no film
+energy equation: the film's heat enters the interface with the friction's.
+
+Effects act through the hooks of ``simulate.effects.base``, called by ``simulate.core``, which
+also does the time stepping, the outputs and the energy ledger; this module is the grid, the
+operator and the interface's transport.
 
 Energies (J, cumulative), each from its own flux: ``energy_generated`` (the source applied, equal
 to the integral of torque x slip), ``energy_absorbed`` (sum of rho c_p V dT), ``energy_oil``
@@ -64,13 +68,15 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from . import core
 from .config import LAYERS, ClutchConfig
+from .core import Advance, MuFunc, Result
 from .duty import DutyCycle
+from .effects import HOOKS
 from .flow_factors import FlowFactors
-from .reynolds import force_balance
 
-RPM = 60 / (2 * np.pi)   # rpm per rad/s
-MuFunc = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+__all__ = ["Grid", "MuFunc", "Operator", "Result", "assemble", "make_grid", "simulate",
+           "thermocouple_node", "thermocouple_weights"]
 
 
 @dataclass
@@ -128,9 +134,12 @@ class Operator:
     E: sp.csr_matrix            # ring -> cells with the split weights (n x nr)
     W: sp.csr_matrix            # cells -> film temperature without the source term (nr x n)
     D: sp.csr_matrix            # upwind difference along r (nr x nr)
+    boundary_share: dict        # "faces", "r_in", "r_out" -> share of each cell of its area
 
 
-def assemble(cfg: ClutchConfig, g: Grid) -> Operator:
+def assemble(cfg: ClutchConfig, g: Grid, alpha_z: float = 0.0) -> Operator:
+    """The operator of grid ``g`` with outer axial faces at heat transfer coefficient
+    ``alpha_z`` [W m-2 K-1] (0: insulated)."""
     nz, nr = g.shape
     n = nz * nr
     idx = np.arange(n).reshape(nz, nr)
@@ -157,7 +166,6 @@ def assemble(cfg: ClutchConfig, g: Grid) -> Operator:
 
     # boundary conductances: 0 bottom face (separator), 1 top face (core), 2 r_in, 3 r_out
     bG = np.zeros((4, n))
-    alpha_z = cfg.effects.get("axial_heat_loss", {}).get("alpha_z", 0.0)
     if alpha_z > 0:
         for face, j in ((0, 0), (1, nz - 1)):
             bG[face, idx[j]] = ring / (1 / alpha_z + g.dz[j] / (2 * g.k[j]))
@@ -178,28 +186,12 @@ def assemble(cfg: ClutchConfig, g: Grid) -> Operator:
     E = sp.csr_matrix((np.r_[w_sd, 1 - w_sd], (np.r_[i_sd, i_fl], np.r_[ar, ar])), shape=(n, nr))
     W = sp.csr_matrix((np.r_[w_sd, 1 - w_sd], (np.r_[ar, ar], np.r_[i_sd, i_fl])), shape=(nr, n))
     D = sp.csr_matrix(sp.eye(nr) - sp.eye(nr, k=-1))
-    return Operator(C, K, bG, w_sd, G1 + G2, i_sd, i_fl, E, W, D)
-
-
-def cooling_flow(params: dict, slip: float, t_mean: float) -> float:
-    """Q_oil [m3/s] of Eq. A.12 with delta-omega in rpm and T_mean in degC, clipped to
-    [0, Q_tot]: Q_oil = Q_tot (a (dw + 1)^b + c T_mean^d + e)."""
-    p = params
-    share = p["a"] * (slip * RPM + 1) ** p["b"] + p["c"] * max(t_mean, 0.0) ** p["d"] + p["e"]
-    return float(np.clip(p["Q_tot"] * share, 0.0, p["Q_tot"]))
-
-
-@dataclass
-class Result:
-    """Time series of a simulation (arrays over ``time``) and optional temperature fields."""
-
-    time: np.ndarray
-    series: dict[str, np.ndarray]
-    fields: dict[float, np.ndarray]
-    grid: Grid
-    dt: float
-    steps: int
-    warnings: list[str]
+    share = {name: np.zeros(n) for name in ("faces", "r_in", "r_out")}
+    share["faces"][idx[[0, -1]]] = ring
+    share["r_in"][idx[:, 0]] = g.dz
+    share["r_out"][idx[:, -1]] = g.dz
+    share = {name: x / x.sum() for name, x in share.items()}
+    return Operator(C, K, bG, w_sd, G1 + G2, i_sd, i_fl, E, W, D, share)
 
 
 def thermocouple_weights(cfg: ClutchConfig, g: Grid):
@@ -232,6 +224,148 @@ def thermocouple_node(T: np.ndarray, idx_sd: np.ndarray, interface: np.ndarray,
             + (value(jz + 1, ir) * (1 - wr) + value(jz + 1, ir + 1) * wr) * wz)
 
 
+
+
+def face_correction(y: np.ndarray) -> np.ndarray:
+    """Second-order part of the film temperature at the outer face of each ring (oil flowing
+    towards r_out): half the van Leer-limited slope, y_(i+1/2) = y_i + c_i. The first ring takes
+    its downstream difference (the inlet's jump from the oil's supply temperature is not a slope
+    of the film) and the last its upstream one."""
+    out = np.zeros_like(y)
+    if y.size < 2:
+        return out
+    back, fwd = np.empty_like(y), np.empty_like(y)
+    back[1:] = fwd[:-1] = y[1:] - y[:-1]
+    back[0], fwd[-1] = fwd[0], back[-1]
+    prod = back * fwd
+    up = prod > 0
+    out[up] = prod[up] / (back[up] + fwd[up])
+    return out
+
+
+class AxisymModel:
+    """The axisymmetric discretisation as the model core (``simulate.core``) drives it."""
+
+    name = "axisym"
+    hooks = frozenset(HOOKS)
+    copies = 1
+    extra_series = ()
+
+    def __init__(self, cfg: ClutchConfig, *, scheme: str = "implicit", dt: float | None = None,
+                 refine: int = 1):
+        if scheme not in ("implicit", "explicit"):
+            raise ValueError(f"unknown scheme {scheme!r}")
+        self.cfg, self.implicit, self.dt = cfg, scheme == "implicit", dt
+        self.grid = self.result_grid = g = make_grid(cfg, refine)
+        self.radius = g.r
+        self.area = cfg.net_fraction * g.ring_area
+        self.contact_area = cfg.net_area
+        self.area_w = g.ring_area / g.ring_area.sum()
+        self.weights = thermocouple_weights(cfg, g)
+        self.idx_sd = np.arange(g.n_sd * g.r.size).reshape(g.n_sd, g.r.size)
+
+    def prepare(self, eff) -> None:
+        g = self.grid
+        self.op = op = assemble(self.cfg, g, eff.axial_faces()[0])
+        self.C, self.boundary_G, self.boundary_share = op.C, op.boundary_G, op.boundary_share
+        self.n = op.C.size
+        self.T0 = eff.ctx.start_temperature
+        self.rho_c_oil = eff.ctx.oil_density * self.cfg.fluid.cp
+        self.K_total = op.K + sp.diags(op.boundary_G.sum(axis=0))
+        self.M_adv = self.rho_c_oil * (op.E @ op.D @ op.W)   # sink per unit Q_oil [W/(K m3/s)]
+        self.inlet = np.zeros(g.r.size)
+        self.inlet[0] = 1.0  # the oil enters the film at r_in at the start temperature
+        self.q_ref = None
+        self._lu: dict = {}
+        self._faces = face_correction if self.cfg.advection == "van_leer" else np.zeros_like
+
+    def time_step(self) -> float:
+        if self.implicit:
+            return float(self.dt or self.cfg.dt)
+        return 0.99 * float(np.min(self.C / self.K_total.diagonal()))
+
+    def _factor(self, coef: float, q_ref: float, dt: float):
+        key = (coef, round(q_ref, 15))
+        if key not in self._lu:
+            A = sp.diags(coef * self.C / dt) + self.K_total + q_ref * self.M_adv
+            self._lu.clear()
+            self._lu[key] = spla.splu(A.tocsc())
+        return self._lu[key]
+
+    def _spread(self, x: np.ndarray) -> np.ndarray:
+        """Ring values onto the two interface cells with the continuity split."""
+        op = self.op
+        vec = np.zeros(self.n)
+        vec[op.i_sd] = op.w_sd * x
+        vec[op.i_fl] = (1 - op.w_sd) * x
+        return vec
+
+    def _film(self, T: np.ndarray) -> np.ndarray:
+        """Conduction part of the interface temperature (without the source term)."""
+        return self.op.w_sd * T[self.op.i_sd] + (1 - self.op.w_sd) * T[self.op.i_fl]
+
+    @staticmethod
+    def _upwind(y: np.ndarray) -> np.ndarray:
+        """y_i - y_(i-1) along r, the inlet value excluded."""
+        d = y.copy()
+        d[1:] -= y[:-1]
+        return d
+
+    def advance(self, T, T_prev, st, heat_b, heat_f, film, q_oil, rhs) -> Advance:
+        Q = heat_b + heat_f
+        q_oil = q_oil or 0.0
+        q_source = Q / self.op.g_sum
+        rc, T0, dt = self.rho_c_oil, self.T0, st.dt
+        if not self.implicit:
+            y = self._film(T) + q_source
+            c = self._faces(y)
+            sink = q_oil * rc * (self._upwind(y + c) - self.inlet * T0)
+            T_new = T + dt * (-(self.K_total @ T) + rhs + self._spread(Q - sink)) / self.C
+            return Advance(T_new, q_oil * rc * (y[-1] + c[-1] - T0), T, q_oil)
+        first = st.index == 1
+        if self.q_ref is None or abs(q_oil - self.q_ref) > 0.2 * max(self.q_ref, 1e-12):
+            self.q_ref = q_oil
+        coef, hist = core.bdf2(self.C, T, T_prev, dt, first)
+        lu = self._factor(coef, self.q_ref, dt)
+        if q_oil == 0 and self.q_ref == 0:
+            return Advance(lu.solve(hist + rhs + self._spread(Q)), 0.0, None, 0.0)
+        # the matrix holds the first-order (upwind) advection at q_ref; the departure of the
+        # flow from q_ref and the second-order face corrections act on the extrapolated film
+        # temperature (second order, no iteration)
+        y_ext = self._film(T if first else 2 * T - T_prev)
+        dq = q_oil - self.q_ref
+        c = self._faces(y_ext + q_source)
+        explicit = q_oil * (self._upwind(q_source + c) - self.inlet * T0) \
+            + dq * self._upwind(y_ext)
+        T_new = lu.solve(hist + rhs + self._spread(Q - rc * explicit))
+        p_oil = rc * (self.q_ref * self._film(T_new)[-1] + dq * y_ext[-1]
+                      + q_oil * (q_source[-1] + c[-1] - T0))
+        return Advance(T_new, p_oil, None, q_oil)
+
+    def surface(self, T, heat_b, heat_f) -> np.ndarray:
+        return self._film(T) + (heat_b + heat_f) / self.op.g_sum
+
+    def contact_temperature(self, T, surface) -> np.ndarray:
+        return surface
+
+    film_temperature = contact_temperature
+
+    def surface_stats(self, surface) -> tuple[float, float]:
+        return float(surface.max()), float(self.area_w @ surface)
+
+    def node(self, T, surface) -> float:
+        return thermocouple_node(T, self.idx_sd, surface, self.weights)
+
+    def extra_outputs(self, T, contact) -> dict:
+        return {}
+
+    def capture(self, T):
+        return T.reshape(self.grid.shape).copy(), None
+
+    def finish(self, result: Result, extra_fields: dict) -> Result:
+        return result
+
+
 def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, scheme: str = "implicit",
              dt: float | None = None, refine: int = 1, field_times: tuple[float, ...] = (),
              progress: Callable[[float], None] | None = None,
@@ -241,7 +375,7 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, scheme: str = "i
     Parameters
     ----------
     cfg : ClutchConfig
-        Clutch, preset effects and grid.
+        Clutch, effects and grid.
     duty : DutyCycle
         Slip speed [rad/s] and axial force [N] against time, and the start temperature [degC].
     mu : callable
@@ -255,201 +389,17 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, scheme: str = "i
         Multiplies every cell count of the grid.
     field_times : tuple of float
         Times [s] at which to keep the whole temperature field.
+    progress : callable, optional
+        Called with the fraction done after every step.
     flow_factors : FlowFactors, optional
-        With ``hydrodynamic_torque``: the film from the surface's flow factors (E.31-E.37) at
-        the separation where contact and film carry the axial force, instead of ``h_film``.
+        The lining's flow factors: a film effect then solves the force balance on them
+        (E.31-E.37) instead of using a uniform film.
+
+    Returns
+    -------
+    Result
+        Series on the step times, fields, grid, warnings and the resolved effects.
     """
-    g = make_grid(cfg, refine)
-    op = assemble(cfg, g)
-    nz, nr = g.shape
-    n = nz * nr
-    eff = cfg.effects
-    T0 = duty.start_temperature
-    phi = cfg.net_fraction
-    fl = cfg.fluid
-    ring = g.ring_area
-    cool = eff.get("interface_cooling_flow")
-    sump = eff.get("sump_heating")
-    hydro = eff.get("hydrodynamic_torque")
-    load = eff.get("load_dependent_friction")
-    lag = eff.get("thermocouple_lag", {}).get("tau", 0.0)
-    t_amb = eff.get("axial_heat_loss", {}).get("T_amb") or T0
-    rho_oil = fl.rho_40 * (1 - fl.expansion * (T0 - 40.0))
-    oil_capacity = rho_oil * fl.cp * sump["V_sump"] if sump else np.inf
-    p_ref = load.get("p_ref") if load else None
-    if load and p_ref is None:  # no friction dataset to take it from: the duty's first pressure
-        p_ref = float(duty.axial_force[0]) / cfg.net_area
-    K_total = op.K + sp.diags(op.boundary_G.sum(axis=0))
-    M_adv = (rho_oil * fl.cp) * (op.E @ op.D @ op.W)  # sink per unit Q_oil [W/(K m3/s)]
-    inlet = np.zeros(nr)
-    inlet[0] = 1.0  # the oil enters the film at r_in at the start temperature
-
-    if scheme == "explicit":
-        step = 0.99 * float(np.min(op.C / K_total.diagonal()))
-    elif scheme == "implicit":
-        step = float(dt or cfg.dt)
-    else:
-        raise ValueError(f"unknown scheme {scheme!r}")
-    nsteps = max(int(np.ceil(duty.duration / step - 1e-9)), 1)
-    step = duty.duration / nsteps
-    times = duty.time[0] + step * np.arange(nsteps + 1)
-    slip_t, force_t = duty.at(times)
-    separator_t = duty.separator_at(times)
-    pattern = cfg.pattern if (hydro and flow_factors is not None) else None
-
-    weights = thermocouple_weights(cfg, g)
-    idx_sd = np.arange(g.n_sd * nr).reshape(g.n_sd, nr)
-    T = np.full(n, T0)
-    T_prev = T.copy()
-    Tf_prev = Tf = np.full(nr, T0)
-    T_sump = T0
-    reading = T0
-    out = {k: np.zeros(nsteps + 1) for k in (
-        "torque", "torque_boundary", "torque_hydrodynamic", "temperature", "temperature_node",
-        "interface_temperature_max", "interface_temperature_mean", "sump_temperature",
-        "energy_generated", "energy_absorbed", "energy_oil", "energy_boundary", "energy_sump",
-        "cooling_flow", "friction_mean", "separation", "film_load", "film_thickness")}
-    for key in ("separation", "film_load", "film_thickness"):  # only with a film model
-        out[key][:] = np.nan
-    out["temperature"][0] = out["temperature_node"][0] = T0
-    for key in ("interface_temperature_max", "interface_temperature_mean", "sump_temperature"):
-        out[key][0] = T0
-    fields: dict[float, np.ndarray] = {}
-    wanted = sorted(field_times)
-    if wanted and wanted[0] <= times[0]:
-        fields[float(times[0])] = T.reshape(nz, nr).copy()
-    factor_cache: dict = {}
-    warn_list: list[str] = []
-    area_w = ring / ring.sum()
-
-    def factor(kind: str, q_ref: float):
-        key = (kind, round(q_ref, 15))
-        if key not in factor_cache:
-            coef = 1.5 if kind == "bdf2" else 1.0
-            A = sp.diags(coef * op.C / step) + K_total + q_ref * M_adv
-            factor_cache.clear()
-            factor_cache[key] = spla.splu(A.tocsc())
-        return factor_cache[key]
-
-    q_ref = None
-    e_gen = e_oil = e_bnd = 0.0
-    rho_c_oil = rho_oil * fl.cp
-
-    def spread(x):
-        """Ring values onto the two interface cells with the continuity split."""
-        vec = np.zeros(n)
-        vec[op.i_sd] = op.w_sd * x
-        vec[op.i_fl] = (1 - op.w_sd) * x
-        return vec
-
-    def film(T_cells):
-        """Conduction part of the interface temperature (without the source term)."""
-        return op.w_sd * T_cells[op.i_sd] + (1 - op.w_sd) * T_cells[op.i_fl]
-
-    def upwind(y):
-        """y_i - y_(i-1) along r, the inlet value excluded."""
-        d = y.copy()
-        d[1:] -= y[:-1]
-        return d
-
-    for s in range(1, nsteps + 1):
-        t = times[s]
-        slip, force = float(slip_t[s]), float(force_t[s])
-        p_net = force / cfg.net_area
-        extrapolate = scheme == "implicit" and s > 1
-        Tf_est = 2 * Tf - Tf_prev if extrapolate else Tf
-        T_mu = Tf_est if "temperature_dependent_friction" in eff else np.full(nr, T0)
-        v = g.r * slip
-        if hydro:
-            eta = fl.eta_40 * np.exp(-fl.viscosity_beta * (Tf_est - 40.0))
-        if pattern is not None:
-            # E.31-E.37: contact + film carry the force; for a uniform separation the film
-            # shear is eta v (d + 3 e) exactly (the pressure term integrates to zero per pad)
-            lands = force_balance(pattern, flow_factors, force, float(area_w @ eta),
-                                  float(separator_t[s]) + slip, float(separator_t[s]), rho_oil,
-                                  net_area=cfg.net_area)
-            p_net = max(force - lands.load, 0.0) / cfg.net_area
-            tau_h = eta * v * float(flow_factors.shear_factor(lands.separation))
-            out["separation"][s], out["film_load"][s] = lands.separation, lands.load
-            out["film_thickness"][s] = lands.mean_gap
-        elif hydro:
-            tau_h = eta * v / hydro["h_film"]         # shear stress on the lands
-            out["film_thickness"][s] = hydro["h_film"]
-        mu_r = np.asarray(mu(v, T_mu, np.full(nr, p_net)), dtype=float)
-        if load and load["n"] != 0.0:
-            mu_r = mu_r * (p_net / p_ref) ** (-load["n"])
-        Q_b = phi * mu_r * p_net * v * ring           # W per ring
-        torque_b = float(np.sum(phi * mu_r * p_net * g.r * ring))
-        if hydro:
-            torque_h = float(np.sum(phi * tau_h * g.r * ring))
-            Q = Q_b + phi * tau_h * v * ring
-        else:
-            torque_h = 0.0
-            Q = Q_b
-        q_oil = cooling_flow(cool, slip, float(area_w @ Tf_est)) if cool else 0.0
-        # (friction and cooling at the extrapolated interface temperature: second order)
-        src = spread(Q)
-        q_source = Q / op.g_sum
-        T_ref = np.array([t_amb, t_amb, T0, T_sump])
-        b_bnd = T_ref @ op.boundary_G
-        if scheme == "explicit":
-            sink = q_oil * rho_c_oil * spread(upwind(film(T) + q_source) - inlet * T0)
-            T_new = T + step * (-(K_total @ T) + b_bnd + src - sink) / op.C
-            p_oil = q_oil * rho_c_oil * (film(T)[-1] + q_source[-1] - T0)
-        else:
-            kind = "be" if s == 1 else "bdf2"
-            if q_ref is None or abs(q_oil - q_ref) > 0.2 * max(q_ref, 1e-12):
-                q_ref = q_oil
-            lu = factor(kind, q_ref)
-            hist = op.C * T / step if kind == "be" else op.C * (2 * T - 0.5 * T_prev) / step
-            # the cooling flow's departure from the factorised q_ref acts on the extrapolated
-            # field (second order, no iteration)
-            T_ext = 2 * T - T_prev if extrapolate else T
-            dq = q_oil - q_ref
-            fixed = q_oil * rho_c_oil * spread(upwind(q_source) - inlet * T0)
-            correction = dq * rho_c_oil * spread(upwind(film(T_ext)))
-            T_new = lu.solve(hist + b_bnd + src - fixed - correction)
-            p_oil = rho_c_oil * (q_ref * film(T_new)[-1] + dq * film(T_ext)[-1]
-                                 + q_oil * (q_source[-1] - T0))
-        T_prev, T = T, T_new
-        Tf_prev = Tf
-        Tf = op.w_sd * T[op.i_sd] + (1 - op.w_sd) * T[op.i_fl] + Q / op.g_sum
-        # fluxes at the level the step used
-        T_flux = T_prev if scheme == "explicit" else T
-        bnd_flux = op.boundary_G * (T_flux[None, :] - T_ref[:, None])
-        e_gen += float(Q.sum()) * step
-        e_oil += p_oil * step
-        e_bnd += float(bnd_flux.sum()) * step
-        if sump:
-            T_sump += (p_oil + float(bnd_flux[3].sum())) * step / oil_capacity
-        node = thermocouple_node(T, idx_sd, Tf, weights)
-        reading = node if lag == 0 else reading + (1 - np.exp(-step / lag)) * (node - reading)
-        scale = cfg.interfaces
-        out["torque_boundary"][s] = scale * torque_b
-        out["torque_hydrodynamic"][s] = scale * torque_h
-        out["torque"][s] = scale * (torque_b + torque_h)
-        out["temperature"][s] = reading
-        out["temperature_node"][s] = node
-        out["interface_temperature_max"][s] = float(Tf.max())
-        out["interface_temperature_mean"][s] = float(area_w @ Tf)
-        out["sump_temperature"][s] = T_sump
-        out["energy_generated"][s] = scale * e_gen
-        out["energy_absorbed"][s] = scale * float(op.C @ (T - T0))
-        out["energy_oil"][s] = scale * e_oil
-        out["energy_boundary"][s] = scale * e_bnd
-        out["energy_sump"][s] = scale * (T_sump - T0) * (oil_capacity if sump else 0.0)
-        out["cooling_flow"][s] = q_oil
-        out["friction_mean"][s] = float(area_w @ mu_r)
-        while wanted and wanted[0] <= t + 1e-9 and wanted[0] > t - step + 1e-9:
-            fields[float(wanted.pop(0))] = T.reshape(nz, nr).copy()
-        if progress is not None:
-            progress(t / times[-1])
-    out["friction_mean"][0] = out["friction_mean"][1]
-    for key in ("torque", "torque_boundary", "torque_hydrodynamic", "cooling_flow",
-                "separation", "film_load", "film_thickness"):
-        out[key][0] = out[key][1]
-    out["slip_speed"] = slip_t
-    out["axial_force"] = force_t
-    if hasattr(mu, "warnings"):
-        warn_list = list(mu.warnings)
-    return Result(times, out, fields, g, step, nsteps, warn_list)
+    model = AxisymModel(cfg, scheme=scheme, dt=dt, refine=refine)
+    return core.simulate(model, cfg, duty, mu, field_times=field_times, progress=progress,
+                         flow_factors=flow_factors)

@@ -6,9 +6,10 @@ One sector of the friction disc (angle theta_d = 2 pi / sectors, periodic in the
 lining and core by finite volumes on a polar r-theta-z grid whose faces follow the pad edges of
 the groove pattern, ``simulate.grooves``) and the same sector of the separator, axisymmetric
 (section 8.1: one cell per r and z across the sector). Lining and core conduct as one body with
-harmonic face conductances (E.4). Outer axial faces: -k dT/dn = alpha_z (T - T_amb)
-(``axial_heat_loss``, E.3 with the conductivity); rims: E.2 with the conductivity (or fixed, as
-the axisymmetric model). z runs as there: separator outer face 0, then separator, lining, core.
+harmonic face conductances (E.4). Outer axial faces: -k dT/dn = alpha_z (T - T_amb) (an
+effect's ``axial_faces`` hook, E.3 with the conductivity); rims: E.2 with the conductivity (or
+fixed, as the axisymmetric model). z runs as there: separator outer face 0, then separator,
+lining, core.
 
 Grooves
 -------
@@ -23,10 +24,10 @@ No flow along theta in the grooves (section E.2.2.2).
 
 Interface on the pads
 ---------------------
-Without a film (``hydrodynamic_torque`` off) the pad surfaces touch: temperature continuity, the
-boundary-friction heat mu p_c v split by the two half-cell conductances, exactly as the
-axisymmetric model (so a pattern without grooves reduces to it). With a film
-(``hydrodynamic_torque`` on: the mean film thickness of the flow factors at the force-balanced
+Without a film (no effect with the ``film`` hook) the pad surfaces touch: temperature
+continuity, the boundary-friction heat mu p_c v split by the two half-cell conductances, exactly
+as the axisymmetric model (so a pattern without grooves reduces to it). With a film (an effect's
+``film`` hook: the mean film thickness of the flow factors at the force-balanced
 separation, or ``h_film``), each pad cell carries the quadratic film profile E.17 with the surface
 temperatures T_fl, T_sd and the mean T_m as unknowns: the wall fluxes E.19/E.20 with the boundary-
 friction heat split by conductivity (E.15, E.16), and the film energy E.14 averaged across the
@@ -61,12 +62,14 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from . import core
 from .config import LAYERS, ClutchConfig
+from .core import Advance, MuFunc, Result
 from .duty import DutyCycle
+from .effects import HOOKS
 from .flow_factors import FlowFactors
 from .grooves import PadPattern
-from .reynolds import force_balance
-from .thermal_axisym import Grid, MuFunc, Result, thermocouple_node, thermocouple_weights
+from .thermal_axisym import Grid, thermocouple_node, thermocouple_weights
 
 
 @dataclass
@@ -119,15 +122,17 @@ def _segments(bounds: list[float], cells: list[int]) -> np.ndarray:
 
 
 def make_grid(cfg: ClutchConfig, pattern: PadPattern | None, *, pad_cells_r: int = 4,
-              pad_cells_theta: int = 6, theta_cells: int = 4) -> SectorGrid:
+              pad_cells_theta: int = 6, theta_cells: int = 4, refine: int = 1) -> SectorGrid:
     """The sector grid of ``cfg`` with the groove ``pattern`` (None: no grooves, ``theta_cells``
-    uniform cells and cfg's ``nr`` uniform rings, the axisymmetric model's r grid)."""
+    uniform cells and cfg's ``nr`` uniform rings, the axisymmetric model's r grid); ``refine``
+    splits every r and theta cell of it into that many (a geometric refinement, z unchanged)."""
     nz = cfg.nz
     if pattern is None:
         angle = 2 * math.pi / cfg.grooves["sectors"]
+        theta_cells, nr = theta_cells * refine, cfg.nr * refine
         theta_faces = np.linspace(0.0, angle, theta_cells + 1)
-        r_faces = np.linspace(cfg.r_in, cfg.r_out, cfg.nr + 1)
-        pad = np.ones((cfg.nr, theta_cells), bool)
+        r_faces = np.linspace(cfg.r_in, cfg.r_out, nr + 1)
+        pad = np.ones((nr, theta_cells), bool)
         radial = np.zeros(theta_cells, bool)
         groove_depth = 0.0
     else:
@@ -139,12 +144,12 @@ def make_grid(cfg: ClutchConfig, pattern: PadPattern | None, *, pad_cells_r: int
                  for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
         for k in range(1, len(cells), 2):
             cells[k] = pad_cells_r
-        r_faces = _segments(bounds, cells)
+        r_faces = _segments(bounds, [c * refine for c in cells])
         n_groove = max(1, round(pattern.groove_angle / (pattern.pad_angle / pad_cells_theta)))
         tb, tc = [0.0], []
         for _ in range(pattern.pads_theta):
             tb += [tb[-1] + pattern.pad_angle, tb[-1] + pattern.pad_angle + pattern.groove_angle]
-            tc += [pad_cells_theta, n_groove]
+            tc += [pad_cells_theta * refine, n_groove * refine]
         theta_faces = _segments(tb, tc)
         rc = 0.5 * (r_faces[1:] + r_faces[:-1])
         tcen = 0.5 * (theta_faces[1:] + theta_faces[:-1])
@@ -224,9 +229,11 @@ class _System:
     g_sum: np.ndarray           # contact mode: G_sd + G_fl per pad cell
     g_sd: np.ndarray            # separator half-cell conductance of each interface cell
     g_fd: np.ndarray            # friction-disc half-cell conductance of each interface cell
+    boundary_share: dict        # "faces", "r_in", "r_out" -> share of each cell of its area
 
 
-def _assemble(cfg: ClutchConfig, g: SectorGrid, with_film: bool, rho_cp_oil: float) -> _System:
+def _assemble(cfg: ClutchConfig, g: SectorGrid, with_film: bool, rho_cp_oil: float,
+              alpha_z: float) -> _System:
     nz_sd, nr, nt = g.n_sd, g.r.size, g.theta.size
     nz_fd = g.z.size - nz_sd
     idx_sd = np.arange(nz_sd * nr).reshape(nz_sd, nr)
@@ -280,7 +287,9 @@ def _assemble(cfg: ClutchConfig, g: SectorGrid, with_film: bool, rho_cp_oil: flo
     b.couple(sep[direct], idx_fd[0][direct], series[direct])
     # boundaries
     bG = np.zeros((4, n))
-    alpha_z = cfg.effects.get("axial_heat_loss", {}).get("alpha_z", 0.0)
+    share = {name: np.zeros(n) for name in ("faces", "r_in", "r_out")}
+    share["faces"][idx_sd[0]] = ring
+    share["faces"][idx_fd[-1].ravel()] = area.ravel()
     if alpha_z > 0:
         bG[0, idx_sd[0]] = ring / (1 / alpha_z + dz[0] / (2 * k_z[0]))
         bG[1, idx_fd[-1].ravel()] = (area / (1 / alpha_z + dz[-1] / (2 * k_fd[-1]))).ravel()
@@ -289,6 +298,8 @@ def _assemble(cfg: ClutchConfig, g: SectorGrid, with_film: bool, rho_cp_oil: flo
         half = dr[i] / 2
         area_sd = rf * g.sector_angle * dz[:nz_sd]
         area_fd = rf * dth[None, :] * dz[nz_sd:, None]
+        rim = share["r_in" if i == 0 else "r_out"]
+        rim[idx_sd[:, i]], rim[idx_fd[:, i, :]] = area_sd, area_fd
         if cfg.radial_boundary == "fixed":
             bG[face, idx_sd[:, i]] = k_z[:nz_sd] * area_sd / half
             bG[face, idx_fd[:, i, :]] = k_fd[:, i, :] * area_fd / half
@@ -304,8 +315,9 @@ def _assemble(cfg: ClutchConfig, g: SectorGrid, with_film: bool, rho_cp_oil: flo
     cells = idx_fd[np.ix_(layers, np.arange(nr), cols)]            # (layers, nr, cols)
     r_mid = 0.5 * (g.r_faces[0] + g.r_faces[-1])
     q = dz[nz_sd + layers][:, None] * r_mid * dth[cols][None, :]   # A_cs per unit ubar
+    share = {name: x / x.sum() for name, x in share.items()}
     return _System(C, K.tocsr(), bG, idx_sd, idx_fd, film, cells, q,
-                   g_sd / (g_sd + g_fd), g_sd + g_fd, g_sd, g_fd)
+                   g_sd / (g_sd + g_fd), g_sd + g_fd, g_sd, g_fd, share)
 
 
 def _film_operators(g: SectorGrid, idx_sd, idx_fd, n_solid, g_sd, g_fd, cfg) -> dict:
@@ -364,6 +376,8 @@ def _film_operators(g: SectorGrid, idx_sd, idx_fd, n_solid, g_sd, g_fd, cfg) -> 
             "adv": adv}
 
 
+
+
 @dataclass
 class SectorResult(Result):
     """A ``Result`` with the sector grid and 3-D fields: ``disc_fields`` (z, r, theta) of the
@@ -374,11 +388,149 @@ class SectorResult(Result):
     disc_fields: dict | None = None
 
 
+class SectorModel:
+    """The sector discretisation as the model core (``simulate.core``) drives it: the pad cells
+    are the interface elements; a film (an effect with the ``film`` hook) adds the film's
+    unknowns to every pad cell."""
+
+    name = "sector3d"
+    hooks = frozenset(HOOKS) - {"interface_flow"}   # the grooves carry this model's oil
+    implicit = True
+    extra_series = ("pad_temperature_mean", "pad_temperature_max", "groove_temperature_mean",
+                    "core_temperature_mean")
+
+    def __init__(self, cfg: ClutchConfig, pattern: PadPattern | None, *, dt: float | None,
+                 pad_cells_r: int, pad_cells_theta: int, theta_cells: int, refine: int = 1):
+        self.cfg, self.pattern, self.dt = cfg, pattern, dt
+        self.g = g = make_grid(cfg, pattern, pad_cells_r=pad_cells_r,
+                               pad_cells_theta=pad_cells_theta, theta_cells=theta_cells,
+                               refine=refine)
+        self.copies = 2 * math.pi / g.sector_angle            # sectors in the disc
+        nr, nt = g.pad.shape
+        self.rr = np.broadcast_to(g.r[:, None], (nr, nt))
+        self.radius = self.rr[g.pad]
+        self.area = g.area[g.pad]
+        self.contact_area = float(self.area.sum()) * self.copies
+        self.result_grid = g.axisym(cfg)
+        self.weights = thermocouple_weights(cfg, self.result_grid)
+        self.depth = pattern.groove_depth if pattern is not None else 0.0
+        k_fl, k_sd = cfg.materials["lining"].k, cfg.materials["separator"].k
+        self.share_fl = k_fl / (k_fl + k_sd)                  # E.15/E.16
+
+    def prepare(self, eff) -> None:
+        if eff.ctx.flow_factors is not None and self.pattern is None:
+            raise ValueError("the film from flow factors is solved on the pads of the groove "
+                             "pattern: use grooves=True")
+        g, ctx = self.g, eff.ctx
+        self.T0 = ctx.start_temperature
+        self.rho_oil = ctx.oil_density
+        self.sys = sysm = _assemble(self.cfg, g, eff.has("film"), self.rho_oil * ctx.fluid.cp,
+                                    eff.axial_faces()[0])
+        self.C, self.boundary_G, self.boundary_share = sysm.C, sysm.boundary_G, \
+            sysm.boundary_share
+        self.n = sysm.C.size
+        nr, nt = g.pad.shape
+        self.sep = np.broadcast_to(sysm.idx_sd[-1][:, None], (nr, nt))
+        self.top = sysm.idx_fd[0]
+        self.oil_cells = sysm.idx_fd[g.oil]
+        self.core_cells = sysm.idx_fd[g.layer[g.n_sd:] == 2]
+        self.groove_lines = sysm.groove_cells.transpose(0, 2, 1).reshape(-1, nr)   # along r
+
+    def time_step(self) -> float:
+        return float(self.dt or self.cfg.dt)
+
+    def advance(self, T, T_prev, st, heat_b, heat_f, film, q_oil, rhs) -> Advance:
+        sysm, g, fl, pad = self.sys, self.g, self.cfg.fluid, self.g.pad
+        b = np.zeros(self.n)
+        A = sysm.K.copy()
+        if sysm.film is None:
+            np.add.at(b, self.sep[pad], sysm.w_sd[pad] * heat_b)
+            np.add.at(b, self.top[pad], (1 - sysm.w_sd[pad]) * heat_b)
+        else:
+            f = sysm.film
+            b[f["ia"][pad]] += self.share_fl * heat_b
+            b[f["ib"][pad]] += (1 - self.share_fl) * heat_b
+            b[f["im"][pad]] += heat_f
+            A = A + f["walls"] + (fl.k / film.thickness) * f["cond"]
+            dw = -st.slip      # the separator against the lining, in the lining's frame
+            if dw != 0:
+                A = A + (self.rho_oil * fl.cp * film.thickness * abs(dw)) * \
+                    f["adv"][1 if dw > 0 else -1]
+        q_oil, p_oil = 0.0, 0.0
+        if self.groove_lines.size:
+            T_g = float(T[sysm.groove_cells].mean()) if st.index > 1 else self.T0
+            r_mid = 0.5 * (g.r_faces[0] + g.r_faces[-1])
+            vbar = r_mid * 0.5 * (2 * st.separator_speed + st.slip)
+            ubar = self.depth**2 / (12 * fl.viscosity(T_g)) * self.rho_oil * vbar**2 / r_mid
+            flow = ubar * sysm.groove_q * self.rho_oil * fl.cp                # W/K
+            q_oil = float(ubar * sysm.groove_q.sum())
+            cells = self.groove_lines
+            f_line = np.repeat(flow.ravel(), cells.shape[1])
+            up = np.c_[np.full((cells.shape[0], 1), -1), cells[:, :-1]].ravel()
+            here = cells.ravel()
+            inner = up >= 0
+            A = A + sp.csr_matrix((f_line, (here, here)), shape=(self.n, self.n)) \
+                + sp.csr_matrix((-f_line[inner], (here[inner], up[inner])), shape=(self.n, self.n))
+            b[cells[:, 0]] += flow.ravel() * self.T0
+        coef, hist = core.bdf2(self.C, T, T_prev, st.dt, st.index == 1)
+        A = (A + sp.diags(coef * self.C / st.dt)).tocsc()
+        T_new = spla.splu(A).solve(b + rhs + hist)
+        if self.groove_lines.size:
+            p_oil = float(np.sum(flow.ravel() * (T_new[self.groove_lines[:, -1]] - self.T0)))
+        return Advance(T_new, p_oil, T_new, q_oil)
+
+    def surface(self, T, heat_b, heat_f) -> np.ndarray:
+        """Interface temperatures (nr, nt): pads (contact or film mean) and groove tops."""
+        sysm, pad = self.sys, self.g.pad
+        Ts = (sysm.g_sd * T[self.sep] + sysm.g_fd * T[self.top]) / sysm.g_sum
+        if sysm.film is None:
+            Ts[pad] += heat_b / sysm.g_sum[pad]
+        else:
+            Ts[pad] = 0.5 * (T[sysm.film["ia"][pad]] + T[sysm.film["ib"][pad]])
+        return Ts
+
+    def contact_temperature(self, T, surface) -> np.ndarray:
+        return surface[self.g.pad].copy()
+
+    def film_temperature(self, T, surface) -> np.ndarray:
+        if self.sys.film is None:
+            return self.contact_temperature(T, surface)
+        return T[self.sys.film["im"][self.g.pad]].copy()
+
+    def surface_stats(self, surface) -> tuple[float, float]:
+        area = self.g.area
+        return float(surface.max()), float(np.sum(surface * area) / area.sum())
+
+    def node(self, T, surface) -> float:
+        area = self.g.area
+        ring_T = np.sum(surface * area, axis=1) / area.sum(axis=1)   # separator surface per ring
+        return thermocouple_node(T, self.sys.idx_sd, ring_T, self.weights)
+
+    def extra_outputs(self, T, contact) -> dict:
+        C = self.C
+        oil = self.oil_cells
+        return {"pad_temperature_mean": float(np.average(contact, weights=self.area)),
+                "pad_temperature_max": float(contact.max()),
+                "groove_temperature_mean": float(np.average(T[oil], weights=C[oil]))
+                if oil.size else np.nan,
+                "core_temperature_mean": float(np.average(T[self.core_cells],
+                                                          weights=C[self.core_cells]))}
+
+    def capture(self, T):
+        disc = T[self.sys.idx_fd]
+        mean = np.average(disc, axis=2, weights=np.diff(self.g.theta_faces))
+        return np.vstack([T[self.sys.idx_sd], mean]), disc.copy()
+
+    def finish(self, result: Result, extra_fields: dict) -> SectorResult:
+        return SectorResult(**vars(result), sector=self.g, disc_fields={
+            t: f for t, f in extra_fields.items() if f is not None})
+
+
 def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, dt: float | None = None,
              field_times: tuple[float, ...] = (), progress: Callable[[float], None] | None = None,
              flow_factors: FlowFactors | None = None, grooves: bool = True,
-             pad_cells_r: int = 4, pad_cells_theta: int = 6, theta_cells: int = 4
-             ) -> SectorResult:
+             pad_cells_r: int = 4, pad_cells_theta: int = 6, theta_cells: int = 4,
+             refine: int = 1) -> SectorResult:
     """Simulate ``duty`` on the sector model of ``cfg`` with boundary friction ``mu(v, T, p)``.
 
     Parameters
@@ -393,224 +545,27 @@ def simulate(cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *, dt: float | None
         Time step [s] (default ``cfg.dt``).
     field_times : tuple of float
         Times [s] at which to keep the 3-D temperature field.
+    progress : callable, optional
+        Called with the fraction done after every step.
     flow_factors : FlowFactors, optional
-        With ``hydrodynamic_torque``: the film from the lining's flow factors.
+        The lining's flow factors, for a film effect's force balance.
     grooves : bool
         False: pads cover the whole disc (``theta_cells`` uniform cells), the reduction to the
         axisymmetric model.
     pad_cells_r, pad_cells_theta : int
         Cells across a pad; grooves get cells of about the same size.
+    theta_cells : int
+        Cells of a disc without grooves.
+    refine : int
+        Splits every r and theta cell into that many (refinement studies).
+
+    Returns
+    -------
+    SectorResult
+        The axisymmetric model's series plus the pad, groove and core temperatures, and the
+        3-D fields.
     """
-    eff = cfg.effects
-    pattern = cfg.pattern if grooves else None
-    if flow_factors is not None and pattern is None:
-        raise ValueError("the film from flow factors is solved on the pads of the groove "
-                         "pattern: use grooves=True")
-    g = make_grid(cfg, pattern, pad_cells_r=pad_cells_r, pad_cells_theta=pad_cells_theta,
-                  theta_cells=theta_cells)
-    hydro = eff.get("hydrodynamic_torque")
-    fl = cfg.fluid
-    T0 = duty.start_temperature
-    rho_oil = fl.rho_40 * (1 - fl.expansion * (T0 - 40.0))
-    sysm = _assemble(cfg, g, hydro is not None, rho_oil * fl.cp)
-    nz_sd, nr, nt = g.n_sd, g.r.size, g.theta.size
-    n = sysm.C.size
-    pad = g.pad
-    area = g.area
-    copies = 2 * math.pi / g.sector_angle            # sectors in the disc
-    pad_area = float(area[pad].sum()) * copies
-    rr = np.broadcast_to(g.r[:, None], (nr, nt))
-    load = eff.get("load_dependent_friction")
-    p_ref = load.get("p_ref") if load else None
-    if load and p_ref is None:
-        p_ref = float(duty.axial_force[0]) / pad_area
-    lag = eff.get("thermocouple_lag", {}).get("tau", 0.0)
-    t_amb = eff.get("axial_heat_loss", {}).get("T_amb") or T0
-    sump = eff.get("sump_heating")
-    oil_capacity = rho_oil * fl.cp * sump["V_sump"] if sump else np.inf
-    warn_list = []
-    if "interface_cooling_flow" in eff:
-        warn_list.append("interface_cooling_flow (Eq. A.12) is not used by the sector model: "
-                         "the grooves carry the oil (Eq. E.39)")
-    k_fl, k_sd = cfg.materials["lining"].k, cfg.materials["separator"].k
-    share_fl = k_fl / (k_fl + k_sd)                  # E.15/E.16
-    depth = pattern.groove_depth if pattern is not None else 0.0
-
-    step = float(dt or cfg.dt)
-    nsteps = max(int(np.ceil(duty.duration / step - 1e-9)), 1)
-    step = duty.duration / nsteps
-    times = duty.time[0] + step * np.arange(nsteps + 1)
-    slip_t, force_t = duty.at(times)
-    separator_t = duty.separator_at(times)
-    weights = thermocouple_weights(cfg, g.axisym(cfg))
-
-    T = np.full(n, T0)
-    T_prev = T.copy()
-    Tc = Tc_prev = np.full(int(pad.sum()), T0)       # contact temperature of the pad cells
-    Tm = Tm_prev = Tc.copy()
-    T_sump, reading = T0, T0
-    names = ("torque", "torque_boundary", "torque_hydrodynamic", "temperature",
-             "temperature_node", "interface_temperature_max", "interface_temperature_mean",
-             "sump_temperature", "energy_generated", "energy_absorbed", "energy_oil",
-             "energy_boundary", "energy_sump", "cooling_flow", "friction_mean", "separation",
-             "film_load", "film_thickness", "pad_temperature_mean", "pad_temperature_max",
-             "groove_temperature_mean", "core_temperature_mean")
-    out = {k: np.zeros(nsteps + 1) for k in names}
-    for key in ("separation", "film_load", "film_thickness"):
-        out[key][:] = np.nan
-    for key in ("temperature", "temperature_node", "interface_temperature_max",
-                "interface_temperature_mean", "sump_temperature", "pad_temperature_mean",
-                "pad_temperature_max", "groove_temperature_mean", "core_temperature_mean"):
-        out[key][0] = T0
-    fields, disc_fields = {}, {}
-    dth = np.diff(g.theta_faces)
-    wanted = sorted(field_times)
-    oil_cells = sysm.idx_fd[g.oil]
-    core = sysm.idx_fd[g.layer[nz_sd:] == 2]
-    sep_ring = sysm.idx_sd[-1]
-    top = sysm.idx_fd[0]
-    film = sysm.film
-    e_gen = e_oil = e_bnd = 0.0
-    cell_T_ref = sysm.boundary_G.T
-    groove = sysm.groove_cells
-
-    def surface(Tv, Q):
-        """Interface temperatures (nr, nt): pads (contact or film mean) and groove tops."""
-        Ts = (sysm.g_sd * Tv[np.broadcast_to(sep_ring[:, None], (nr, nt))]
-              + sysm.g_fd * Tv[top]) / sysm.g_sum
-        if film is None:
-            Ts[pad] += Q / sysm.g_sum[pad]
-        else:
-            Ts[pad] = 0.5 * (Tv[film["ia"][pad]] + Tv[film["ib"][pad]])
-        return Ts
-
-    Ts = np.full((nr, nt), T0)
-    for s in range(1, nsteps + 1):
-        t = times[s]
-        slip, force = float(slip_t[s]), float(force_t[s])
-        w_sep = float(separator_t[s])
-        w_lin = w_sep + slip
-        extrapolate = s > 1
-        Tc_est = 2 * Tc - Tc_prev if extrapolate else Tc
-        T_mu = Tc_est if "temperature_dependent_friction" in eff else np.full(Tc.size, T0)
-        v = rr[pad] * slip
-        film_load = 0.0
-        h = None
-        if hydro:
-            Tm_est = 2 * Tm - Tm_prev if extrapolate else Tm
-            eta = fl.eta_40 * np.exp(-fl.viscosity_beta * (Tm_est - 40.0))
-            if flow_factors is not None:
-                lands = force_balance(cfg.pattern, flow_factors, force,
-                                      float(np.average(eta, weights=area[pad])), w_lin, w_sep,
-                                      rho_oil, net_area=pad_area)
-                film_load, h = lands.load, lands.mean_gap
-                shear_factor = float(flow_factors.shear_factor(lands.separation))
-                out["separation"][s], out["film_load"][s] = lands.separation, lands.load
-            else:
-                h = hydro["h_film"]
-                shear_factor = 1 / h
-            out["film_thickness"][s] = h
-            tau = eta * v * shear_factor
-        p_c = max(force - film_load, 0.0) / pad_area
-        mu_c = np.asarray(mu(v, T_mu, np.full(v.size, p_c)), dtype=float)
-        if load and load["n"] != 0.0:
-            mu_c = mu_c * (p_c / p_ref) ** (-load["n"])
-        Q = mu_c * p_c * v * area[pad]                # W per pad cell
-        b = np.zeros(n)
-        A = sysm.K.copy()
-        if film is None:
-            np.add.at(b, np.broadcast_to(sep_ring[:, None], (nr, nt))[pad],
-                      sysm.w_sd[pad] * Q)
-            np.add.at(b, top[pad], (1 - sysm.w_sd[pad]) * Q)
-            S = np.zeros(Q.size)
-        else:
-            S = tau * v * area[pad]                   # film shear heat per pad cell
-            b[film["ia"][pad]] += share_fl * Q
-            b[film["ib"][pad]] += (1 - share_fl) * Q
-            b[film["im"][pad]] += S
-            A = A + film["walls"] + (fl.k / h) * film["cond"]
-            dw = w_sep - w_lin
-            if dw != 0:
-                A = A + (rho_oil * fl.cp * h * abs(dw)) * film["adv"][1 if dw > 0 else -1]
-        q_oil = 0.0
-        if groove.size:
-            T_g = float(T[groove].mean()) if s > 1 else T0
-            eta_g = fl.eta_40 * np.exp(-fl.viscosity_beta * (T_g - 40.0))
-            r_mid = 0.5 * (g.r_faces[0] + g.r_faces[-1])
-            vbar = r_mid * 0.5 * (w_lin + w_sep)
-            ubar = depth**2 / (12 * eta_g) * rho_oil * vbar**2 / r_mid       # E.12
-            flow = ubar * sysm.groove_q * rho_oil * fl.cp                    # W/K, (layer, col)
-            q_oil = float(ubar * sysm.groove_q.sum())
-            cells = groove.transpose(0, 2, 1).reshape(-1, nr)                # lines along r
-            f = np.repeat(flow.ravel(), nr)
-            up = np.c_[np.full((cells.shape[0], 1), -1), cells[:, :-1]].ravel()
-            here = cells.ravel()
-            adv = sp.csr_matrix((f, (here, here)), shape=(n, n))
-            inner = up >= 0
-            adv = adv + sp.csr_matrix((-f[inner], (here[inner], up[inner])), shape=(n, n))
-            A = A + adv
-            b[cells[:, 0]] += flow.ravel() * T0
-        T_ref = np.array([t_amb, t_amb, T0, T_sump])
-        b += cell_T_ref @ T_ref
-        coef, hist = (1.0, sysm.C * T / step) if s == 1 else \
-            (1.5, sysm.C * (2 * T - 0.5 * T_prev) / step)
-        A = (A + sp.diags(coef * sysm.C / step)).tocsc()
-        T_new = spla.splu(A).solve(b + hist)
-        T_prev, T = T, T_new
-        Ts = surface(T, Q)
-        Tc_prev, Tc = Tc, Ts[pad].copy()
-        if film is not None:
-            Tm_prev, Tm = Tm, T[film["im"][pad]].copy()
-        bnd_flux = sysm.boundary_G * (T[None, :] - T_ref[:, None])
-        e_gen += float(Q.sum() + S.sum()) * step
-        if groove.size:
-            last = groove.transpose(0, 2, 1).reshape(-1, nr)[:, -1]
-            p_oil = float(np.sum(flow.ravel() * (T[last] - T0)))
-        else:
-            p_oil = 0.0
-        e_oil += p_oil * step
-        e_bnd += float(bnd_flux.sum()) * step
-        if sump:
-            T_sump += (p_oil + float(bnd_flux[3].sum())) * copies * step / oil_capacity
-        ring_T = np.sum(Ts * area, axis=1) / area.sum(axis=1)   # separator surface per ring
-        node = thermocouple_node(T, sysm.idx_sd, ring_T, weights)
-        reading = node if lag == 0 else reading + (1 - np.exp(-step / lag)) * (node - reading)
-        scale = cfg.interfaces * copies
-        torque_b = float(np.sum(mu_c * p_c * rr[pad] * area[pad]))
-        torque_h = float(np.sum(tau * rr[pad] * area[pad])) if hydro else 0.0
-        out["torque_boundary"][s] = scale * torque_b
-        out["torque_hydrodynamic"][s] = scale * torque_h
-        out["torque"][s] = scale * (torque_b + torque_h)
-        out["temperature"][s] = reading
-        out["temperature_node"][s] = node
-        out["interface_temperature_max"][s] = float(Ts.max())
-        out["interface_temperature_mean"][s] = float(np.sum(Ts * area) / area.sum())
-        out["pad_temperature_mean"][s] = float(np.average(Tc, weights=area[pad]))
-        out["pad_temperature_max"][s] = float(Tc.max())
-        out["groove_temperature_mean"][s] = float(np.average(T[oil_cells], weights=sysm.C[
-            oil_cells])) if oil_cells.size else np.nan
-        out["core_temperature_mean"][s] = float(np.average(T[core], weights=sysm.C[core]))
-        out["sump_temperature"][s] = T_sump
-        out["energy_generated"][s] = scale * e_gen
-        out["energy_absorbed"][s] = scale * float(sysm.C @ (T - T0))
-        out["energy_oil"][s] = scale * e_oil
-        out["energy_boundary"][s] = scale * e_bnd
-        out["energy_sump"][s] = (T_sump - T0) * (oil_capacity if sump else 0.0)
-        out["cooling_flow"][s] = q_oil * copies
-        out["friction_mean"][s] = float(np.average(mu_c, weights=area[pad]))
-        while wanted and wanted[0] <= t + 1e-9 and wanted[0] > t - step + 1e-9:
-            key = float(wanted.pop(0))
-            disc = T[sysm.idx_fd]
-            fields[key] = np.vstack([T[sysm.idx_sd], np.average(disc, axis=2, weights=dth)])
-            disc_fields[key] = disc.copy()
-        if progress is not None:
-            progress(t / times[-1])
-    for key in ("torque", "torque_boundary", "torque_hydrodynamic", "cooling_flow",
-                "friction_mean", "separation", "film_load", "film_thickness"):
-        out[key][0] = out[key][1]
-    out["slip_speed"], out["axial_force"] = slip_t, force_t
-    if hasattr(mu, "warnings"):
-        warn_list += list(mu.warnings)
-    return SectorResult(times, out, fields, g.axisym(cfg), step, nsteps, warn_list, g,
-                        disc_fields)
-
+    model = SectorModel(cfg, cfg.pattern if grooves else None, dt=dt, pad_cells_r=pad_cells_r,
+                        pad_cells_theta=pad_cells_theta, theta_cells=theta_cells, refine=refine)
+    return core.simulate(model, cfg, duty, mu, field_times=field_times, progress=progress,
+                         flow_factors=flow_factors)

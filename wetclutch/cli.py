@@ -306,7 +306,7 @@ def cmd_gap(args) -> int:
 
     from calibration.gap import close_the_gap, plot_gap, report_json
     from simulate import config as clutch
-    from simulate.effects import EFFECTS, parse_effects
+    from simulate.effects import get, parse_effects
     from simulate.friction_eval import Friction
 
     if args.trace and not args.store:
@@ -327,9 +327,8 @@ def cmd_gap(args) -> int:
     candidates = None
     if args.candidates:
         candidates = [c.strip() for c in args.candidates.split(",") if c.strip()]
-        unknown = [c for c in candidates if c not in EFFECTS]
-        if unknown:
-            raise InputError(f"unknown effect {unknown[0]!r}; effects: {', '.join(EFFECTS)}")
+        for c in candidates:
+            get(c)
     try:
         friction = xr.load_dataset(args.friction)
     except (OSError, ValueError) as err:
@@ -448,6 +447,25 @@ def cmd_contact(args) -> int:
               f"{row['mean_separation'] * 1e6:.2f} um, max pressure "
               f"{row['max_pressure'] / 1e6:.0f} MPa")
     print(f"wrote {args.json}" + (f" and {args.out}" if args.out else ""))
+    return 0
+
+
+def cmd_effects(args) -> int:
+    from simulate.effects import describe
+
+    effects = describe()
+    if args.json:
+        print(json.dumps(effects, indent=2))
+        return 0
+    for e in effects:
+        if "broken" in e:
+            print(f"{e['name']}  BROKEN ({e['target']}, from {e['source']}): {e['broken']}")
+            continue
+        print(f"{e['name']}  [{', '.join(e['models'])}; {e['source']}]\n    {e['meaning']}")
+        for p in e["params"]:
+            default = "resolved per run" if p["default"] is None else f"{p['default']:g}"
+            print(f"    {p['name']} = {default} {p['units']} ({p['lower']:g}..{p['upper']:g})"
+                  f"  {p['description']}")
     return 0
 
 
@@ -597,6 +615,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", required=True, metavar="OUT.json")
     p.add_argument("--out", metavar="FIELDS.nc")
     p.set_defaults(func=cmd_contact)
+
+    p = sub.add_parser("effects", help="list every effect: meaning, parameters, models, source")
+    p.add_argument("--json", action="store_true", help="JSON list (name, meaning, models, "
+                   "params, source)")
+    p.set_defaults(func=cmd_effects)
 
     p = sub.add_parser("catalog", help="list the datasets of a store")
     p.add_argument("--store", required=True, metavar="DIR")

@@ -44,8 +44,10 @@ def cases():
                                effects, True)
 
 
-def run_case(model: str, preset_name: str, duty_name: str, effects: dict | None, film: bool
-             ) -> xr.Dataset:
+def run_case(model: str, preset_name: str, duty_name: str, effects: dict | None, film: bool,
+             advection: str | None = None) -> xr.Dataset:
+    """One case; ``advection`` overrides the grid's scheme for the interface oil flow (the
+    first round's results were made with ``upwind``)."""
     from simulate.config import preset
     from simulate.duty import CASES
     from simulate.run import run
@@ -53,6 +55,8 @@ def run_case(model: str, preset_name: str, duty_name: str, effects: dict | None,
     cfg = preset(preset_name)
     raw = dict(cfg.raw)
     raw["grid"] = {**raw["grid"], "dt": STEP[model]}
+    if advection is not None:
+        raw["grid"]["advection"] = advection
     cfg = preset(preset_name, grid=raw["grid"])
     if effects is not None:
         cfg = cfg.with_effects(effects)

@@ -1,0 +1,34 @@
+"""``load_dependent_friction``: mu x (p / p_ref)^(-n) on top of the fitted friction (paper B's
+load dependence, Marklund 2008, section 7.1)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Effect, Param
+
+
+def setup(params: dict, ctx) -> dict:
+    """p_ref, when not given: the fitted friction's reference pressure (a single-pressure
+    surface's pressure, else the middle of the fitted range), or, for a bare mu(v, T, p), the
+    duty's first contact pressure."""
+    if params.get("p_ref") is not None:
+        return params
+    p_ref = getattr(ctx.friction, "reference_pressure", None)
+    if p_ref is None:
+        p_ref = float(ctx.duty.axial_force[0]) / ctx.contact_area
+    return {**params, "p_ref": float(p_ref)}
+
+
+def friction(params: dict, ctx, step, mu: np.ndarray) -> np.ndarray:
+    if params["n"] == 0.0:
+        return mu
+    return mu * (step.pressure / params["p_ref"]) ** (-params["n"])
+
+
+EFFECT = Effect(
+    "load_dependent_friction", "mu x (p / p_ref)^(-n) on top of the fitted friction",
+    (Param("n", 0.0, "1", -0.3, 0.3, "load exponent"),
+     Param("p_ref", None, "Pa", 1e5, 1e8, "reference pressure (default: the surface's "
+           "pressure, or the middle of a pooled/matrix fit's range)")),
+    "no extra factor", hooks={"setup": setup, "friction": friction}, fitted=("n",))

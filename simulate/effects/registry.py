@@ -1,0 +1,137 @@
+"""The effect registry: the built-in effects and the plugins of the entry-point group
+``wetclutch.effects`` (``name = "module:object"``, the object an :class:`Effect`).
+
+A plugin that fails to import, is not an ``Effect`` or declares something unusable (a parameter
+without units or bounds, an unknown hook) is kept in ``BROKEN`` with its reason: it is listed by
+``wetclutch effects`` and using it is an input error naming the plugin; the other effects work.
+"""
+
+from __future__ import annotations
+
+from importlib import metadata
+
+from wcdata.errors import InputError
+
+from . import (
+    axial_heat_loss,
+    hydrodynamic_torque,
+    interface_cooling_flow,
+    load_dependent_friction,
+    sump_heating,
+    temperature_dependent_friction,
+    thermocouple_lag,
+)
+from .base import Effect
+
+GROUP = "wetclutch.effects"
+BUILTIN = tuple(m.EFFECT for m in (
+    temperature_dependent_friction, interface_cooling_flow, sump_heating, axial_heat_loss,
+    hydrodynamic_torque, load_dependent_friction, thermocouple_lag))
+
+EFFECTS: dict[str, Effect] = {}
+SOURCES: dict[str, str] = {}      # name -> "builtin" or the plugin's distribution
+BROKEN: dict[str, dict] = {}      # name -> {"source", "target", "reason"}
+
+
+def _plugin(ep) -> Effect:
+    obj = ep.load()
+    effect = obj() if isinstance(obj, type) and issubclass(obj, Effect) else obj
+    if not isinstance(effect, Effect):
+        raise TypeError(f"{ep.value} is a {type(obj).__name__}, not a simulate.effects.Effect")
+    if effect.name != ep.name:
+        raise ValueError(f"entry point {ep.name!r} loads an effect named {effect.name!r}")
+    return effect
+
+
+def reload() -> None:
+    """(Re)build the registry from the built-ins and the installed plugins."""
+    EFFECTS.clear()
+    SOURCES.clear()
+    BROKEN.clear()
+    for effect in BUILTIN:
+        EFFECTS[effect.name] = effect
+        SOURCES[effect.name] = "builtin"
+    for ep in metadata.entry_points(group=GROUP):
+        source = ep.dist.name if ep.dist is not None else "unknown distribution"
+        if ep.name in EFFECTS:
+            BROKEN[ep.name] = {"source": source, "target": ep.value,
+                               "reason": f"the name is taken by {SOURCES[ep.name]}"}
+            continue
+        try:
+            effect = _plugin(ep)
+            problems = effect.problems()
+        except Exception as err:  # any failure of third-party code marks the plugin broken
+            problems = [f"{type(err).__name__}: {err}"]
+        if problems:
+            BROKEN[ep.name] = {"source": source, "target": ep.value,
+                               "reason": "; ".join(problems)}
+        else:
+            EFFECTS[ep.name] = effect
+            SOURCES[ep.name] = source
+
+
+def get(name: str) -> Effect:
+    """The effect called ``name``; an ``InputError`` names a broken plugin and its problem."""
+    if name in EFFECTS:
+        return EFFECTS[name]
+    if name in BROKEN:
+        b = BROKEN[name]
+        raise InputError(f"effect plugin {name!r} ({b['target']}, from {b['source']}) is "
+                         f"broken: {b['reason']}")
+    raise InputError(f"unknown effect {name!r}; effects: {', '.join(EFFECTS)}")
+
+
+def effect_parameters(name: str, given: dict[str, float] | None = None) -> dict[str, float]:
+    """Defaults of effect ``name`` overridden by ``given``, each checked against its bounds."""
+    effect = get(name)
+    out = {p.name: p.default for p in effect.params}
+    for key, value in (given or {}).items():
+        if value is None:  # "use the default" (e.g. T_amb = the start temperature)
+            continue
+        try:
+            spec = effect.param(key)
+        except KeyError:
+            known = ", ".join(p.name for p in effect.params) or "none"
+            raise InputError(f"effect {name!r} has no parameter {key!r} (parameters: {known})"
+                             ) from None
+        value = float(value)
+        if not spec.lower <= value <= spec.upper:
+            raise InputError(f"effect {name!r}: {key} = {value:g} {spec.units} is outside its "
+                             f"bounds {spec.lower:g}..{spec.upper:g}")
+        out[key] = value
+    return out
+
+
+def parse_effects(text: str) -> dict[str, dict[str, float]]:
+    """``"a,b:x=1:y=2"`` -> ``{"a": {...defaults}, "b": {..., "x": 1, "y": 2}}``."""
+    out: dict[str, dict[str, float]] = {}
+    for item in filter(None, (s.strip() for s in text.split(","))):
+        name, *assignments = item.split(":")
+        get(name)
+        given = {}
+        for a in assignments:
+            key, sep, value = a.partition("=")
+            if not sep:
+                raise InputError(f"effect {name!r}: expected param=value, got {a!r}")
+            try:
+                given[key.strip()] = float(value)
+            except ValueError:
+                raise InputError(f"effect {name!r}: {key.strip()} = {value!r} is not a number"
+                                 ) from None
+        out[name] = effect_parameters(name, given)
+    return out
+
+
+def describe() -> list[dict]:
+    """Every effect as ``wetclutch effects --json`` prints it, broken plugins last."""
+    out = [{"name": e.name, "meaning": e.meaning, "models": list(e.models),
+            "params": [{"name": p.name, "default": p.default, "units": p.units,
+                        "lower": p.lower, "upper": p.upper, "description": p.description}
+                       for p in e.params],
+            "source": SOURCES[e.name]} for e in EFFECTS.values()]
+    out += [{"name": name, "meaning": "", "models": [], "params": [], "source": b["source"],
+             "broken": b["reason"], "target": b["target"]} for name, b in BROKEN.items()]
+    return out
+
+
+reload()

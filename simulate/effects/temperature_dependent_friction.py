@@ -1,0 +1,16 @@
+"""``temperature_dependent_friction``: the boundary friction at each interface element's own
+contact temperature (thesis Eq. 7.1 / A.13 evaluated at T(r)); off, at the start temperature."""
+
+from __future__ import annotations
+
+from .base import Effect
+
+
+def friction_temperature(params: dict, ctx, T):
+    """The local (extrapolated) contact temperature [degC] itself."""
+    return T
+
+
+EFFECT = Effect("temperature_dependent_friction", "mu at the local interface temperature",
+                off_means="mu at the trace's start temperature",
+                hooks={"friction_temperature": friction_temperature})

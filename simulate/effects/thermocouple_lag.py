@@ -1,0 +1,20 @@
+"""``thermocouple_lag``: a first-order sensor, tau dT_read/dt = T_node - T_read, integrated
+exactly over each step for a node value held over the step."""
+
+from __future__ import annotations
+
+import math
+
+from .base import Effect, Param
+
+
+def sensor(params: dict, ctx, previous: float, value: float, dt: float) -> float:
+    tau = params["tau"]
+    if tau == 0:
+        return value
+    return previous + (1 - math.exp(-dt / tau)) * (value - previous)
+
+
+EFFECT = Effect("thermocouple_lag", "first-order sensor",
+                (Param("tau", 0.0, "s", 0.0, 5.0, "time constant"),),
+                "reading equals the node value", hooks={"sensor": sensor})

@@ -1,0 +1,217 @@
+"""Effects as plugins: the example windage effect installed through its entry point and used
+by ``simulate`` (both models), ``gap --candidates``, a screen and ``wetclutch effects``; broken
+plugins listed with their reason and refused with exit 2; no model file names an effect."""
+
+import ast
+import importlib
+import json
+import shutil
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import generate
+from simulate import effects as registry
+from simulate import thermal_axisym, thermal_sector3d
+from simulate.config import preset
+from simulate.duty import case1, case2
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "examples" / "windage_effect"
+FRICTION = ROOT / "tests" / "golden" / "friction.nc"
+
+
+def install(where: Path, dist: str, entries: dict[str, str], modules: dict[str, str]) -> None:
+    """What ``pip install`` leaves for a plugin: its modules and a dist-info with the entry
+    points of group ``wetclutch.effects``."""
+    for name, source in modules.items():
+        (where / f"{name}.py").write_text(textwrap.dedent(source))
+    info = where / f"{dist.replace('-', '_')}-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text(
+        "[wetclutch.effects]\n" + "".join(f"{k} = {v}\n" for k, v in entries.items()))
+
+
+@pytest.fixture
+def site(tmp_path, monkeypatch):
+    """A site directory on sys.path (and PYTHONPATH, for worker processes); the registry is
+    rebuilt after the test installs into it, and again once it is gone."""
+    sys.path.insert(0, str(tmp_path))
+    monkeypatch.setenv("PYTHONPATH", str(tmp_path))
+
+    def rescan():
+        importlib.invalidate_caches()
+        registry.reload()
+
+    yield tmp_path, rescan
+    sys.path.remove(str(tmp_path))
+    for name in [m for m in sys.modules if m.startswith(("windage_effect", "broken_"))]:
+        del sys.modules[name]
+    rescan()
+
+
+@pytest.fixture
+def windage(site):
+    where, rescan = site
+    shutil.copy(EXAMPLE / "windage_effect.py", where)
+    install(where, "windage-effect", {"windage_rim_loss": "windage_effect:EFFECT"}, {})
+    rescan()
+    return registry.EFFECTS["windage_rim_loss"]
+
+
+def mu(v, T, p):
+    return generate.friction_truth(v, T, p, "lsc_fluid", "bronze_normal")
+
+
+def test_plugin_is_listed_with_its_distribution(windage, cli):
+    code, out, _ = cli("effects", "--json")
+    assert code == 0
+    listed = {e["name"]: e for e in json.loads(out)}
+    assert listed["windage_rim_loss"]["source"] == "windage-effect"
+    assert listed["windage_rim_loss"]["models"] == ["axisym", "sector3d"]
+    assert listed["windage_rim_loss"]["params"][0] == {
+        "name": "c_w", "default": 0.5, "units": "W s rad-1", "lower": 0.0, "upper": 20.0,
+        "description": "rim loss per unit slip speed"}
+    assert listed["axial_heat_loss"]["source"] == "builtin"
+    code, out, _ = cli("effects")
+    assert code == 0 and "windage_rim_loss  [axisym, sector3d; windage-effect]" in out
+
+
+@pytest.mark.parametrize("solver", [thermal_axisym.simulate, thermal_sector3d.simulate])
+def test_plugin_heat_loss_is_in_the_energy_account(windage, solver):
+    """Faces and rims insulated, so the windage loss is the only heat that leaves the solids:
+    the boundary energy is exactly its integral, c_w sum |slip| dt, and the discs store the rest
+    as BDF2 stores it (with E_k the stored heat after step k, sum of the net heat =
+    E_N + (E_N - E_(N-1)) / 2 - E_1 / 2 exactly, the first step being backward Euler)."""
+    raw = preset("paper_e").raw
+    cfg = preset("paper_e", boundaries={"radial": "robin", "alpha_r": 0.0}).with_effects(
+        {"temperature_dependent_friction": {}, "windage_rim_loss": {"c_w": 10.0}})
+    r = solver(cfg, case1(15000, 60), mu, dt=0.2)
+    s = r.series
+    loss = 10.0 * np.cumsum(np.abs(s["slip_speed"][1:])) * r.dt
+    np.testing.assert_allclose(s["energy_boundary"][1:], loss, rtol=1e-9)
+    E = s["energy_absorbed"]
+    net = s["energy_generated"][-1] - s["energy_oil"][-1] - loss[-1]
+    assert net == pytest.approx(E[-1] + 0.5 * (E[-1] - E[-2]) - 0.5 * E[1], rel=1e-9)
+    assert loss[-1] > 0.1 * s["energy_generated"][-1]
+    assert raw["boundaries"]["alpha_r"] > 0     # the preset itself is not insulated
+
+
+@pytest.mark.parametrize("model", ["axisym", "sector3d"])
+def test_plugin_in_simulate_cli(windage, cli, tmp_path, model):
+    out = tmp_path / f"{model}.nc"
+    code, _, err = cli("simulate", "--model", model, "--preset", "paper_e", "--friction",
+                       FRICTION, "--duty", "case1", "--force", "12000", "--start-temperature",
+                       "60", "--effects", "axial_heat_loss,windage_rim_loss:c_w=4", "--out", out)
+    assert code == 0, err
+    import xarray as xr
+
+    ds = xr.load_dataset(out)
+    assert json.loads(ds.attrs["effects"])["windage_rim_loss"] == {"c_w": 4.0}
+    code, _, err = cli("simulate", "--model", model, "--preset", "paper_e", "--friction",
+                       FRICTION, "--duty", "case1", "--force", "12000", "--start-temperature",
+                       "60", "--effects", "windage_rim_loss:c_w=40", "--out", out)
+    assert code == 2 and "windage_rim_loss" in err and "outside its bounds" in err
+
+
+def test_gap_workflow_finds_a_hidden_plugin_effect(windage):
+    """Traces made with the windage loss hidden; the workflow, offered only that candidate,
+    adds it and closes the gap to the noise."""
+    from calibration.gap import close_the_gap
+
+    cfg = preset("rig")
+    rng = np.random.default_rng(7)
+    hidden = {**cfg.effects, "windage_rim_loss": {"c_w": 8.0}}
+    traces = [generate.rig_dataset(generate.rig_readings(rng, d, "bronze_normal", "lsc_fluid",
+                                                         effects=hidden))
+              for d in (case1(10300, 77), case2(15000, 85))]
+    baseline = {**cfg.effects, "thermocouple_lag": {"tau": generate.RIG["thermocouple_lag"]}}
+    report = close_the_gap(cfg, traces, mu, baseline=baseline,
+                           candidates=["windage_rim_loss"], progress=lambda _: None)
+    assert report["added"] == ["windage_rim_loss"]
+    assert not report["unexplained"]
+    assert report["steps"][0]["holdout_improvement"] >= 0.10
+
+
+def test_plugin_in_a_screen(windage, tmp_path):
+    from simulate.screen import load_screen, run_screen
+
+    toml = tmp_path / "screen.toml"
+    toml.write_text(f"""
+preset = "rig"
+[[pairs]]
+name = "bronze_lsc"
+friction = "{FRICTION}"
+[duty]
+cases = ["case1"]
+forces = [10300.0]
+start_temperature = 77.0
+[effects]
+temperature_dependent_friction = {{}}
+axial_heat_loss = {{alpha_z = 2500.0}}
+windage_rim_loss = {{c_w = 15.0}}
+""")
+    screen = load_screen(toml)
+    assert screen.effects["windage_rim_loss"] == {"c_w": 15.0}
+    with_loss = run_screen(screen, tmp_path / "a.nc", workers=1)
+    toml.write_text(toml.read_text().replace("c_w = 15.0", "c_w = 0.0"))
+    without = run_screen(load_screen(toml), tmp_path / "b.nc", workers=1)
+    hot = float(with_loss["peak_interface_temperature"].max())
+    assert hot < float(without["peak_interface_temperature"].max())
+
+
+BROKEN = {
+    "broken_import": ("broken_import:EFFECT", "raise ImportError('needs a library not here')\n"),
+    "broken_param": ("broken_param:EFFECT", """
+        from simulate.effects import Effect, Param
+        EFFECT = Effect("broken_param", "x", (Param("k", 1.0, ""),))
+        """),
+    "broken_hook": ("broken_hook:EFFECT", """
+        from simulate.effects import Effect
+        EFFECT = Effect("broken_hook", "x", hooks={"interface_heat_source": print})
+        """),
+}
+
+
+def test_broken_plugins_are_listed_and_refused(site, cli, tmp_path):
+    where, rescan = site
+    install(where, "lab-effects", {k: v[0] for k, v in BROKEN.items()},
+            {k: v[1] for k, v in BROKEN.items()})
+    rescan()
+    code, out, _ = cli("effects", "--json")
+    assert code == 0
+    listed = {e["name"]: e for e in json.loads(out)}
+    assert "ImportError: needs a library not here" in listed["broken_import"]["broken"]
+    assert "has no units" in listed["broken_param"]["broken"]
+    assert "no finite bounds" in listed["broken_param"]["broken"]
+    assert "unknown hook 'interface_heat_source'" in listed["broken_hook"]["broken"]
+    assert all(listed[k]["source"] == "lab-effects" for k in BROKEN)
+    code, out, _ = cli("effects")
+    assert "broken_hook  BROKEN (broken_hook:EFFECT, from lab-effects)" in out
+    for name in BROKEN:
+        code, _, err = cli("simulate", "--friction", FRICTION, "--duty", "case1", "--force",
+                           "10300", "--start-temperature", "77", "--effects", name, "--out",
+                           tmp_path / "x.nc")
+        assert code == 2
+        assert f"effect plugin {name!r}" in err and listed[name]["broken"] in err
+    code, _, err = cli("simulate", "--friction", FRICTION, "--duty", "case1", "--force",
+                       "10300", "--start-temperature", "77", "--effects", "axial_heat_loss",
+                       "--out", tmp_path / "ok.nc")
+    assert code == 0, err
+
+
+def _string_literals(path: Path) -> set[str]:
+    return {node.value for node in ast.walk(ast.parse(path.read_text()))
+            if isinstance(node, ast.Constant) and isinstance(node.value, str)}
+
+
+def test_no_model_file_names_an_effect():
+    names = set(registry.EFFECTS)
+    for module in ("core.py", "thermal_axisym.py", "thermal_sector3d.py"):
+        literals = _string_literals(ROOT / "simulate" / module)
+        named = {n for n in names if any(n in s for s in literals)}
+        assert not named, f"simulate/{module} names {sorted(named)}"

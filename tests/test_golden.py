@@ -1,0 +1,84 @@
+"""The model core against golden results (``tests/golden``): every result variable of every
+case, both models, three presets, Case 1 and Case 2, every effect alone and all together, with
+and without flow factors.
+
+``golden_v1`` was recorded from the first round's models (before the model core): the core must
+reproduce it with the first round's upwind advection of the interface oil flow. ``golden_v2``
+was recorded once after the second-order (van Leer) advection became the default; it differs
+from v1 only in the axisymmetric cases with ``interface_cooling_flow`` on (the ``rig`` and
+``paper_a`` presets' own effects, that effect alone, and all effects), where every variable the
+interface temperature reaches moves: temperatures, torques (through mu(T)), energies, the A.12
+flow (through T_mean) and the mean friction. The sector model has no A.12 flow: its v2 equals
+v1 (checked when v2 was recorded), so only its v1 comparison runs.
+"""
+
+import json
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+GOLDEN = Path(__file__).resolve().parent / "golden"
+sys.path.insert(0, str(GOLDEN))
+
+import cases  # noqa: E402
+
+RTOL = 1e-10          # smooth paths: the same arithmetic in another order
+RTOL_FILM = 1e-6      # the flow-factor force balance converges to its own tolerance
+# absolute floors: a variable near zero is compared to the scale of what it measures
+FLOOR = {"torque": 1e-9, "energy": 1e-9, "temperature": 1e-9, "separation": 1e-15,
+         "film": 1e-12, "cooling_flow": 1e-18, "friction": 1e-13}
+
+
+def _floor(name: str, ref: np.ndarray, rtol: float) -> float:
+    kind = next((k for k in FLOOR if k in name), None)
+    scale = float(np.nanmax(np.abs(ref))) if np.isfinite(ref).any() else 0.0
+    return max(FLOOR.get(kind, 1e-12), rtol * scale)
+
+
+def compare(tag: str, select=lambda key: True, advection: str | None = None) -> list[str]:
+    golden = np.load(GOLDEN / f"golden_{tag}.npz")
+    notes = json.loads((GOLDEN / f"golden_{tag}.json").read_text())
+    by_case: dict[str, dict] = {}
+    for k in golden.files:
+        case, var = k.split("|")
+        by_case.setdefault(case, {})[var] = golden[k]
+    problems, seen = [], 0
+    for key, *spec in cases.cases():
+        if not select(key):
+            continue
+        seen += 1
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ds = cases.run_case(*spec, advection=advection)
+        got = cases.numeric(ds)
+        ref = by_case[key]
+        if set(got) != set(ref):
+            problems.append(f"{key}: variables {sorted(set(got) ^ set(ref))} differ")
+        rtol = RTOL_FILM if spec[-1] else RTOL
+        for name in set(got) & set(ref):
+            a, b = got[name], ref[name]
+            if a.shape != b.shape or not np.array_equal(np.isnan(a), np.isnan(b)):
+                problems.append(f"{key}: {name} shape or NaN pattern differs")
+                continue
+            err = float(np.nanmax(np.abs(a - b))) if a.size else 0.0
+            tol = _floor(name, b, rtol)
+            if err > tol:
+                problems.append(f"{key}: {name} off by {err:.3g} (tolerance {tol:.3g})")
+        if json.loads(ds.attrs["warnings"]) != notes[key]:
+            problems.append(f"{key}: warnings {ds.attrs['warnings']} != {notes[key]}")
+    assert seen > 0
+    return problems
+
+
+@pytest.mark.parametrize("model", ["axisym", "sector3d"])
+def test_model_core_reproduces_the_first_round(model):
+    problems = compare("v1", lambda key: key.startswith(model), advection="upwind")
+    assert not problems, "\n".join(problems[:40])
+
+
+def test_model_core_reproduces_the_second_order_golden_results():
+    problems = compare("v2", lambda key: key.startswith("axisym"))
+    assert not problems, "\n".join(problems[:40])

@@ -1,0 +1,92 @@
+"""Spatial order of the thermal models.
+
+Axisymmetric model, paper A's Case 2 at 25.3 kN with the A.12 interface cooling flow on: the
+thermocouple temperature on grids refined 1x, 2x and 4x against 8x at the same time step. With
+errors e_k = |T_k - T_8|, an order-p scheme gives e_1/e_2 = (1 - 8^-p)/(2^-p - 8^-p) and
+e_2/e_4 = (2^-p - 8^-p)/(4^-p - 8^-p): 2.33 and 3.0 at first order, 4.2 and 5.0 at second. The
+van Leer faces must give both ratios above 3.5, the first round's upwind scheme neither.
+
+Sector model, the grooved disc with a film on the pads and a whole-pack speed that drives the
+groove flow (about 530 ml/min): its transport along the grooves and the film is first-order
+upwind, so the refinement shows first-order convergence (stated, not hidden).
+"""
+
+import numpy as np
+import pytest
+
+import generate
+from simulate.config import preset
+from simulate.duty import RPM, DutyCycle, case2
+from simulate.thermal_axisym import simulate
+from simulate.thermal_sector3d import simulate as simulate_sector
+
+DUTY = case2(25300, 77)
+
+
+def mu(v, T, p):
+    return generate.friction_truth(v, T, p, "lsc_fluid", "bronze_normal")
+
+
+def paper_a(advection):
+    raw = preset("paper_a").raw
+    return preset("paper_a", grid={**raw["grid"], "advection": advection})
+
+
+@pytest.fixture(scope="module")
+def refinements():
+    out = {}
+    for advection in ("van_leer", "upwind"):
+        cfg = paper_a(advection)
+        runs = {k: simulate(cfg, DUTY, mu, refine=k, dt=0.1).series["temperature"]
+                for k in (1, 2, 4, 8)}
+        out[advection] = [float(np.abs(runs[k] - runs[8]).max()) for k in (1, 2, 4)]
+    return out
+
+
+def test_cooling_flow_advection_is_second_order(refinements):
+    e1, e2, e4 = refinements["van_leer"]
+    assert e1 / e2 > 3.5 and e2 / e4 > 3.5, (e1, e2, e4)
+
+
+def test_the_upwind_scheme_was_first_order(refinements):
+    e1, e2, e4 = refinements["upwind"]
+    assert e1 / e2 < 3.5 and e2 / e4 < 3.5, (e1, e2, e4)
+
+
+def test_default_grid_within_half_a_percent_of_the_rise():
+    """The default grid and step against a converged solution (8x the cells, a 4x smaller
+    step): within 0.5 % of the temperature rise (the first round: 2 %)."""
+    cfg = preset("paper_a")
+    ref = simulate(cfg, DUTY, mu, refine=8, dt=0.025)
+    rise = ref.series["temperature"].max() - DUTY.start_temperature
+    r = simulate(cfg, DUTY, mu)
+    err = np.abs(np.interp(ref.time, r.time, r.series["temperature"])
+                 - ref.series["temperature"]).max()
+    assert err < 0.005 * rise
+
+
+def test_the_oil_removes_exactly_its_enthalpy_rise():
+    """The second-order faces keep the flux form: energy_oil is rho c_p Q (T_out - T_in) summed
+    over the steps, and the balance closes as tightly as without the cooling flow."""
+    s = simulate(preset("paper_a"), DUTY, mu).series
+    gen = s["energy_generated"][-1]
+    parts = s["energy_absorbed"][-1] + s["energy_oil"][-1] + s["energy_boundary"][-1]
+    assert s["energy_oil"][-1] > 0.01 * gen
+    assert abs(gen - parts) < 0.005 * gen
+
+
+def test_sector_groove_and_film_transport_converge_at_first_order():
+    cfg = preset("paper_e")
+    cfg = cfg.with_effects({**cfg.effects, "hydrodynamic_torque": {"h_film": 2e-5}})
+    duty = DutyCycle(np.array([0.0, 2.0]), np.array([50.0, 100.0]) * RPM, np.full(2, 20e3),
+                     40.0, "pack turning", np.full(2, 1500 * RPM))
+    values = []
+    for k in (1, 2, 4):
+        s = simulate_sector(cfg, duty, mu, dt=0.1, pad_cells_r=2, pad_cells_theta=3,
+                            refine=k).series
+        assert s["cooling_flow"][-1] > 400e-6 / 60      # the grooves do carry oil
+        values.append([s["pad_temperature_mean"][-1], s["groove_temperature_mean"][-1]])
+    d1, d2 = np.subtract(values[0], values[1]), np.subtract(values[1], values[2])
+    order = np.log2(np.abs(d1 / d2))
+    # converging (differences shrink), at about first order: a first-order scheme gives 1
+    assert np.all(order > 0.5) and np.all(order < 2.0), order
