@@ -475,8 +475,11 @@ def rig_dataset(readings: dict):
                              "interfaces": readings["interfaces"]})
 
 
-def write_rig_trace(raw: Path, rng, material: str, fluid: str, duty, preset: str) -> dict:
-    r = rig_readings(rng, duty, material, fluid, preset)
+def write_rig_trace(raw: Path, rng, material: str, fluid: str, duty, preset: str,
+                    effects: dict | None = None) -> dict:
+    """A rig-trace CSV as the rig exports it (``effects`` instead of the preset's, as in
+    ``rig_readings``); returns its manifest entry."""
+    r = rig_readings(rng, duty, material, fluid, preset, effects)
     kn = r["axial_force"].mean() / 1e3
     name = f"rig_{material}_{fluid}_{duty.name}_{kn:.1f}kN.csv"
     lines = ["# single-pair wet clutch test rig (simulated with wetclutch's "

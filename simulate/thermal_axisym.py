@@ -335,10 +335,12 @@ class AxisymModel:
         y_ext = self._film(T if first else 2 * T - T_prev)
         dq = q_oil - self.q_ref
         c = self._faces(y_ext + q_source)
-        explicit = q_oil * (self._upwind(q_source + c) - self.inlet * T0) \
-            + dq * self._upwind(y_ext)
+        explicit = self._upwind(q_oil * (q_source + c) + dq * y_ext)
+        explicit[0] -= q_oil * T0
         T_new = lu.solve(hist + rhs + self._spread(Q - rc * explicit))
-        p_oil = rc * (self.q_ref * self._film(T_new)[-1] + dq * y_ext[-1]
+        op = self.op
+        out_ring = op.w_sd[-1] * T_new[op.i_sd[-1]] + (1 - op.w_sd[-1]) * T_new[op.i_fl[-1]]
+        p_oil = rc * (self.q_ref * out_ring + dq * y_ext[-1]
                       + q_oil * (q_source[-1] + c[-1] - T0))
         return Advance(T_new, p_oil, None, q_oil)
 

@@ -118,20 +118,23 @@ def test_plugin_in_simulate_cli(windage, cli, tmp_path, model):
     assert code == 2 and "windage_rim_loss" in err and "outside its bounds" in err
 
 
-def test_gap_workflow_finds_a_hidden_plugin_effect(windage):
-    """Traces made with the windage loss hidden; the workflow, offered only that candidate,
-    adds it and closes the gap to the noise."""
-    from calibration.gap import close_the_gap
-
+def test_gap_cli_finds_a_hidden_plugin_effect(windage, cli, tmp_path):
+    """Rig traces made with the windage loss hidden (the generator's noise, resolution and
+    0.3 s thermocouple lag); ``gap --candidates windage_rim_loss`` adds it and closes the gap to
+    the noise (the workflow's own criteria: dBIC, a 10 % hold-out improvement, the final gap
+    within twice the noise floor)."""
     cfg = preset("rig")
     rng = np.random.default_rng(7)
     hidden = {**cfg.effects, "windage_rim_loss": {"c_w": 8.0}}
-    traces = [generate.rig_dataset(generate.rig_readings(rng, d, "bronze_normal", "lsc_fluid",
-                                                         effects=hidden))
-              for d in (case1(10300, 77), case2(15000, 85))]
-    baseline = {**cfg.effects, "thermocouple_lag": {"tau": generate.RIG["thermocouple_lag"]}}
-    report = close_the_gap(cfg, traces, mu, baseline=baseline,
-                           candidates=["windage_rim_loss"], progress=lambda _: None)
+    paths = [tmp_path / generate.write_rig_trace(tmp_path, rng, "bronze_normal", "lsc_fluid",
+                                                 duty, "rig", hidden)["path"].split("/")[-1]
+             for duty in (case1(10300, 77), case2(15000, 85))]
+    baseline = ",".join([*cfg.effects, f"thermocouple_lag:tau={generate.RIG['thermocouple_lag']}"])
+    out = tmp_path / "gap.json"
+    code, _, err = cli("gap", *paths, "--friction", FRICTION, "--preset", "rig", "--effects",
+                       baseline, "--candidates", "windage_rim_loss", "--json", out, "--quiet")
+    assert code == 0, err
+    report = json.loads(out.read_text())
     assert report["added"] == ["windage_rim_loss"]
     assert not report["unexplained"]
     assert report["steps"][0]["holdout_improvement"] >= 0.10
