@@ -60,6 +60,16 @@ def fitted_params(name: str) -> tuple[str, ...]:
     return get(name).fitted_params
 
 
+def __getattr__(name: str):
+    """``FITTED`` of the first round: now each effect's ``fitted_params``."""
+    if name == "FITTED":
+        warnings.warn("calibration.gap.FITTED is deprecated: use fitted_params(name) or "
+                      "simulate.effects.get(name).fitted_params", DeprecationWarning,
+                      stacklevel=2)
+        return {e: fitted_params(e) for e in EFFECTS}
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 @dataclass
 class Trace:
     """A measured trace prepared for comparison."""

@@ -32,18 +32,22 @@ from wcdata.errors import InputError
 
 from .config import ClutchConfig, Fluid
 from .duty import DutyCycle
-from .effects import HOOKS, Film, get
+from .effects import HOOKS, Film, effect_parameters, get
+from .effects.registry import SOURCES
 from .flow_factors import FlowFactors
 
 MuFunc = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
-SERIES = ("torque", "torque_boundary", "torque_hydrodynamic", "temperature", "temperature_node",
+SERIES = ("torque", "torque_boundary", "torque_hydrodynamic", "torque_effects", "temperature",
+          "temperature_node",
           "interface_temperature_max", "interface_temperature_mean", "sump_temperature",
           "energy_generated", "energy_absorbed", "energy_oil", "energy_boundary", "energy_sump",
           "cooling_flow", "friction_mean", "separation", "film_load", "film_thickness")
 # series whose first value is the first step's (a rate, not a state)
-RATES = ("torque", "torque_boundary", "torque_hydrodynamic", "cooling_flow", "friction_mean",
+RATES = ("torque", "torque_boundary", "torque_hydrodynamic", "torque_effects", "cooling_flow",
+         "friction_mean",
          "separation", "film_load", "film_thickness")
-FILM_SERIES = ("separation", "film_load", "film_thickness")
+# NaN unless a film (or a torque hook) fills them
+FILM_SERIES = ("separation", "film_load", "film_thickness", "torque_effects")
 
 
 @dataclass
@@ -87,6 +91,7 @@ class Step:
     interface_temperature: np.ndarray   # extrapolated contact temperature [degC]
     film_temperature: np.ndarray        # extrapolated film temperature [degC]
     pressure: float = np.nan     # contact pressure [Pa], once the film's load is known
+    rim_temperature: float = np.nan   # reference temperature of the outer rim [degC]
 
     @property
     def v(self) -> np.ndarray:
@@ -96,6 +101,19 @@ class Step:
     @property
     def interface_temperature_mean(self) -> float:
         return float(self.weights @ self.interface_temperature)
+
+
+def _guarded(name: str, source: str, hook: str, func: Callable) -> Callable:
+    """A plugin's hook whose failures are input errors naming the plugin (not our bugs)."""
+    def call(*args):
+        try:
+            return func(*args)
+        except InputError:
+            raise
+        except Exception as err:
+            raise InputError(f"effect plugin {name!r} (from {source}): its {hook!r} hook "
+                             f"failed: {type(err).__name__}: {err}") from err
+    return call
 
 
 class ActiveEffects:
@@ -118,10 +136,13 @@ class ActiveEffects:
             if missing:
                 raise InputError(f"effect {name!r} says it supports the {ctx.model} model, "
                                  f"which has no hook {', '.join(missing)}")
-            if "setup" in effect.hooks:
-                params = effect.hooks["setup"](dict(params), ctx)
+            hooks = effect.hooks if SOURCES[name] == "builtin" else {
+                hook: _guarded(name, SOURCES[name], hook, func)
+                for hook, func in effect.hooks.items()}
+            if "setup" in hooks:
+                params = effect_parameters(name, hooks["setup"](dict(params), ctx))
             self.params[name] = params
-            for hook, func in effect.hooks.items():
+            for hook, func in hooks.items():
                 self._hooks[hook].append((name, func, params))
         for hook in ("film", "axial_faces", "reservoir"):
             if len(self._hooks[hook]) > 1:
@@ -150,6 +171,19 @@ class ActiveEffects:
 
     def film(self, step: Step) -> Film | None:
         return self._one("film", step) if self.has("film") else None
+
+    def _summed(self, hook: str, step: Step) -> np.ndarray | None:
+        if not self._hooks[hook]:
+            return None
+        return sum(np.asarray(func(params, self.ctx, step), dtype=float)
+                   for _, func, params in self._hooks[hook])
+
+    def shear(self, step: Step) -> np.ndarray | None:
+        """Shear stress [Pa] of the effects' ``torque`` hooks on every interface element."""
+        return self._summed("torque", step)
+
+    def interface_heat(self, step: Step) -> np.ndarray | None:
+        return self._summed("interface_heat", step)
 
     def interface_flow(self, step: Step) -> float | None:
         if not self.has("interface_flow"):
@@ -259,7 +293,8 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
     fields: dict[float, np.ndarray] = {}
     extra_fields: dict[float, np.ndarray] = {}
     wanted = sorted(field_times)
-    if wanted and wanted[0] <= times[0]:
+    while wanted and wanted[0] <= times[0] + 1e-9:
+        wanted.pop(0)
         fields[float(times[0])], extra_fields[float(times[0])] = model.capture(T)
     e_gen = e_oil = e_bnd = 0.0
     zero = np.zeros(n_el)
@@ -282,8 +317,15 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
                              np.full(n_el, st.pressure)), dtype=float)
         mu_e = eff.friction(st, mu_e)
         heat_b = mu_e * st.pressure * v * model.area            # W per element
+        shear = eff.shear(st)
+        if shear is not None:
+            heat_b = heat_b + shear * v * model.area
+        extra_source = eff.interface_heat(st)
+        if extra_source is not None:
+            heat_b = heat_b + extra_source
         heat_f = film.shear * v * model.area if film else zero
         T_ref = np.array([t_amb, t_amb, T0, T_sump])
+        st.rim_temperature = T_sump
         extra_heat = eff.boundary_heat(st)
         sinks = no_sink
         for where, watts in extra_heat.items():
@@ -309,7 +351,11 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
         torque_h = float(film.shear @ r_area) if film else 0.0
         out["torque_boundary"][s] = scale * torque_b
         out["torque_hydrodynamic"][s] = scale * torque_h
-        out["torque"][s] = scale * (torque_b + torque_h)
+        torque_e = 0.0
+        if shear is not None:
+            torque_e = float(shear @ r_area)
+            out["torque_effects"][s] = scale * torque_e
+        out["torque"][s] = scale * (torque_b + torque_h + torque_e)
         out["temperature"][s] = reading
         out["temperature_node"][s] = node
         out["sump_temperature"][s] = T_sump

@@ -52,6 +52,7 @@ SECTOR_VARIABLES = {
     "core_temperature_mean": ("degC", "mean temperature of the core disc"),
 }
 FILM_VARIABLES = {
+    "torque_effects": ("N m", "torque of the effects' torque hooks (included in torque)"),
     "separation": ("m", "separation of the flat above the lining's mean plane (force balance)"),
     "film_load": ("N", "axial load carried by the film (E.31)"),
     "film_thickness": ("m", "mean film thickness on the pads"),

@@ -113,8 +113,12 @@ def load_screen(path: str | Path) -> Screen:
     if "effects" in raw:
         if not isinstance(raw["effects"], dict):
             raise InputError("field 'effects' must be a table of effect names", file=file)
+        bad = [name for name, params in raw["effects"].items() if not isinstance(params, dict)]
+        if bad:
+            raise InputError(f"field 'effects.{bad[0]}' must be a table of parameters "
+                             "(e.g. {alpha_z = 2500.0}, or {} for the defaults)", file=file)
         try:
-            effects = {name: effect_parameters(name, params if isinstance(params, dict) else {})
+            effects = {name: effect_parameters(name, params)
                        for name, params in raw["effects"].items()}
         except InputError as err:
             raise InputError(f"field 'effects': {err}", file=file) from None

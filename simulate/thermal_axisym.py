@@ -19,11 +19,18 @@ Interface cooling flow (Eqs. A.9-A.12, consistent form)
 -------------------------------------------------------
 Eq. A.9 as printed advects with rho c_p u_oil r dT/dr, u_oil = Q_oil / (h_mean 2 pi r): r / h_mean
 (about 4,700) times what a film of thickness h_mean moving at u_oil carries. Here the film
-carries rho c_p u_oil h_mean dT/dr per unit area, i.e. rho c_p Q_oil (T_f,i - T_f,i-1) leaves
-annulus i (upwind from the inlet at r_in), so the oil removes exactly rho c_p Q_oil (T_out - T_in).
-The film temperature is the conduction face temperature (its own cooling is left out of T_f; the
-sink is the one applied, so the energy balance is exact). Eq. A.9 also writes k_cd where the
-lining's k_fl belongs; the conductances here are the lining's.
+carries rho c_p u_oil h_mean dT/dr per unit area, i.e. rho c_p Q_oil (T_i+1/2 - T_i-1/2) leaves
+annulus i in flux form, so the oil removes exactly rho c_p Q_oil (T_out - T_in) with T_in the
+supply (start) temperature at r_in. The face values are second order (``grid.advection =
+"van_leer"``): the ring's film temperature plus half its van Leer-limited slope, the first ring
+with its downstream difference (the jump from the supply temperature is no slope of the film),
+the last face extrapolated from upstream, or at the rim's temperature where the rims are fixed
+(the film leaves where it touches the rim). ``"upwind"`` is the first round's first-order scheme
+(face value = the ring's own). The upwind part sits in the factorised matrix; the second-order
+part acts at the extrapolated temperatures. The film temperature is the conduction face
+temperature (its own cooling is left out of T_f; the sink is the one applied, so the energy
+balance is exact). Eq. A.9 also writes k_cd where the lining's k_fl belongs; the conductances
+here are the lining's.
 
 Boundaries
 ----------
@@ -38,7 +45,7 @@ Second-order backward differences (BDF2; the first step backward Euler) with the
 cooling flow evaluated at the linearly extrapolated interface temperature, so the scheme is second
 order in time for smooth duties. The matrix (with the cooling flow frozen at a reference value)
 is factorised once and reused; the change of Q_oil from the reference is handled by defect
-correction and the factorisation renewed only when Q_oil moves by half of the reference.
+correction and the factorisation renewed only when Q_oil moves by a fifth of the reference.
 ``scheme="explicit"`` is the thesis' first-order explicit method at its stability limit, on the
 same grid, for comparison.
 
@@ -77,6 +84,22 @@ from .flow_factors import FlowFactors
 
 __all__ = ["Grid", "MuFunc", "Operator", "Result", "assemble", "make_grid", "simulate",
            "thermocouple_node", "thermocouple_weights"]
+
+
+def __getattr__(name: str):
+    """The first round's names that moved: ``RPM`` (rpm per rad/s; ``simulate.duty.RPM`` is
+    its inverse, rad/s per rpm), ``cooling_flow`` (Eq. A.12) to its effect's module."""
+    if name in ("RPM", "cooling_flow"):
+        import warnings
+
+        from . import duty
+        from .effects import interface_cooling_flow as a12
+
+        where = "1 / simulate.duty.RPM" if name == "RPM" else f"{a12.__name__}.cooling_flow"
+        warnings.warn(f"simulate.thermal_axisym.{name} is deprecated: use {where}",
+                      DeprecationWarning, stacklevel=2)
+        return 1 / duty.RPM if name == "RPM" else a12.cooling_flow
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @dataclass
@@ -277,7 +300,17 @@ class AxisymModel:
         self.inlet[0] = 1.0  # the oil enters the film at r_in at the start temperature
         self.q_ref = None
         self._lu: dict = {}
-        self._faces = face_correction if self.cfg.advection == "van_leer" else np.zeros_like
+        self._faces = self._van_leer if self.cfg.advection == "van_leer" else self._upwind_faces
+
+    @staticmethod
+    def _upwind_faces(y: np.ndarray, rim: float) -> np.ndarray:
+        return np.zeros_like(y)
+
+    def _van_leer(self, y: np.ndarray, rim: float) -> np.ndarray:
+        c = face_correction(y)
+        if self.cfg.radial_boundary == "fixed":   # the film leaves at the rim's temperature
+            c[-1] = rim - y[-1]
+        return c
 
     def time_step(self) -> float:
         if self.implicit:
@@ -318,7 +351,7 @@ class AxisymModel:
         rc, T0, dt = self.rho_c_oil, self.T0, st.dt
         if not self.implicit:
             y = self._film(T) + q_source
-            c = self._faces(y)
+            c = self._faces(y, st.rim_temperature)
             sink = q_oil * rc * (self._upwind(y + c) - self.inlet * T0)
             T_new = T + dt * (-(self.K_total @ T) + rhs + self._spread(Q - sink)) / self.C
             return Advance(T_new, q_oil * rc * (y[-1] + c[-1] - T0), T, q_oil)
@@ -334,7 +367,7 @@ class AxisymModel:
         # temperature (second order, no iteration)
         y_ext = self._film(T if first else 2 * T - T_prev)
         dq = q_oil - self.q_ref
-        c = self._faces(y_ext + q_source)
+        c = self._faces(y_ext + q_source, st.rim_temperature)
         explicit = self._upwind(q_oil * (q_source + c) + dq * y_ext)
         explicit[0] -= q_oil * T0
         T_new = lu.solve(hist + rhs + self._spread(Q - rc * explicit))

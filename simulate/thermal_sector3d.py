@@ -46,8 +46,10 @@ Torque and time stepping
 ------------------------
 Boundary torque E.36 over the pads at the contact pressure (axial force - film load over the pad
 area) with mu at each pad cell's contact temperature (the surfaces' mean with a film), film torque
-E.35, total E.37. BDF2 as the axisymmetric model, friction, viscosity and groove flow at the
-linearly extrapolated temperatures; the matrix changes with the speeds and is factorised each
+E.35, total E.37. BDF2 as the axisymmetric model, friction and viscosity at the linearly
+extrapolated temperatures, the groove flow at the groove oil's last temperature (first order in
+time there; it changes slowly); the transport along the grooves and of the film along theta is
+first-order upwind in space. The matrix changes with the speeds and is factorised each
 step. Energies (J, whole disc): generated (friction + film shear), absorbed (solids and groove
 oil), oil (groove outflow), boundary (faces and rims): generated = absorbed + oil + boundary.
 """

@@ -65,14 +65,28 @@ def test_default_grid_within_half_a_percent_of_the_rise():
     assert err < 0.005 * rise
 
 
-def test_the_oil_removes_exactly_its_enthalpy_rise():
-    """The second-order faces keep the flux form: energy_oil is rho c_p Q (T_out - T_in) summed
-    over the steps, and the balance closes as tightly as without the cooling flow."""
-    s = simulate(preset("paper_a"), DUTY, mu).series
-    gen = s["energy_generated"][-1]
-    parts = s["energy_absorbed"][-1] + s["energy_oil"][-1] + s["energy_boundary"][-1]
-    assert s["energy_oil"][-1] > 0.01 * gen
-    assert abs(gen - parts) < 0.005 * gen
+@pytest.mark.parametrize("name", ["paper_a", "rig"])
+def test_the_oil_removes_exactly_its_enthalpy_rise(name):
+    """The second-order faces keep the flux form: the heat the cells lose to the oil is what
+    energy_oil counts, rho c_p Q (T_out - T_in), so the account closes as BDF2 stores heat
+    (E_k the stored heat after step k: generated - oil - boundary = E_N + (E_N - E_(N-1)) / 2
+    - E_1 / 2, the first step backward Euler) to the solver's precision, with fixed rims
+    (paper_a) and with Robin rims (rig)."""
+    s = simulate(preset(name), DUTY, mu).series
+    E = s["energy_absorbed"]
+    net = s["energy_generated"][-1] - s["energy_oil"][-1] - s["energy_boundary"][-1]
+    assert s["energy_oil"][-1] > 0.01 * s["energy_generated"][-1]
+    assert net == pytest.approx(E[-1] + 0.5 * (E[-1] - E[-2]) - 0.5 * E[1], rel=1e-9)
+
+
+def test_the_oil_heat_converges_at_second_order():
+    """With fixed rims the film leaves at the rim's temperature: energy_oil on 1x, 2x, 4x, 8x
+    grids at one step; successive differences shrink by 2^p at order p (first order, as with an
+    outlet extrapolated past the rim: p = 1; second: p = 2): p above 1.5 on both."""
+    e = [simulate(preset("paper_a"), DUTY, mu, refine=k).series["energy_oil"][-1]
+         for k in (1, 2, 4, 8)]
+    d = np.abs(np.diff(e))
+    assert np.all(np.log2(d[:-1] / d[1:]) > 1.5), e
 
 
 def test_sector_groove_and_film_transport_converge_at_first_order():
@@ -87,6 +101,6 @@ def test_sector_groove_and_film_transport_converge_at_first_order():
         assert s["cooling_flow"][-1] > 400e-6 / 60      # the grooves do carry oil
         values.append([s["pad_temperature_mean"][-1], s["groove_temperature_mean"][-1]])
     d1, d2 = np.subtract(values[0], values[1]), np.subtract(values[1], values[2])
-    order = np.log2(np.abs(d1 / d2))
-    # converging (differences shrink), at about first order: a first-order scheme gives 1
-    assert np.all(order > 0.5) and np.all(order < 2.0), order
+    pad, groove = np.log2(np.abs(d1 / d2))
+    # the pads converge at the upwind transport's first order; the groove oil converges
+    assert 0.7 < pad < 1.4 and groove > 0.5, (pad, groove)

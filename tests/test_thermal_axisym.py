@@ -174,3 +174,9 @@ def test_duty_cycles():
     assert np.all(force == 15000)
     with pytest.raises(InputError, match="time must be strictly increasing"):
         DutyCycle(np.array([0.0, 0.0]), np.zeros(2), np.zeros(2), 20.0)
+
+
+def test_fields_at_the_start_and_later_are_all_kept():
+    r = simulate(preset("paper_a"), case1(10300, 77), truth_mu, field_times=(0.0, 3.0, 6.0))
+    assert sorted(r.fields) == pytest.approx([0.0, 3.0, 6.0])
+    assert np.all(r.fields[0.0] == 77.0) and r.fields[6.0].max() > r.fields[3.0].max()

@@ -10,10 +10,11 @@ Installed, it registers through the entry-point group ``wetclutch.effects`` (see
 
 from __future__ import annotations
 
+from simulate.core import Context, Step
 from simulate.effects import Effect, Param
 
 
-def boundary_heat(params: dict, ctx, step) -> dict[str, float]:
+def boundary_heat(params: dict, ctx: Context, step: Step) -> dict[str, float]:
     """Heat [W] leaving the outer rim of one interface's discs."""
     return {"r_out": params["c_w"] * abs(step.slip)}
 

@@ -18,6 +18,13 @@ the :class:`~simulate.core.Context` of the simulation, ``step`` the
     A lubricant film on the contact lands: its viscous shear stress (torque and heat), the axial
     load it carries (load sharing with the asperity contact) and its thickness. A model with a
     film energy equation (the sector model) switches it on when an effect has this hook.
+``torque(params, ctx, step) -> shear``
+    A further shear stress [Pa] on the sliding surface of every interface element (a drag, say):
+    its torque adds to the transmitted torque (``torque_effects``) and its power to the
+    interface heat.
+``interface_heat(params, ctx, step) -> heat``
+    Heat [W] added at (positive) or removed from (negative) every interface element, split
+    between the solids as the friction heat is; counted in ``energy_generated``.
 ``interface_flow(params, ctx, step) -> float``
     Oil flow [m3 s-1] radially through the interface, advected by the model in its implicit
     operator (the model removes exactly rho c_p Q (T_out - T_in)).
@@ -43,8 +50,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-HOOKS = ("setup", "friction_temperature", "friction", "film", "interface_flow", "axial_faces",
-         "boundary_heat", "reservoir", "sensor")
+HOOKS = ("setup", "friction_temperature", "friction", "film", "torque", "interface_heat",
+         "interface_flow", "axial_faces", "boundary_heat", "reservoir", "sensor")
 MODELS = ("axisym", "sector3d")
 BOUNDARIES = ("faces", "r_in", "r_out")
 

@@ -5,18 +5,24 @@ from __future__ import annotations
 
 import numpy as np
 
+from wcdata.errors import InputError
+
 from .base import Effect, Param
 
 
 def setup(params: dict, ctx) -> dict:
     """p_ref, when not given: the fitted friction's reference pressure (a single-pressure
     surface's pressure, else the middle of the fitted range), or, for a bare mu(v, T, p), the
-    duty's first contact pressure."""
+    duty's first positive contact pressure."""
     if params.get("p_ref") is not None:
         return params
     p_ref = getattr(ctx.friction, "reference_pressure", None)
     if p_ref is None:
-        p_ref = float(ctx.duty.axial_force[0]) / ctx.contact_area
+        loaded = np.asarray(ctx.duty.axial_force)[np.asarray(ctx.duty.axial_force) > 0]
+        if not loaded.size:
+            raise InputError("load_dependent_friction: give p_ref (the duty has no axial "
+                             "force to take it from)")
+        p_ref = float(loaded[0]) / ctx.contact_area
     return {**params, "p_ref": float(p_ref)}
 
 

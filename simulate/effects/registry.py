@@ -4,6 +4,8 @@
 A plugin that fails to import, is not an ``Effect`` or declares something unusable (a parameter
 without units or bounds, an unknown hook) is kept in ``BROKEN`` with its reason: it is listed by
 ``wetclutch effects`` and using it is an input error naming the plugin; the other effects work.
+The plugins are loaded on the registry's first use, not when ``simulate.effects`` is imported,
+so that a plugin may import any part of ``simulate`` itself.
 """
 
 from __future__ import annotations
@@ -28,9 +30,45 @@ BUILTIN = tuple(m.EFFECT for m in (
     temperature_dependent_friction, interface_cooling_flow, sump_heating, axial_heat_loss,
     hydrodynamic_torque, load_dependent_friction, thermocouple_lag))
 
-EFFECTS: dict[str, Effect] = {}
-SOURCES: dict[str, str] = {}      # name -> "builtin" or the plugin's distribution
-BROKEN: dict[str, dict] = {}      # name -> {"source", "target", "reason"}
+
+
+class _Lazy(dict):
+    """A dict that scans the installed plugins the first time it is read."""
+
+    def _ready(self):
+        if not _loaded:
+            reload()
+        return self
+
+    def __getitem__(self, key):
+        return dict.__getitem__(self._ready(), key)
+
+    def __contains__(self, key):
+        return dict.__contains__(self._ready(), key)
+
+    def __iter__(self):
+        return dict.__iter__(self._ready())
+
+    def __len__(self):
+        return dict.__len__(self._ready())
+
+    def get(self, key, default=None):
+        return dict.get(self._ready(), key, default)
+
+    def keys(self):
+        return dict.keys(self._ready())
+
+    def values(self):
+        return dict.values(self._ready())
+
+    def items(self):
+        return dict.items(self._ready())
+
+
+EFFECTS: dict[str, Effect] = _Lazy()
+SOURCES: dict[str, str] = _Lazy()      # name -> "builtin" or the plugin's distribution
+BROKEN: dict[str, dict] = _Lazy()      # name -> {"source", "target", "reason"}
+_loaded = False
 
 
 def _plugin(ep) -> Effect:
@@ -45,17 +83,21 @@ def _plugin(ep) -> Effect:
 
 def reload() -> None:
     """(Re)build the registry from the built-ins and the installed plugins."""
-    EFFECTS.clear()
-    SOURCES.clear()
-    BROKEN.clear()
+    global _loaded
+    _loaded = True
+    for d in (EFFECTS, SOURCES, BROKEN):
+        dict.clear(d)
     for effect in BUILTIN:
         EFFECTS[effect.name] = effect
         SOURCES[effect.name] = "builtin"
     for ep in metadata.entry_points(group=GROUP):
         source = ep.dist.name if ep.dist is not None else "unknown distribution"
-        if ep.name in EFFECTS:
-            BROKEN[ep.name] = {"source": source, "target": ep.value,
-                               "reason": f"the name is taken by {SOURCES[ep.name]}"}
+        taken = SOURCES.get(ep.name) or (BROKEN[ep.name]["source"] if ep.name in BROKEN
+                                          else None)
+        if taken is not None:   # the first registration of a name stands
+            BROKEN[f"{ep.name} ({source})"] = {
+                "source": source, "target": ep.value,
+                "reason": f"the name {ep.name!r} is taken by {taken}"}
             continue
         try:
             effect = _plugin(ep)
@@ -133,5 +175,3 @@ def describe() -> list[dict]:
              "broken": b["reason"], "target": b["target"]} for name, b in BROKEN.items()]
     return out
 
-
-reload()
