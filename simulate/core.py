@@ -306,10 +306,13 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
     for s in range(1, nsteps + 1):
         t = times[s]
         extrapolate = implicit and s > 1
+        contact_est = 2 * contact - contact_prev if extrapolate else contact
+        if film_T is not contact:   # a model whose film has temperatures of its own
+            film_est = 2 * film_T - film_T_prev if extrapolate else film_T
+        else:
+            film_est = contact_est
         st = Step(s, float(t), dt, float(slip_t[s]), float(force_t[s]), float(separator_t[s]),
-                  model.radius, model.area, weights,
-                  2 * contact - contact_prev if extrapolate else contact,
-                  2 * film_T - film_T_prev if extrapolate else film_T)
+                  model.radius, model.area, weights, contact_est, film_est)
         film = eff.film(st)
         st.pressure = (max(st.force - film.load, 0.0) if film else st.force) / model.contact_area
         v = st.v

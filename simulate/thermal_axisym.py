@@ -254,16 +254,14 @@ def face_correction(y: np.ndarray) -> np.ndarray:
     towards r_out): half the van Leer-limited slope, y_(i+1/2) = y_i + c_i. The first ring takes
     its downstream difference (the inlet's jump from the oil's supply temperature is not a slope
     of the film) and the last its upstream one."""
-    out = np.zeros_like(y)
     if y.size < 2:
-        return out
-    back, fwd = np.empty_like(y), np.empty_like(y)
-    back[1:] = fwd[:-1] = y[1:] - y[:-1]
-    back[0], fwd[-1] = fwd[0], back[-1]
+        return np.zeros_like(y)
+    a = y[1:] - y[:-1]
+    back, fwd = a[:-1], a[1:]
     prod = back * fwd
-    up = prod > 0
-    out[up] = prod[up] / (back[up] + fwd[up])
-    return out
+    # the harmonic mean of same-signed slopes (half of van Leer's 2ab/(a+b)); 0 at extrema
+    inner = np.divide(prod, back + fwd, out=np.zeros_like(prod), where=prod > 0)
+    return np.concatenate(([0.5 * a[0]], inner, [0.5 * a[-1]]))
 
 
 class AxisymModel:

@@ -82,3 +82,32 @@ def test_model_core_reproduces_the_first_round(model):
 def test_model_core_reproduces_the_second_order_golden_results():
     problems = compare("v2", lambda key: key.startswith("axisym"))
     assert not problems, "\n".join(problems[:40])
+
+
+def test_paths_beyond_the_matrix_match_the_first_round():
+    """The explicit scheme, two interfaces, a given T_amb and the sector model without grooves,
+    recorded from the first round's code (``extra.py``); the one deliberate change is listed in
+    ``extra.CHANGED`` (the sector model's energy_sump now carries the interface count, as the
+    axisymmetric model's always did)."""
+    import extra
+
+    golden = np.load(GOLDEN / "golden_v1_extra.npz")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        got = extra.run_extra("simulate")
+    problems = []
+    for k in golden.files:
+        case, name = k.split("|")
+        a, b = got[case][name], golden[k]
+        if name in extra.CHANGED.get(case, ()):
+            if np.allclose(a, b):
+                problems.append(f"{case}: {name} was expected to change")
+            continue
+        if not np.array_equal(np.isnan(a), np.isnan(b)):
+            problems.append(f"{case}: {name} NaN pattern differs")
+            continue
+        diff = np.abs(a - b)[~np.isnan(b)]
+        err = float(diff.max()) if diff.size else 0.0
+        if err > _floor(name, b, RTOL):
+            problems.append(f"{case}: {name} off by {err:.3g}")
+    assert not problems, "\n".join(problems)

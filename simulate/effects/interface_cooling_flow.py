@@ -23,7 +23,7 @@ def cooling_flow(params: dict, slip: float, t_mean: float) -> float:
     ``t_mean`` [degC], clipped to [0, Q_tot]."""
     p = params
     share = p["a"] * (slip * RPM + 1) ** p["b"] + p["c"] * max(t_mean, 0.0) ** p["d"] + p["e"]
-    return float(np.clip(p["Q_tot"] * share, 0.0, p["Q_tot"]))
+    return min(max(float(p["Q_tot"] * share), 0.0), p["Q_tot"])
 
 
 def interface_flow(params: dict, ctx, step) -> float:

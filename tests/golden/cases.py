@@ -10,6 +10,7 @@ the cases do not depend on the fitting code.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -44,6 +45,11 @@ def cases():
                                effects, True)
 
 
+@lru_cache(maxsize=2)
+def _load(name: str) -> xr.Dataset:
+    return xr.load_dataset(HERE / name)
+
+
 def run_case(model: str, preset_name: str, duty_name: str, effects: dict | None, film: bool,
              advection: str | None = None) -> xr.Dataset:
     """One case; ``advection`` overrides the grid's scheme for the interface oil flow (the
@@ -60,8 +66,8 @@ def run_case(model: str, preset_name: str, duty_name: str, effects: dict | None,
     cfg = preset(preset_name, grid=raw["grid"])
     if effects is not None:
         cfg = cfg.with_effects(effects)
-    friction = xr.load_dataset(HERE / "friction.nc")
-    ff = xr.load_dataset(HERE / "flow_factors.nc") if film else None
+    friction = _load("friction.nc")
+    ff = _load("flow_factors.nc") if film else None
     return run(cfg, CASES[duty_name](*DUTIES[duty_name]), friction, flow_factors=ff,
                model=model, field_times=(5.0,))
 

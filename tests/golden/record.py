@@ -1,6 +1,7 @@
 """Record the golden results: ``python tests/golden/record.py TAG`` (see ``cases.py``).
 
-With ``--inputs`` it first writes the friction and flow-factor datasets the cases use.
+With ``--inputs`` it first writes the friction and flow-factor datasets the cases use; with
+``--baseline`` it records the extra cases of ``extra.py`` from the first round's code instead.
 """
 
 from __future__ import annotations
@@ -53,7 +54,28 @@ def main(tag: str) -> None:
     (HERE / f"golden_{tag}.json").write_text(json.dumps(notes, indent=0, sort_keys=True))
 
 
+def baseline_extra() -> None:
+    """The extra cases (``extra.py``) from the first round's code, taken from git."""
+    import tempfile
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import bench_core
+    import extra
+
+    with tempfile.TemporaryDirectory() as tmp:
+        bench_core.baseline_package(Path(tmp))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            results = extra.run_extra("simulate_baseline")
+    np.savez_compressed(HERE / "golden_v1_extra.npz", **{
+        f"{key}|{name}": values for key, series in results.items()
+        for name, values in series.items()})
+
+
 if __name__ == "__main__":
     if "--inputs" in sys.argv:
         write_inputs()
-    main([a for a in sys.argv[1:] if not a.startswith("--")][0])
+    if "--baseline" in sys.argv:
+        baseline_extra()
+    else:
+        main([a for a in sys.argv[1:] if not a.startswith("--")][0])

@@ -1,0 +1,57 @@
+"""Golden cases beside the matrix of ``cases.py``: paths the matrix does not take (the explicit
+scheme, two interfaces, a given ambient temperature, the sector model without grooves), run
+through the thermal models' own ``simulate`` functions. ``package`` is the name the
+``simulate`` package is imported under (``simulate_baseline`` when recording from the first
+round's code, see ``record.py --baseline``)."""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "datasets"))
+import generate  # noqa: E402
+
+# the first round gave every sector result energy_sump without the interface count, while the
+# axisymmetric model multiplied it in; the core multiplies it in for both (``test_golden.py``)
+CHANGED = {"sector3d/rig/two_interfaces": ("energy_sump",)}
+
+
+def mu(v, T, p):
+    return generate.friction_truth(v, T, p, "lsc_fluid", "bronze_normal")
+
+
+def _grid(raw: dict, **grid) -> dict:
+    return {**raw["grid"], **grid}
+
+
+def run_extra(package: str = "simulate") -> dict[str, dict[str, np.ndarray]]:
+    config = importlib.import_module(f"{package}.config")
+    duty = importlib.import_module(f"{package}.duty")
+    axisym = importlib.import_module(f"{package}.thermal_axisym").simulate
+    sector = importlib.import_module(f"{package}.thermal_sector3d").simulate
+    upwind = {} if package.endswith("baseline") else {"advection": "upwind"}
+    out = {}
+
+    def keep(key, result):
+        out[key] = {k: np.asarray(v, float) for k, v in result.series.items()}
+
+    raw = config.PRESETS["paper_a"]
+    coarse = config.preset("paper_a", grid=_grid(raw, nr=8, nz={"separator": 3, "lining": 2,
+                                                                "core": 2}, **upwind))
+    keep("axisym/paper_a/explicit", axisym(coarse, duty.case1(10300, 77), mu, scheme="explicit"))
+    rig = config.PRESETS["rig"]
+    two = config.preset("rig", geometry={**rig["geometry"], "interfaces": 2},
+                        grid=_grid(rig, **upwind))
+    keep("axisym/rig/two_interfaces", axisym(two, duty.case2(20000, 70), mu))
+    keep("sector3d/rig/two_interfaces", sector(two, duty.case1(12000, 60), mu, dt=0.5))
+    pe = config.preset("paper_e")
+    warm = pe.with_effects({**pe.effects, "axial_heat_loss": {"alpha_z": 1800.0,
+                                                              "T_amb": 45.0}})
+    keep("axisym/paper_e/t_amb", axisym(warm, duty.case1(15000, 60), mu))
+    keep("sector3d/paper_e/no_grooves", sector(pe, duty.case1(15000, 60), mu, dt=0.5,
+                                               grooves=False))
+    return out
