@@ -87,18 +87,15 @@ __all__ = ["Grid", "MuFunc", "Operator", "Result", "assemble", "make_grid", "sim
 
 
 def __getattr__(name: str):
-    """The first round's names that moved: ``RPM`` (rpm per rad/s; ``simulate.duty.RPM`` is
-    its inverse, rad/s per rpm), ``cooling_flow`` (Eq. A.12) to its effect's module."""
-    if name in ("RPM", "cooling_flow"):
+    """``RPM`` of the first round (rpm per rad/s): ``1 / simulate.duty.RPM``."""
+    if name == "RPM":
         import warnings
 
-        from . import duty
-        from .effects import interface_cooling_flow as a12
+        from .duty import RPM
 
-        where = "1 / simulate.duty.RPM" if name == "RPM" else f"{a12.__name__}.cooling_flow"
-        warnings.warn(f"simulate.thermal_axisym.{name} is deprecated: use {where}",
+        warnings.warn("simulate.thermal_axisym.RPM is deprecated: use 1 / simulate.duty.RPM",
                       DeprecationWarning, stacklevel=2)
-        return 1 / duty.RPM if name == "RPM" else a12.cooling_flow
+        return 1 / RPM
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 

@@ -221,6 +221,18 @@ def test_broken_plugins_are_listed_and_refused(site, cli, tmp_path):
                        "10300", "--start-temperature", "77", "--effects", "axial_heat_loss",
                        "--out", tmp_path / "ok.nc")
     assert code == 0, err
+    # a screen or a clutch configuration that names one is refused the same way
+    from simulate.config import from_dict
+    from simulate.screen import load_screen
+    from wcdata.errors import InputError
+
+    toml = tmp_path / "screen.toml"
+    toml.write_text(f'[[pairs]]\nfriction = "{FRICTION}"\n[effects]\nbroken_param = {{}}\n')
+    with pytest.raises(InputError, match="effect plugin 'broken_param'.*has no units"):
+        load_screen(toml)
+    raw = preset("rig").raw
+    with pytest.raises(InputError, match="effect plugin 'broken_hook'.*unknown hook"):
+        from_dict({**raw, "effects": {"broken_hook": {}}})
 
 
 def _string_literals(path: Path) -> set[str]:
