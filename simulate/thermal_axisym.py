@@ -79,7 +79,7 @@ from . import core
 from .config import LAYERS, ClutchConfig
 from .core import Advance, MuFunc, Result
 from .duty import DutyCycle
-from .effects import HOOKS
+from .effects.base import MODEL_HOOKS
 from .flow_factors import FlowFactors
 
 __all__ = ["Grid", "MuFunc", "Operator", "Result", "assemble", "make_grid", "simulate",
@@ -265,7 +265,7 @@ class AxisymModel:
     """The axisymmetric discretisation as the model core (``simulate.core``) drives it."""
 
     name = "axisym"
-    hooks = frozenset(HOOKS)
+    hooks = MODEL_HOOKS[name]
     copies = 1
     extra_series = ()
 

@@ -68,7 +68,7 @@ from . import core
 from .config import LAYERS, ClutchConfig
 from .core import Advance, MuFunc, Result
 from .duty import DutyCycle
-from .effects import HOOKS
+from .effects.base import MODEL_HOOKS
 from .flow_factors import FlowFactors
 from .grooves import PadPattern
 from .thermal_axisym import Grid, thermocouple_node, thermocouple_weights
@@ -396,7 +396,7 @@ class SectorModel:
     unknowns to every pad cell."""
 
     name = "sector3d"
-    hooks = frozenset(HOOKS) - {"interface_flow"}   # the grooves carry this model's oil
+    hooks = MODEL_HOOKS[name]
     implicit = True
     extra_series = ("pad_temperature_mean", "pad_temperature_max", "groove_temperature_mean",
                     "core_temperature_mean")

@@ -193,6 +193,10 @@ BROKEN = {
         from simulate.effects import Effect
         EFFECT = Effect("broken_hook", "x", hooks={"interface_heat_source": print})
         """),
+    "broken_model": ("broken_model:EFFECT", """
+        from simulate.effects import Effect
+        EFFECT = Effect("broken_model", "x", hooks={"interface_flow": print})
+        """),
 }
 
 
@@ -208,6 +212,8 @@ def test_broken_plugins_are_listed_and_refused(site, cli, tmp_path):
     assert "has no units" in listed["broken_param"]["broken"]
     assert "no finite bounds" in listed["broken_param"]["broken"]
     assert "unknown hook 'interface_heat_source'" in listed["broken_hook"]["broken"]
+    assert "supports the sector3d model, which has no hook 'interface_flow'" in \
+        listed["broken_model"]["broken"]
     assert all(listed[k]["source"] == "lab-effects" for k in BROKEN)
     code, out, _ = cli("effects")
     assert "broken_hook  BROKEN (broken_hook:EFFECT, from lab-effects)" in out

@@ -53,6 +53,9 @@ import numpy as np
 HOOKS = ("setup", "friction_temperature", "friction", "film", "torque", "interface_heat",
          "interface_flow", "axial_faces", "boundary_heat", "reservoir", "sensor")
 MODELS = ("axisym", "sector3d")
+# the hooks each thermal model calls (the sector model's grooves carry its oil, so it has no
+# interface flow)
+MODEL_HOOKS = {"axisym": frozenset(HOOKS), "sector3d": frozenset(HOOKS) - {"interface_flow"}}
 BOUNDARIES = ("faces", "r_in", "r_out")
 
 
@@ -146,6 +149,9 @@ class Effect:
         out += [f"hook {h!r} is not callable" for h, f in self.hooks.items() if not callable(f)]
         out += [f"unknown model {m!r} (models: {', '.join(MODELS)})"
                 for m in self.models if m not in MODELS]
+        out += [f"says it supports the {m} model, which has no hook {h!r}"
+                for m in self.models if m in MODEL_HOOKS
+                for h in self.hooks if h in HOOKS and h not in MODEL_HOOKS[m]]
         names = {p.name for p in self.params if isinstance(p, Param)}
         out += [f"fitted parameter {f!r} is not declared" for f in self.fitted_params
                 if f not in names]
