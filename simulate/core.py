@@ -22,7 +22,7 @@ interface's. A pack with a temperature per interface is a model of its own.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -116,6 +116,17 @@ def _guarded(name: str, source: str, hook: str, func: Callable) -> Callable:
     return call
 
 
+def _resolved(name: str, effect, params, *, checked: bool) -> dict:
+    """What a ``setup`` hook returned; a plugin's must be its parameters, within their bounds."""
+    if not checked:
+        return params
+    if not isinstance(params, Mapping) or set(params) != {p.name for p in effect.params}:
+        raise InputError(f"effect plugin {name!r}: its 'setup' hook must return the effect's "
+                         f"parameters ({', '.join(p.name for p in effect.params) or 'none'}), "
+                         f"returned {params!r}")
+    return effect_parameters(name, params)
+
+
 class ActiveEffects:
     """The configuration's effects resolved for one simulation, grouped by hook."""
 
@@ -140,7 +151,8 @@ class ActiveEffects:
                 hook: _guarded(name, SOURCES[name], hook, func)
                 for hook, func in effect.hooks.items()}
             if "setup" in hooks:
-                params = effect_parameters(name, hooks["setup"](dict(params), ctx))
+                params = _resolved(name, effect, hooks["setup"](dict(params), ctx),
+                                   checked=SOURCES[name] != "builtin")
             self.params[name] = params
             for hook, func in hooks.items():
                 self._hooks[hook].append((name, func, params))
@@ -175,8 +187,15 @@ class ActiveEffects:
     def _summed(self, hook: str, step: Step) -> np.ndarray | None:
         if not self._hooks[hook]:
             return None
-        return sum(np.asarray(func(params, self.ctx, step), dtype=float)
-                   for _, func, params in self._hooks[hook])
+        total = np.zeros(step.radius.shape)
+        for name, func, params in self._hooks[hook]:
+            try:
+                total = total + np.broadcast_to(np.asarray(func(params, self.ctx, step),
+                                                           dtype=float), total.shape)
+            except (TypeError, ValueError) as err:
+                raise InputError(f"effect {name!r}: its {hook!r} hook must return a value per "
+                                 f"interface element ({total.size}): {err}") from None
+        return total
 
     def shear(self, step: Step) -> np.ndarray | None:
         """Shear stress [Pa] of the effects' ``torque`` hooks on every interface element."""
@@ -312,7 +331,8 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
         else:
             film_est = contact_est
         st = Step(s, float(t), dt, float(slip_t[s]), float(force_t[s]), float(separator_t[s]),
-                  model.radius, model.area, weights, contact_est, film_est)
+                  model.radius, model.area, weights, contact_est, film_est,
+                  rim_temperature=T_sump)
         film = eff.film(st)
         st.pressure = (max(st.force - film.load, 0.0) if film else st.force) / model.contact_area
         v = st.v
@@ -328,7 +348,6 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
             heat_b = heat_b + extra_source
         heat_f = film.shear * v * model.area if film else zero
         T_ref = np.array([t_amb, t_amb, T0, T_sump])
-        st.rim_temperature = T_sump
         extra_heat = eff.boundary_heat(st)
         sinks = no_sink
         for where, watts in extra_heat.items():

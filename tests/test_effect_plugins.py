@@ -200,6 +200,40 @@ BROKEN = {
 }
 
 
+FAULTY = """
+    import numpy as np
+    from simulate.effects import Effect, Param
+
+    def friction(params, ctx, step, mu):
+        return mu / 0.0 if params["mode"] == 1 else mu
+
+    def setup(params, ctx):
+        return None if params["mode"] == 2 else params
+
+    def torque(params, ctx, step):
+        return np.ones(3) if params["mode"] == 3 else np.zeros(step.radius.shape)
+
+    EFFECT = Effect("lab_faulty", "a plugin whose hooks go wrong", (Param("mode", 0, "1", 0, 3),),
+                    hooks={"friction": friction, "setup": setup, "torque": torque})
+    """
+
+
+@pytest.mark.parametrize("mode, problem", [
+    (1, "its 'friction' hook failed: ZeroDivisionError"),
+    (2, "its 'setup' hook must return the effect's parameters (mode), returned None"),
+    (3, "its 'torque' hook must return a value per interface element")])
+def test_a_plugin_failing_at_run_time_is_bad_input_naming_it(site, cli, tmp_path, mode, problem):
+    where, rescan = site
+    install(where, "lab-faulty", {"lab_faulty": "faulty_effect:EFFECT"},
+            {"faulty_effect": FAULTY.replace("mu / 0.0", "1 / 0")})
+    rescan()
+    code, _, err = cli("simulate", "--friction", FRICTION, "--duty", "case1", "--force",
+                       "10300", "--start-temperature", "77", "--effects",
+                       f"lab_faulty:mode={mode}", "--out", tmp_path / "x.nc")
+    assert code == 2, err
+    assert "lab_faulty" in err and problem in err
+
+
 def test_broken_plugins_are_listed_and_refused(site, cli, tmp_path):
     where, rescan = site
     install(where, "lab-effects", {k: v[0] for k, v in BROKEN.items()},

@@ -99,9 +99,9 @@ def test_paths_beyond_the_matrix_match_the_first_round():
     for k in golden.files:
         case, name = k.split("|")
         a, b = got[case][name], golden[k]
-        if name in extra.CHANGED.get(case, ()):
-            if np.allclose(a, b):
-                problems.append(f"{case}: {name} was expected to change")
+        if name in extra.CHANGED.get(case, ()):   # now times the two interfaces
+            if not np.allclose(a, 2 * b, rtol=1e-10, atol=1e-9):
+                problems.append(f"{case}: {name} is not twice the first round's")
             continue
         if not np.array_equal(np.isnan(a), np.isnan(b)):
             problems.append(f"{case}: {name} NaN pattern differs")

@@ -180,3 +180,14 @@ def test_fields_at_the_start_and_later_are_all_kept():
     r = simulate(preset("paper_a"), case1(10300, 77), truth_mu, field_times=(0.0, 3.0, 6.0))
     assert sorted(r.fields) == pytest.approx([0.0, 3.0, 6.0])
     assert np.all(r.fields[0.0] == 77.0) and r.fields[6.0].max() > r.fields[3.0].max()
+
+
+def test_an_ambient_of_zero_degrees_is_honoured():
+    """T_amb = 0 degC is a temperature, not "unset" (the first round took it for the start
+    temperature): faces losing heat to 0 degC leave the discs cooler than to the start
+    temperature."""
+    cfg = preset("paper_e")
+    duty = case1(15000, 60)
+    to_start = simulate(cfg, duty, truth_mu).series["temperature"][-1]
+    cold = cfg.with_effects({**cfg.effects, "axial_heat_loss": {"alpha_z": 2500.0, "T_amb": 0.0}})
+    assert simulate(cold, duty, truth_mu).series["temperature"][-1] < to_start - 1.0

@@ -10,6 +10,7 @@ so that a plugin may import any part of ``simulate`` itself.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from importlib import metadata
 
 from wcdata.errors import InputError
@@ -32,42 +33,36 @@ BUILTIN = tuple(m.EFFECT for m in (
 
 
 
-class _Lazy(dict):
-    """A dict that scans the installed plugins the first time it is read."""
+class _View(Mapping):
+    """A read-only view of one of the registry's tables that loads the plugins on first use."""
 
-    def _ready(self):
+    def __init__(self, table: dict):
+        self._table = table
+
+    def _ready(self) -> dict:
         if not _loaded:
             reload()
-        return self
+        return self._table
 
     def __getitem__(self, key):
-        return dict.__getitem__(self._ready(), key)
-
-    def __contains__(self, key):
-        return dict.__contains__(self._ready(), key)
+        return self._ready()[key]
 
     def __iter__(self):
-        return dict.__iter__(self._ready())
+        return iter(self._ready())
 
     def __len__(self):
-        return dict.__len__(self._ready())
+        return len(self._ready())
 
-    def get(self, key, default=None):
-        return dict.get(self._ready(), key, default)
-
-    def keys(self):
-        return dict.keys(self._ready())
-
-    def values(self):
-        return dict.values(self._ready())
-
-    def items(self):
-        return dict.items(self._ready())
+    def __repr__(self):
+        return repr(self._ready())
 
 
-EFFECTS: dict[str, Effect] = _Lazy()
-SOURCES: dict[str, str] = _Lazy()      # name -> "builtin" or the plugin's distribution
-BROKEN: dict[str, dict] = _Lazy()      # name -> {"source", "target", "reason"}
+_effects: dict[str, Effect] = {}
+_sources: dict[str, str] = {}
+_broken: dict[str, dict] = {}
+EFFECTS: Mapping[str, Effect] = _View(_effects)
+SOURCES: Mapping[str, str] = _View(_sources)     # name -> "builtin" or the distribution
+BROKEN: Mapping[str, dict] = _View(_broken)      # name -> {"source", "target", "reason"}
 _loaded = False
 
 
@@ -85,17 +80,17 @@ def reload() -> None:
     """(Re)build the registry from the built-ins and the installed plugins."""
     global _loaded
     _loaded = True
-    for d in (EFFECTS, SOURCES, BROKEN):
-        dict.clear(d)
+    for table in (_effects, _sources, _broken):
+        table.clear()
     for effect in BUILTIN:
-        EFFECTS[effect.name] = effect
-        SOURCES[effect.name] = "builtin"
+        _effects[effect.name] = effect
+        _sources[effect.name] = "builtin"
     for ep in metadata.entry_points(group=GROUP):
         source = ep.dist.name if ep.dist is not None else "unknown distribution"
-        taken = SOURCES.get(ep.name) or (BROKEN[ep.name]["source"] if ep.name in BROKEN
-                                          else None)
+        taken = _sources.get(ep.name) or (_broken[ep.name]["source"] if ep.name in _broken
+                                           else None)
         if taken is not None:   # the first registration of a name stands
-            BROKEN[f"{ep.name} ({source})"] = {
+            _broken[f"{ep.name} ({source})"] = {
                 "source": source, "target": ep.value,
                 "reason": f"the name {ep.name!r} is taken by {taken}"}
             continue
@@ -105,11 +100,11 @@ def reload() -> None:
         except Exception as err:  # any failure of third-party code marks the plugin broken
             problems = [f"{type(err).__name__}: {err}"]
         if problems:
-            BROKEN[ep.name] = {"source": source, "target": ep.value,
-                               "reason": "; ".join(problems)}
+            _broken[ep.name] = {"source": source, "target": ep.value,
+                                "reason": "; ".join(problems)}
         else:
-            EFFECTS[ep.name] = effect
-            SOURCES[ep.name] = source
+            _effects[ep.name] = effect
+            _sources[ep.name] = source
 
 
 def get(name: str) -> Effect:
