@@ -1,7 +1,7 @@
 """Calibrating the interface cooling flow of Eq. A.12 (a..e) from rig traces.
 
 The model is the chosen preset with ``interface_cooling_flow`` on; a..e are fitted within their
-bounds (DESIGN.md effects table) by lmfit's bounded least squares on the thermocouple
+bounds (the effect's parameter table) by lmfit's bounded least squares on the thermocouple
 temperature of every trace, with the thermocouple's lag as a nuisance. Which constants the traces
 can identify is judged from the fit's sensitivities: a constant is identifiable when moving it by
 10 % of its bound range moves the thermocouple by more than three times the residual scatter, in
@@ -127,7 +127,7 @@ def fit_cooling_flow(cfg: ClutchConfig, traces: list[xr.Dataset], friction,
 
 def cooling_flow_dataset(fit: dict, traces: list[xr.Dataset], *, material: str, fluid: str,
                          preset: str) -> xr.Dataset:
-    """The ``cooling_flow`` fitted dataset (DESIGN.md): a..e with standard errors."""
+    """The ``cooling_flow`` fitted dataset: a..e with standard errors."""
     data = {"value": variable("param", [fit["value"][n] for n in PARAMS], "1",
                               "Eq. A.12 constant (delta-omega in rpm, T_mean in degC)"),
             "stderr": variable("param", [fit["stderr"][n] for n in PARAMS], "1",

@@ -301,7 +301,7 @@ def _region_stats(fit: SurfaceFit) -> dict[str, xr.Variable]:
 
 def surface_dataset(fit: SurfaceFit, *, material: str, fluid: str, pressure: float | None,
                     parents: list[dict], load: dict | None = None) -> xr.Dataset:
-    """The ``friction_surface`` fitted dataset (DESIGN.md) of ``fit``."""
+    """The ``friction_surface`` fitted dataset of ``fit``."""
     s = fit.samples
     v_grid = np.linspace(0.0, s.v.max(), 26)
     T_grid = np.linspace(s.T.min(), s.T.max(), 17)

@@ -4,7 +4,7 @@ Method (each step documented in README.md "Closing the gap"):
 
 1. **Gap and noise floor.** Per trace, g_k = sqrt(((rms dM / ptp M)^2 + (rms dT / ptp T)^2) / 2)
    with dM, dT simulated minus measured torque and thermocouple temperature; the gap is
-   sqrt(mean g_k^2) (DESIGN.md). The noise floor is the same formula with the measurement noise
+   sqrt(mean g_k^2). The noise floor is the same formula with the measurement noise
    estimated from first differences of the residual: sigma = std(diff r) / sqrt(2) (a residual
    that is smooth model error plus white noise leaves only the noise in its differences).
 2. **Nuisances first.** Each trace gets a torque zero offset (|.| <= 2 % of its range), a
@@ -278,7 +278,7 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
                   candidates: list[str] | None = None, step: float = 0.2,
                   progress=print, model: str = "axisym") -> dict:
     """Run the workflow with the thermal ``model`` (``axisym`` or ``sector3d``); returns the
-    JSON-ready report of DESIGN.md (plus details)."""
+    JSON-ready report (the gap contract, plus details)."""
     traces = prepare(traces_ds)
     if len(traces) < 2:
         raise CalibrationError("the gap workflow needs at least two traces (for the hold-out)")

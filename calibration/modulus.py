@@ -112,7 +112,7 @@ def fit_modulus(ds: xr.Dataset) -> dict:
 
 
 def modulus_dataset(ds: xr.Dataset) -> xr.Dataset:
-    """The ``modulus`` fitted dataset (DESIGN.md) of a ``compression`` dataset."""
+    """The ``modulus`` fitted dataset of a ``compression`` dataset."""
     fit = fit_modulus(ds)
     data = {
         "youngs_modulus": variable("pressure", fit["youngs_modulus"], "Pa",

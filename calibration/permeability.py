@@ -213,7 +213,7 @@ def surface_layer_permeability(k_sealed: float, k_steel: float, lining_thickness
 
 def permeability_dataset(logs: list[xr.Dataset], *, material: str,
                          layer_thickness: float | None = None) -> xr.Dataset:
-    """The ``permeability_result`` dataset (DESIGN.md) of a material's logs: K per specimen,
+    """The ``permeability_result`` dataset of a material's logs: K per specimen,
     the surface layer K2 (sealed vs steel, when both exist and a layer thickness is given) and
     the groove effect (grooved / ungrooved, sealed)."""
     if not logs:

@@ -368,7 +368,7 @@ def simulation(ctx: Context, band_samples: int = 8) -> None:
     plt.show()
     _md(_table(rows, ["duty", "force", "torque rms", "temperature rms", "gap g_k"]))
     total = float(np.sqrt(np.mean(np.square(list(gaps.values())))))
-    _md(f"Gap over the {len(traces)} traces (DESIGN.md metric): **{total:.4f}**.")
+    _md(f"Gap over the {len(traces)} traces (the gap metric): **{total:.4f}**.")
     ctx.numbers["simulation_gap"] = total
 
 

@@ -15,7 +15,7 @@ from simulate.friction_eval import Friction
 
 from .errors import CalibrationError
 
-EFFECTIVE_RADIUS = 0.0478   # m: 45 Nm at 10.3 kN and mu 0.0914 (DESIGN.md physics notes)
+EFFECTIVE_RADIUS = 0.0478   # m: paper A's 45 N m at 10.3 kN with mu 0.0914 (Marklund 2008)
 NET_AREA = 2.64e-3          # m2: 10.3 kN <-> 3.9 MPa on the grooved disc (paper A)
 MIN_SLIP = 0.5              # rad/s: below it the rig is near stick and mu is not boundary friction
 

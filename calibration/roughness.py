@@ -81,7 +81,7 @@ def layer_thickness(z: np.ndarray) -> float:
 
 
 def roughness_dataset(topo: xr.Dataset) -> xr.Dataset:
-    """The ``roughness`` fitted dataset (DESIGN.md) of a ``topography`` dataset."""
+    """The ``roughness`` fitted dataset of a ``topography`` dataset."""
     h = topo["height"].values
     finite = np.isfinite(h)
     source = topo.attrs.get("source_file")

@@ -3,7 +3,7 @@
 A configuration is a plain nested dict (or TOML with the same keys), validated into a
 ``ClutchConfig`` whose errors name the field. SI units throughout, temperatures in degC.
 
-Presets (DESIGN.md "Presets"):
+Presets:
 
 * ``paper_a`` - paper A as published: Table A.1 (half-thickness discs), insulated outer faces,
   fixed temperatures at r_in (start temperature) and r_out (the sump), cooling flow Eq. A.12.

@@ -185,7 +185,7 @@ def flow_factor_table(z: np.ndarray, dx: float, dy: float, modulus: float, *,
                       progress: Callable[[float], None] | None = None):
     """Flow factors of the rough patch ``z`` [m] (peaks up, rows along y = r, columns along the
     sliding direction x = theta) against a smooth flat, over separation from full film to heavy
-    contact: a ``flow_factors`` dataset (DESIGN.md) without provenance attrs.
+    contact: a ``flow_factors`` dataset without provenance attrs.
 
     Parameters
     ----------

@@ -2,8 +2,7 @@
 
 ``friction_surface`` is thesis Eq. 7.1 (paper B, Eq. B.1); ``friction_matrix`` is Eq. A.13 with
 paper A's interpolation and extrapolation rules. ``Friction`` wraps a fitted dataset of either
-kind (DESIGN.md "Fitted datasets") and warns, and records, when it is evaluated outside the range
-it was fitted on.
+kind and warns, and records, when it is evaluated outside the range it was fitted on.
 """
 
 from __future__ import annotations

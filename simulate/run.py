@@ -1,6 +1,6 @@
 """Simulation orchestrator: preset + friction dataset + duty -> a labelled result dataset.
 
-The result follows DESIGN.md "Simulation results": dim ``time``; torques, temperatures and
+The result (the toolkit's simulation-result contract): dim ``time``; torques, temperatures and
 cumulative energies, each energy from its own flux; provenance and warnings in attrs.
 """
 

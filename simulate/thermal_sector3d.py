@@ -19,7 +19,7 @@ and stores heat; along the radial grooves it flows outwards with the centrifugal
 of Eq. E.12 (no pressure gradient; vbar = r (omega_lining + omega_separator) / 2, the groove depth
 as h): q_r = rho ubar A_cs (E.39), held at its mid-radius value along the groove so that mass is
 conserved, upwind from the inlet at r_in (at the start temperature). This is E.38 with its typos
-corrected (DESIGN.md): the advected enthalpy q_r c_p T, and the axial terms at l - 1/2 and l + 1/2.
+corrected: the advected enthalpy q_r c_p T, and the axial terms at l - 1/2 and l + 1/2.
 No flow along theta in the grooves (section E.2.2.2).
 
 Interface on the pads

@@ -99,7 +99,7 @@ def test_a_hidden_effect_is_named_when_it_shows(hidden):
     elif contribution < floor:
         assert hidden not in report["added"]
         assert hidden in report["not_identifiable"] + report["rejected"]
-    # the report is the DESIGN.md contract
+    # the report is the gap workflow's JSON contract
     for key in ("metric", "gap_initial", "gap_final", "noise_floor", "added",
                 "not_identifiable", "steps", "unexplained"):
         assert key in report

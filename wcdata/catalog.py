@@ -18,7 +18,7 @@ from .schema import KINDS
 
 STORE_SCHEMA_VERSION = 1
 BUSY_TIMEOUT_S = 60.0
-# the material-level kinds of DESIGN.md; fitted kinds derived from them are material-level too
+# the material-level kinds; fitted kinds derived from them are material-level too
 MATERIAL_LEVEL_KINDS = frozenset({k.name for k in KINDS.values() if k.material_level}
                                  | {"permeability_result", "roughness", "modulus",
                                     "flow_factors"})

@@ -1,4 +1,4 @@
-"""Canonical schemas of the five lab-data kinds (DESIGN.md) and the one ``validate``.
+"""Canonical schemas of the five lab-data kinds and the one ``validate``.
 
 A schema says which dims, variables (with CF units and long names), coordinates and attributes a
 dataset of a kind has, and which values are physically allowed. ``validate`` checks all of it and
