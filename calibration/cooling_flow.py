@@ -23,6 +23,7 @@ from simulate.duty import for_trace, from_trace
 from simulate.effects import EFFECTS
 from simulate.friction_eval import Friction, FrictionRangeWarning
 from simulate.thermal_axisym import simulate
+from wcdata.schema import valid_samples
 
 from .errors import CalibrationError
 from .fitted import fitted_attrs, parents_of, variable
@@ -116,6 +117,7 @@ def fit_cooling_flow(cfg: ClutchConfig, traces: list[xr.Dataset], friction,
     spec = EFFECTS["interface_cooling_flow"]
     start = {**{p.name: p.default for p in spec.params},
              **cfg.effects.get("interface_cooling_flow", {})}
+    traces = [valid_samples(tr) for tr in traces]
     duties = [from_trace(tr) for tr in traces]
     models = [for_trace(base, tr) for tr in traces]
     measured = [tr["temperature"].values for tr in traces]

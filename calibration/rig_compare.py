@@ -14,6 +14,7 @@ import numpy as np
 import xarray as xr
 
 from simulate.friction_eval import Friction
+from wcdata.schema import valid_samples
 
 from .errors import CalibrationError
 
@@ -52,9 +53,9 @@ def compare_with_rig(trace: xr.Dataset, friction: Friction, *,
     the mean ratio, with the speeds and temperatures they cover.
 
     The comparison of thesis Fig. 7.8 (Fig. B.8). Samples slipping faster than 0.5 rad/s
-    under load are used; the fitted friction is evaluated at the sliding speed
-    slip x effective radius, the thermocouple temperature and the nominal pressure
-    force / net area.
+    under load are used (dropouts, ``valid`` = 0, are not); the fitted friction is evaluated
+    at the sliding speed slip x effective radius, the thermocouple temperature and the nominal
+    pressure force / net area.
 
     Parameters
     ----------
@@ -78,6 +79,7 @@ def compare_with_rig(trace: xr.Dataset, friction: Friction, *,
     CalibrationError
         No sample slides under load.
     """
+    trace = valid_samples(trace)
     slip = trace["slip_speed"].values
     force = trace["axial_force"].values
     sliding = (slip > MIN_SLIP) & (force > 0)

@@ -1,7 +1,9 @@
 """Seeded generator of the shipped lab datasets (raw files as the lab instruments write them).
 
 Run ``python datasets/generate.py`` from the repository root to rewrite ``datasets/raw/``,
-``datasets/manifest.json`` and ``datasets/truth.json``; the same seed gives the same bytes.
+``datasets/manifest.json`` and ``datasets/truth.json``; the same seed gives the same bytes. The rig
+traces are frozen data (their sha256 are in the manifest) and are rewritten only by
+``python datasets/generate.py --rig-traces``.
 Every true parameter behind every file is in ``truth.json`` and explained in ``README.md``.
 
 Three sintered-bronze friction materials (normal, high and low density; paper C) and two fluids
@@ -102,6 +104,25 @@ RIG_CASES = (("case1", 10300.0, 77.0), ("case1", 15000.0, 80.0), ("case1", 25300
 # paper E: 0 -> 100 rpm in 10 s at 10 and 20 kN, paper_e preset, its thermocouple on the
 # separator face opposite the interface; start temperature not stated, 60 degC used
 PAPER_E_CASES = ((10000.0, 60.0), (20000.0, 60.0))
+
+# The shipped rig traces come from a richer world than the models under test (README.md, "Rig
+# traces"): the sector model with grooves and the lining's film, read by a thermocouple of finite
+# size behind a contact resistance, a drive with speed ripple, a drifting torque zero, ADC steps
+# and a few dropouts. They are frozen: ``python datasets/generate.py --rig-traces`` rewrites them.
+RIG_WORLD = {
+    "model": "sector3d", "film_crop": 64,
+    # the junction fills the bottom of a 1.0 mm hole: 1.0 mm across in r, 0.2 mm deep, away
+    # from the interface (toward it where the hole's bottom is the separator's outer face)
+    "junction_diameter": 1.0e-3, "junction_depth": 0.2e-3,
+    # tau = rho c V / (k_oil A / gap): a 1 mm x 1 mm sheath tip (rho c 3.5e6 J/m3K) behind a
+    # 10 um oil film (k 0.131 W/mK) on its end face
+    "contact_tau": 3.5e6 * 7.854e-10 * 10e-6 / (0.131 * 7.854e-7),
+    "ripple": 0.015,                                # of the slip, once per revolution
+    "torque_drift_rate": 0.01, "torque_drift_walk": 0.005,   # N m/s, N m/sqrt(s)
+    "torque_adc": 400.0 / 2**16, "force_adc": 50e3 / 2**16,  # 16 bit over +-200 N m, 0-50 kN
+    "speed_resolution": 0.1,                        # rpm
+    "dropouts": 3, "dropout_samples": (1, 4),
+}
 
 
 def friction_truth(v, T, p, fluid: str, material: str) -> np.ndarray:
@@ -477,26 +498,165 @@ def rig_dataset(readings: dict):
 
 def write_rig_trace(raw: Path, rng, material: str, fluid: str, duty, preset: str,
                     effects: dict | None = None) -> dict:
-    """A rig-trace CSV as the rig exports it (``effects`` instead of the preset's, as in
-    ``rig_readings``); returns its manifest entry."""
+    """A rig-trace CSV of the model-made kind (``rig_readings``: the axisymmetric model, a
+    first-order thermocouple and noise; a consistency check, not the shipped traces); returns
+    its manifest entry."""
     r = rig_readings(rng, duty, material, fluid, preset, effects)
-    kn = r["axial_force"].mean() / 1e3
+    return _write_trace(raw, r, material, fluid, duty, preset,
+                        {"preset": preset, "effects": r["effects"], "model": "axisym"})
+
+
+def _write_trace(raw: Path, r: dict, material: str, fluid: str, duty, preset: str,
+                 truth: dict) -> dict:
+    """The rig's CSV export of readings ``r`` (NaN where ``r["valid"]`` is 0)."""
+    kn = np.nanmean(r["axial_force"]) / 1e3
     name = f"rig_{material}_{fluid}_{duty.name}_{kn:.1f}kN.csv"
+    valid = r.get("valid")
     lines = ["# single-pair wet clutch test rig (simulated with wetclutch's "
              f"{preset} preset; see datasets/README.md)",
              f"material: {material}", f"fluid: {fluid}",
              f"thermocouple_radius: {r['thermocouple_radius'] * 1e3:.1f} mm",
              f"thermocouple_depth: {r['thermocouple_depth'] * 1e3:.2f} mm",
              f"interfaces: {r['interfaces']}", f"duty: {duty.name}",
-             "time [s],slip [rpm],axial force [kN],torque [Nm],temperature [degC]"]
+             "time [s],slip [rpm],axial force [kN],torque [Nm],temperature [degC]"
+             + (",valid" if valid is not None else "")]
     rpm = r["slip_speed"] * 60 / (2 * np.pi)
-    lines += [f"{r['time'][k]:.2f},{rpm[k]:.3f},{r['axial_force'][k] / 1e3:.4f},"
-              f"{r['torque'][k]:.3f},{r['temperature'][k]:.1f}" for k in range(r["time"].size)]
+    for k in range(r["time"].size):
+        row = (f"{r['time'][k]:.2f},{rpm[k]:.3f},{r['axial_force'][k] / 1e3:.4f},"
+               f"{r['torque'][k]:.3f},{r['temperature'][k]:.1f}")
+        if valid is not None:
+            row = (row.replace("nan", "") + f",{valid[k]:d}") if valid[k] else \
+                f"{r['time'][k]:.2f},,,,,0"
+        lines.append(row)
     (raw / name).write_text("\n".join(lines) + "\n")
     return {"path": f"raw/{name}", "kind": "rig_trace", "material": material, "fluid": fluid,
-            "truth": {"preset": preset, "effects": r["effects"], "duty": duty.name,
-                      "force": float(duty.axial_force[0]),
+            "truth": {**truth, "duty": duty.name, "force": float(duty.axial_force[0]),
                       "start_temperature": duty.start_temperature}}
+
+
+def lining_flow_factors(heights: np.ndarray, material: str):
+    """The lining's flow factors from a crop of its topography (the film of the rig traces)."""
+    from simulate.contact import PAPER_E_CONTACT_MODULUS
+    from simulate.flow_factors import FlowFactors, flow_factor_table
+
+    n = RIG_WORLD["film_crop"]
+    z = heights[:n, :n]
+    z = np.where(np.isnan(z), np.nanmean(z), z)
+    z = z - z.mean()
+    pixel = TOPOGRAPHY["spacing"]
+    return FlowFactors(flow_factor_table(z, pixel, pixel, PAPER_E_CONTACT_MODULUS))
+
+
+def _junction(cfg) -> list[tuple[float, float, float]]:
+    """(radius [m], depth [m], weight) points averaging the junction's volume: two points
+    across it in r at +-a/2 (a disc of radius a) and two in depth at +-h/sqrt(12) about its
+    middle (a slab of height h); each integrates a quadratic field exactly."""
+    w = RIG_WORLD
+    a, h = w["junction_diameter"] / 2, w["junction_depth"]
+    separator = cfg.thickness["separator"]
+    top = cfg.thermocouple_depth if cfg.thermocouple_depth + h <= separator else \
+        cfg.thermocouple_depth - h
+    mid = top + h / 2
+    return [(cfg.thermocouple_radius + sr * a / 2, mid + sz * h / np.sqrt(12), 0.25)
+            for sr in (-1, 1) for sz in (-1, 1)]
+
+
+def _sector_with_junction(cfg, duty, mu, flow_factors):
+    """The sector model (grooves, the film on the pads) read at the junction's volume mean."""
+    from dataclasses import replace
+
+    from simulate import core
+    from simulate.thermal_axisym import thermocouple_weights
+    from simulate.thermal_sector3d import SectorModel
+
+    class JunctionModel(SectorModel):
+        def node(self, T, surface):
+            return sum(wt * self._node_at(T, surface, w) for w, wt in self.junction)
+
+        def _node_at(self, T, surface, weights):
+            self.weights = weights
+            return SectorModel.node(self, T, surface)
+
+    model = JunctionModel(cfg, cfg.pattern, dt=1.0 / RIG["rate"], pad_cells_r=4,
+                          pad_cells_theta=6, theta_cells=4)
+    model.junction = [(thermocouple_weights(replace(cfg, thermocouple_radius=r,
+                                                    thermocouple_depth=d), model.result_grid),
+                       wt) for r, d, wt in _junction(cfg)]
+    return core.simulate(model, cfg, duty, mu, flow_factors=flow_factors)
+
+
+def _rippled(duty):
+    """The duty as the drive delivers it: the slip with a once-per-revolution ripple, on the
+    logging clock."""
+    from simulate.duty import DutyCycle
+
+    t = np.arange(0.0, duty.time[-1] + 0.5 / RIG["rate"], 1.0 / RIG["rate"])
+    slip = np.interp(t, duty.time, duty.slip_speed)
+    angle = np.concatenate([[0.0], np.cumsum(0.5 * (slip[1:] + slip[:-1]) * np.diff(t))])
+    slip = slip * (1 + RIG_WORLD["ripple"] * np.sin(angle))
+    return DutyCycle(t, slip, np.interp(t, duty.time, duty.axial_force), duty.start_temperature,
+                     duty.name)
+
+
+def _lagged(t: np.ndarray, x: np.ndarray, tau: float) -> np.ndarray:
+    """First-order sensor ``tau dy/dt = x - y`` exact for ``x`` linear between samples."""
+    y = np.empty_like(x)
+    y[0] = x[0]
+    for k in range(1, x.size):
+        h = t[k] - t[k - 1]
+        e = np.exp(-h / tau)
+        slope = (x[k] - x[k - 1]) / h
+        y[k] = x[k] - slope * tau + (y[k - 1] - x[k - 1] + slope * tau) * e
+    return y
+
+
+def rig_world_readings(rng, duty, material: str, fluid: str, preset: str,
+                       flow_factors) -> dict:
+    """A shipped rig trace: the sector model with the preset's effects and the lining's film,
+    read by the rig's sensors (``RIG_WORLD``, README.md "Rig traces")."""
+    from simulate.config import preset as clutch
+
+    w = RIG_WORLD
+    cfg = clutch(preset)
+    effects = {**cfg.effects, "hydrodynamic_torque": {}}
+    cfg = cfg.with_effects(effects)
+    drive = _rippled(duty)
+    result = _sector_with_junction(cfg, drive,
+                                   lambda v, T, p: friction_truth(v, T, p, fluid, material),
+                                   flow_factors)
+    t, s = result.time, result.series
+    n = t.size
+    drift = w["torque_drift_rate"] * t + np.concatenate(
+        [[0.0], np.cumsum(rng.normal(0, w["torque_drift_walk"] * np.sqrt(np.diff(t))))])
+    temp = _lagged(t, s["temperature"], w["contact_tau"]) + rng.normal(
+        0, RIG["temperature_noise"], n)
+    speed_step = w["speed_resolution"] * 2 * np.pi / 60
+    out = {"time": t, "slip_speed": _quantize(s["slip_speed"], speed_step),
+           "axial_force": _quantize(s["axial_force"] + rng.normal(0, RIG["force_noise"], n),
+                                    w["force_adc"]),
+           "torque": _quantize(s["torque"] + drift + rng.normal(0, RIG["torque_noise"], n),
+                               w["torque_adc"]),
+           "temperature": _quantize(temp, RIG["temperature_resolution"]),
+           "thermocouple_radius": cfg.thermocouple_radius,
+           "thermocouple_depth": cfg.thermocouple_depth, "interfaces": cfg.interfaces}
+    valid = np.ones(n, dtype=int)
+    lo, hi = w["dropout_samples"]
+    for start in rng.choice(np.arange(int(RIG["rate"]), n - hi), w["dropouts"], replace=False):
+        valid[start:start + rng.integers(lo, hi + 1)] = 0
+    for key in ("slip_speed", "axial_force", "torque", "temperature"):
+        out[key] = np.where(valid == 1, out[key], np.nan)
+    out["valid"] = valid
+    out["truth"] = {"preset": preset, "effects": sorted(effects), "model": w["model"],
+                    "torque_drift_end": float(drift[-1]),
+                    "dropouts": int(n - valid.sum())}
+    return out
+
+
+def write_world_trace(raw: Path, rng, material: str, fluid: str, duty, preset: str,
+                      flow_factors) -> dict:
+    """A shipped rig-trace CSV (``rig_world_readings``); returns its manifest entry."""
+    r = rig_world_readings(rng, duty, material, fluid, preset, flow_factors)
+    return _write_trace(raw, r, material, fluid, duty, preset, r["truth"])
 
 
 def truth() -> dict:
@@ -513,20 +673,66 @@ def truth() -> dict:
         "total_over_bulk": TOTAL_OVER_BULK,
         "groove_factor": GROOVE_FACTOR, "pressure_steps_Pa": PRESSURE_STEPS,
         "balance_resolution_kg": BALANCE_RESOLUTION, "topography": TOPOGRAPHY,
-        "compression": COMPRESSION, "rig": RIG, "rig_cases": RIG_CASES,
+        "compression": COMPRESSION, "rig": RIG, "rig_world": RIG_WORLD, "rig_cases": RIG_CASES,
         "paper_e_cases": PAPER_E_CASES,
     }
 
 
-def generate(root: Path = HERE) -> list[dict]:
-    """Write raw/, manifest.json and truth.json under ``root``; returns the manifest."""
+def _sha256(path: Path) -> str:
+    import hashlib
+
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def is_rig_trace(name: str) -> bool:
+    """Whether a raw file is one of the frozen rig traces."""
+    return name.startswith("rig_")
+
+
+def write_rig_traces(raw: Path, films: dict) -> list[dict]:
+    """Regenerate the shipped rig traces (one random stream per material, and one for paper E);
+    ``films`` holds each material's flow factors."""
     from simulate.duty import CASES
 
+    entries = []
+    for material, film in films.items():
+        rng = np.random.default_rng([SEED, zlib.crc32(f"rig {material}".encode())])
+        for fluid in FRICTION:
+            for case, force, start in RIG_CASES:
+                print(f"  rig trace {material} {fluid} {case} {force / 1e3:.1f} kN", flush=True)
+                entries.append(write_world_trace(raw, rng, material, fluid,
+                                                 CASES[case](force, start), "rig", film))
+    rng = np.random.default_rng([SEED, zlib.crc32(b"paper_e")])
+    for force, start in PAPER_E_CASES:
+        entries.append(write_world_trace(raw, rng, "bronze_normal", "lsc_fluid",
+                                         paper_e_duty(force, start), "paper_e",
+                                         films["bronze_normal"]))
+    return entries
+
+
+def _frozen_rig_traces(root: Path) -> list[dict]:
+    """The shipped rig traces' manifest entries, their files copied to ``root`` if elsewhere."""
+    frozen = [e for e in json.loads((HERE / "manifest.json").read_text())
+              if is_rig_trace(Path(e["path"]).name)]
+    if root.resolve() != HERE:
+        for entry in frozen:
+            (root / entry["path"]).write_bytes((HERE / entry["path"]).read_bytes())
+    return frozen
+
+
+def generate(root: Path = HERE, rig_traces: bool = False) -> list[dict]:
+    """Write raw/, manifest.json and truth.json under ``root``; returns the manifest.
+
+    The rig traces are frozen data: without ``rig_traces`` they are not regenerated, their
+    manifest entries (with their sha256) are taken from the shipped manifest, and the files are
+    copied to ``root`` when it is not this folder.
+    """
     raw = root / "raw"
     raw.mkdir(parents=True, exist_ok=True)
     for old in raw.iterdir():
-        old.unlink()
-    manifest = []
+        if rig_traces or not is_rig_trace(old.name):
+            old.unlink()
+    manifest, films = [], {}
     for material in MATERIALS:
         # one stream per material, so adding a file type elsewhere leaves these bytes alone
         rng = np.random.default_rng([SEED, zlib.crc32(material.encode())])
@@ -542,20 +748,23 @@ def generate(root: Path = HERE) -> list[dict]:
                                                    layer_thickness(heights)))
         manifest.append(write_topography(raw, heights, material))
         manifest.append(write_compression(raw, rng, material))
-        for fluid in FRICTION:
-            for case, force, start in RIG_CASES:
-                manifest.append(write_rig_trace(raw, rng, material, fluid,
-                                                CASES[case](force, start), "rig"))
-    rng = np.random.default_rng([SEED, zlib.crc32(b"paper_e")])
-    for force, start in PAPER_E_CASES:
-        manifest.append(write_rig_trace(raw, rng, "bronze_normal", "lsc_fluid",
-                                        paper_e_duty(force, start), "paper_e"))
+        if rig_traces:
+            films[material] = lining_flow_factors(heights, material)
+    manifest += write_rig_traces(raw, films) if rig_traces else _frozen_rig_traces(root)
+    for entry in manifest:
+        entry["sha256"] = _sha256(root / entry["path"])
     (root / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
     (root / "truth.json").write_text(json.dumps(truth(), indent=1) + "\n")
     return manifest
 
 
 if __name__ == "__main__":
-    files = generate()
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rig-traces", action="store_true",
+                        help="also regenerate the frozen rig traces (an explicit act: see "
+                             "README.md, 'Rig traces')")
+    files = generate(rig_traces=parser.parse_args().rig_traces)
     total = sum((HERE / f["path"]).stat().st_size for f in files)
     print(f"wrote {len(files)} files, {total / 1e6:.1f} MB, to {HERE / 'raw'}")

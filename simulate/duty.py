@@ -17,6 +17,7 @@ import xarray as xr
 
 from wcdata.errors import InputError
 from wcdata.readers.duty import read_duty_table
+from wcdata.schema import valid_samples
 
 RPM = 2 * np.pi / 60  # rad/s per rpm
 
@@ -220,7 +221,7 @@ def choose(duty: str, force: float | None = None,
 def from_trace(trace: xr.Dataset, force: float | None = None,
                start_temperature: float | None = None) -> DutyCycle:
     """The duty of a ``rig_trace``: its slip and force, started at its first temperature
-    (either may be overridden).
+    (either may be overridden); dropouts (``valid`` = 0) are left out.
 
     Parameters
     ----------
@@ -237,6 +238,7 @@ def from_trace(trace: xr.Dataset, force: float | None = None,
     DutyCycle
         The duty, its time starting at 0, named by the trace's store id (or ``trace``).
     """
+    trace = valid_samples(trace)
     t = trace["time"].values
     slip = trace["slip_speed"].values
     f = trace["axial_force"].values if force is None else np.full(t.size, float(force))

@@ -5,9 +5,9 @@
 
 from .errors import InputError, ValidationError
 from .readers import read
-from .schema import KINDS, validate
+from .schema import KINDS, valid_samples, validate
 from .store import open_dataset
 from .version import __version__
 
 __all__ = ["KINDS", "InputError", "ValidationError", "__version__", "open_dataset", "read",
-           "validate"]
+           "valid_samples", "validate"]

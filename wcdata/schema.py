@@ -135,6 +135,9 @@ class Kind:
     run_coord : str or None, optional
         The coordinate numbering the runs of a multi-run dataset, within which ``"increasing"``
         is checked.
+    flag : str or None, optional
+        The variable flagging each sample valid (1) or a dropout (0): the other variables may
+        be NaN where it is 0, and nowhere else.
     """
 
     name: str
@@ -144,6 +147,7 @@ class Kind:
     material_level: bool = False
     description: str = ""
     run_coord: str | None = None
+    flag: str | None = None
 
     def variable(self, name: str) -> Variable:
         """The variable called ``name``.
@@ -297,7 +301,11 @@ RIG_TRACE = Kind(
         Variable("separator_speed", "rad s-1", "absolute speed of the separator disc", ("time",),
                  required=False, aliases=("separator_speed", "omega_separator"),
                  plausible=(-2000, 2000)),
+        Variable("valid", "1", "sample valid (1) or a data-acquisition dropout (0)", ("time",),
+                 required=False, check="flag", aliases=("valid", "valid_flag", "ok"),
+                 plausible=(0, 1)),
     ),
+    flag="valid",
     attrs=(
         Attr("thermocouple_radius", "float", "m", positive=True, plausible=(0.001, 1)),
         Attr("thermocouple_depth", "float", "m", positive=True, plausible=(0, 0.05)),
@@ -424,6 +432,8 @@ def _check_variable(ds: xr.Dataset, spec: Variable, kind: Kind) -> list[str]:
     if values.size == 0:
         return [*problems, f"variable {spec.name!r} is empty"]
     nonfinite = ~np.isfinite(values)
+    if kind.flag and spec.name != kind.flag and kind.flag in ds.variables:
+        nonfinite &= np.asarray(ds[kind.flag].values) != 0    # a dropout may read anything
     if spec.allow_nan:
         if np.all(np.isnan(values)):
             problems.append(f"variable {spec.name!r} has no valid point (all NaN)")
@@ -436,6 +446,11 @@ def _check_variable(ds: xr.Dataset, spec: Variable, kind: Kind) -> list[str]:
             bad = values < 0
             if bad.any():
                 problems.append(f"variable {spec.name!r} is negative at "
+                                f"{_first_index(ds, var, bad, kind)}")
+        elif spec.check == "flag":
+            bad = (values != 0) & (values != 1)
+            if bad.any():
+                problems.append(f"variable {spec.name!r} is neither 0 nor 1 at "
                                 f"{_first_index(ds, var, bad, kind)}")
         elif spec.check == "temperature" and _range_check(ds):
             lo, hi = TEMPERATURE_RANGE
@@ -509,6 +524,28 @@ def problems_of(ds: xr.Dataset) -> list[str]:
         elif name not in known and var.dtype.kind == "f" and np.isinf(var.values).any():
             problems.append(f"variable {name!r} is infinite somewhere")
     return problems
+
+
+def valid_samples(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` without the samples its kind's flag marks as dropouts (``valid`` = 0).
+
+    A dataset without the flag variable is returned unchanged.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A dataset whose ``kind`` attribute names its schema (a ``rig_trace``).
+
+    Returns
+    -------
+    xarray.Dataset
+        The valid samples, with the dataset's attributes.
+    """
+    kind = KINDS.get(ds.attrs.get("kind", ""))
+    if kind is None or kind.flag is None or kind.flag not in ds.variables:
+        return ds
+    flag = ds[kind.flag]
+    return ds.isel({flag.dims[0]: np.asarray(flag.values) == 1})
 
 
 def validate(ds: xr.Dataset) -> xr.Dataset:

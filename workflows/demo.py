@@ -34,6 +34,7 @@ from simulate.plots import plot_result
 from simulate.run import run
 from wcdata import InputError
 from wcdata.catalog import catalog_table
+from wcdata.schema import valid_samples
 from wcdata.store import Store
 
 from .gap import close_the_gap, friction_gap, plot_gap, report_json
@@ -232,7 +233,8 @@ def sector_example(store: Store, out: Path, material: str = "bronze_normal",
 
     friction = _pooled_surface(store, material, fluid)
     flow = store.open(store.records(kind="flow_factors", material=material)[-1].id)
-    trace = next(t for t in store.open_all(kind="rig_trace", material=material, fluid=fluid)
+    trace = next(valid_samples(t) for t in store.open_all(kind="rig_trace", material=material,
+                                                          fluid=fluid)
                  if trace_duty_name(t) == "paper_e" and float(t["axial_force"].mean()) > 15e3)
     cfg = for_trace(preset("paper_e"), trace)
     cfg = cfg.with_effects({**cfg.effects, "hydrodynamic_torque": {}})
@@ -289,7 +291,8 @@ def close_the_gap_example(store: Store, out: Path, *, quiet: bool = False,
 
 
     friction = _pooled_surface(store, material, fluid)
-    traces = [ds for ds in store.open_all(kind="rig_trace", material=material, fluid=fluid)
+    traces = [valid_samples(ds) for ds in store.open_all(kind="rig_trace", material=material,
+                                                         fluid=fluid)
               if trace_duty_name(ds) != "paper_e"]
     trace = next(t for t in traces if trace_duty_name(t) == "case1"
                  and abs(float(t["axial_force"].mean()) - 10300) < 200)

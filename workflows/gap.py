@@ -48,6 +48,7 @@ from simulate.effects import EFFECTS, get
 from simulate.friction_eval import FrictionRangeWarning, friction_surface
 from simulate.run import MODELS
 from wcdata.errors import InputError
+from wcdata.schema import valid_samples
 
 METRIC = ("g_k = sqrt(((rms dM/ptp M)^2 + (rms dT/ptp T)^2)/2); gap = sqrt(mean_k g_k^2)")
 TORQUE_OFFSET = 0.02     # of the trace's torque range
@@ -143,6 +144,7 @@ def prepare(traces: list[xr.Dataset]) -> list[Trace]:
     """
     out = []
     for k, ds in enumerate(traces):
+        ds = valid_samples(ds)
         name = ds.attrs.get("source_file") or ds.attrs.get("store_id")
         missing = [v for v in ("torque", "temperature", "slip_speed", "axial_force")
                    if v not in ds]

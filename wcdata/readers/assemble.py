@@ -364,6 +364,10 @@ def finalize(ds: xr.Dataset, kind: Kind, path: str | Path, reader: str, attrs: d
     })
     for key, value in attrs.items():
         ds.attrs[key] = int(value) if isinstance(value, bool) else value
+    if kind.flag in ds.variables and np.isfinite(ds[kind.flag].values).all():
+        ds[kind.flag] = ds[kind.flag].astype("i1")   # CF flags: 0 dropout, 1 valid
+        ds[kind.flag].attrs.update(flag_values=np.array([0, 1], dtype="i1"),
+                                   flag_meanings="dropout valid")
     if source_metadata:
         ds.attrs["source_metadata"] = json.dumps(source_metadata, ensure_ascii=False)
     return ds

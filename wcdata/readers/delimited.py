@@ -35,10 +35,13 @@ def _require(kind: Kind, assigned: dict[str, Column], names, file: str) -> None:
                          f"(use --map canonical=column for other headers)", file=file)
 
 
-def _reject_blanks(table: Table, cols: list[Column], file: str) -> None:
+def _reject_blanks(table: Table, cols: list[Column], file: str,
+                   dropout: np.ndarray | None = None) -> None:
+    """Refuse an empty cell, except in a row the kind's flag marks as a dropout."""
     for col in cols:
-        if col.blank.any():
-            row = int(np.flatnonzero(col.blank)[0])
+        blank = col.blank if dropout is None else col.blank & ~dropout
+        if blank.any():
+            row = int(np.flatnonzero(blank)[0])
             raise InputError("empty cell", file=file,
                              where=f"line {table.lines[row]}, column {col.name!r}")
 
@@ -128,9 +131,10 @@ def _series(table: Table, kind: Kind, dim: str, mapping: dict, file: str,
     required = [v.name for v in kind.variables if v.required and not v.derived
                 and v.name not in skip]
     _require(kind, assigned, required, file)
-    _reject_blanks(table, [assigned[n] for n in required], file)
     values = {n: column_in(c, kind.variable(n), file) for n, c in assigned.items()
               if n not in skip and not kind.variable(n).derived}
+    dropout = values[kind.flag] == 0 if kind.flag in values else None
+    _reject_blanks(table, [assigned[n] for n in required], file, dropout)
     extras = [(c.name, extra_variable(c, dim, file)) for c in extra]
     return values, extras, assigned
 

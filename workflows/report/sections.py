@@ -24,6 +24,7 @@ from simulate.flow_factors import FlowFactors
 from simulate.friction_eval import SURFACE_PARAMS, Friction, FrictionRangeWarning
 from simulate.reynolds import force_balance
 from simulate.run import run
+from wcdata.schema import valid_samples
 
 from ..gap import Trace, trace_gap
 from .registry import Context, section
@@ -452,7 +453,7 @@ def simulation(ctx: Context, band_samples: int = 8) -> None:
 
     ds = ctx.latest("friction_surface", pressure="pooled")
     traces = ctx.db.open_all(kind="rig_trace", material=ctx.material, fluid=ctx.fluid)
-    traces = [t for t in traces if trace_duty_name(t) != "paper_e"]
+    traces = [valid_samples(t) for t in traces if trace_duty_name(t) != "paper_e"]
     if ds is None or not traces:
         md("No rig traces (or no friction surface) for this pair: nothing to compare.")
         return
@@ -509,8 +510,8 @@ def models(ctx: Context) -> None:
     """
     md = ctx.markdown
     ds = ctx.latest("friction_surface", pressure="pooled")
-    traces = [t for t in ctx.db.open_all(kind="rig_trace", material=ctx.material,
-                                         fluid=ctx.fluid)
+    traces = [valid_samples(t) for t in ctx.db.open_all(kind="rig_trace", material=ctx.material,
+                                                        fluid=ctx.fluid)
               if trace_duty_name(t) in ("case1", "paper_e")]
     if ds is None or not traces:
         md("No Case 1 or paper E rig traces (or no friction surface) for this pair.")
