@@ -177,6 +177,23 @@ def fit_matrix(s: Samples, *, material: str, fluid: str, parents: list[dict],
     mu_ref = friction_curve_a13(SLOPE_SPEED, np.moveaxis(C.mean(axis=0), -1, 0))
     slope_hi = _slope(temps, mu_ref, "high") if c4_slope_high is None else c4_slope_high
     slope_lo = _slope(temps, mu_ref, "low") if c4_slope_low is None else c4_slope_low
+    attrs = fitted_attrs("friction_matrix", material, fluid, parents)
+    attrs.update({
+        "C4_slope_high": slope_hi, "C4_slope_low": slope_lo,
+        "C4_slope_source": ("given" if c4_slope_high is not None else "fitted") +
+                           " (fitted: the four outermost cells at 0.3 m/s)",
+        "temperature_bin_width": BIN_WIDTH,
+        "v_min": float(s.v.min()), "v_max": float(s.v.max()),
+        "T_min": float(s.T.min()), "T_max": float(s.T.max()),
+        "p_min": float(s.p.min()), "p_max": float(s.p.max()),
+        "jointly_identifiable_cells": int(joint.sum()),
+    })
+    return _matrix_dataset(pressures, temps, C, err, joint, rmse, borrowed, count, attrs)
+
+
+def _matrix_dataset(pressures, temps, C, err, joint, rmse, borrowed, count,
+                    attrs: dict) -> xr.Dataset:
+    """The ``friction_matrix`` dataset of the cells' coefficients, with paper A's rules."""
     dims3 = ("pressure", "temperature", "param")
     data = {
         "value": variable(dims3, C, "1", "Eq. A.13 coefficient (C2 in s m-1, C3 in s0.1 m-0.1)"),
@@ -194,8 +211,8 @@ def fit_matrix(s: Samples, *, material: str, fluid: str, parents: list[dict],
                                                      "long_name": "cell centre temperature"}),
               "param": ("param", list(MATRIX_PARAMS), {"units": "1",
                                                        "long_name": "Eq. A.13 coefficient"})}
-    attrs = fitted_attrs("friction_matrix", material, fluid, parents)
-    attrs.update({
+    attrs = {
+        **attrs,
         "equation": "thesis Eq. A.13: mu = C1 tanh(C2 v) + C3 v^0.1 + C4, v in m/s",
         "rules": "linear interpolation between surrounding cells; speeds clamped to "
                  "[v_clamp_min, v_clamp_max]; pressures clamped to the measured range; outside "
@@ -203,13 +220,62 @@ def fit_matrix(s: Samples, *, material: str, fluid: str, parents: list[dict],
                  "C4_slope_high/C4_slope_low per degC; constant beyond T_outer_min/T_outer_max",
         "v_clamp_min": V_CLAMP[0], "v_clamp_max": V_CLAMP[1],
         "T_outer_min": T_OUTER[0], "T_outer_max": T_OUTER[1],
-        "C4_slope_high": slope_hi, "C4_slope_low": slope_lo,
-        "C4_slope_source": ("given" if c4_slope_high is not None else "fitted") +
-                           " (fitted: the four outermost cells at 0.3 m/s)",
-        "temperature_bin_width": BIN_WIDTH,
-        "v_min": float(s.v.min()), "v_max": float(s.v.max()),
-        "T_min": float(s.T.min()), "T_max": float(s.T.max()),
-        "p_min": float(s.p.min()), "p_max": float(s.p.max()),
-        "jointly_identifiable_cells": int(joint.sum()),
-    })
+    }
     return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def published_matrix(cells: dict[tuple[float, float], tuple[float, float, float, float]], *,
+                     radius: float, material: str, fluid: str, source: str,
+                     c4_slope_high: float, c4_slope_low: float = 0.0) -> xr.Dataset:
+    """A ``friction_matrix`` from published Eq. A.13 coefficients with v in rpm (Table A.2).
+
+    Paper A's table takes the speed in rpm; with ``n = v 60 / (2 pi radius)`` the coefficients
+    in m/s are ``C2 60 / (2 pi radius)`` and ``C3 (60 / (2 pi radius))^0.1`` (C1, C4 unchanged).
+    The matrix's rules are the fitted ones' (:func:`simulate.friction_eval.friction_matrix`).
+
+    Parameters
+    ----------
+    cells : dict
+        ``(pressure [Pa], temperature [degC]) -> (C1, C2 [1/rpm], C3 [rpm^-0.1], C4)``, every
+        pressure at every temperature.
+    radius : float
+        The radius [m] at which the table's rpm are surface speeds (paper A: 100 rpm <->
+        0.59 m/s, the outer radius 56.4 mm).
+    material, fluid : str
+        The pair the matrix is for.
+    source : str
+        Where the coefficients come from (recorded in ``source``).
+    c4_slope_high, c4_slope_low : float
+        d(mu)/dT [1/degC] applied to C4 above / below the table's temperatures (paper A:
+        -2.1e-4 above 90 degC).
+
+    Returns
+    -------
+    xarray.Dataset
+        The ``friction_matrix`` dataset (standard errors, rmse and counts NaN: not a fit).
+
+    Raises
+    ------
+    ValueError
+        A pressure lacks one of the temperatures.
+    """
+    pressures = np.array(sorted({p for p, _ in cells}))
+    temps = np.array(sorted({t for _, t in cells}))
+    missing = [(p, t) for p in pressures for t in temps if (p, t) not in cells]
+    if missing:
+        raise ValueError(f"published matrix lacks the cells {missing}")
+    k = 60.0 / (2 * np.pi * radius)        # rpm per m/s
+    C = np.array([[cells[p, t] for t in temps] for p in pressures], dtype=float)
+    C[..., 1] *= k
+    C[..., 2] *= k**0.1
+    shape = C.shape[:2]
+    nan = np.full(shape, np.nan)
+    attrs = fitted_attrs("friction_matrix", material, fluid, [])
+    attrs.update({"source": source, "C4_slope_high": c4_slope_high,
+                  "C4_slope_low": c4_slope_low, "C4_slope_source": "given (published)",
+                  "rpm_radius": radius, "jointly_identifiable_cells": 0,
+                  "v_min": V_CLAMP[0], "v_max": V_CLAMP[1],    # the table's 1..100 rpm
+                  "T_min": float(temps[0]), "T_max": float(temps[-1]),
+                  "p_min": float(pressures[0]), "p_max": float(pressures[-1])})
+    return _matrix_dataset(pressures, temps, C, np.full(C.shape, np.nan), np.zeros(shape), nan,
+                           np.zeros(shape), np.zeros(shape), attrs)
