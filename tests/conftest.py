@@ -81,3 +81,34 @@ def snapshot(folder: Path) -> dict:
     """Every file below ``folder`` with its sha256 (a refused input must leave it as it was)."""
     return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
             for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+# The validation ledger (docs/ledger.py): the tests that check a claim record the figure they
+# measured; ``pytest --ledger docs/ledger_figures.json`` writes them, nothing is typed.
+FIGURES: dict[str, dict] = {}
+
+
+def pytest_addoption(parser):
+    parser.addoption("--ledger", metavar="FIGURES.json",
+                     help="write the figures the ledger's tests measured (docs/ledger.py)")
+
+
+@pytest.fixture
+def ledger(request):
+    """``ledger(claim, text, **numbers)``: the figure a test measured for a ledger claim."""
+    def record(claim: str, text: str, **numbers: float) -> None:
+        FIGURES[claim] = {"text": text, "test": request.node.nodeid.split("[")[0],
+                          "numbers": {k: float(v) for k, v in numbers.items()}}
+    return record
+
+
+def pytest_sessionfinish(session):
+    path = session.config.getoption("--ledger")
+    if not path or not FIGURES:
+        return
+    path = Path(path)
+    figures = json.loads(path.read_text()) if path.is_file() else {}
+    figures.update(FIGURES)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(dict(sorted(figures.items())), indent=1) + "\n")
+    tmp.replace(path)

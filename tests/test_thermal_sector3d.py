@@ -69,13 +69,17 @@ def test_without_grooves_it_is_the_axisymmetric_model(mu, force):
 
 @pytest.mark.parametrize("force", [10e3, 20e3])
 def test_energy_account_closes(runs, force):
+    """BDF2's discrete conservation (E_k the stored heat after step k, the first step backward
+    Euler): generated - oil - boundary = E_N + (E_N - E_(N-1)) / 2 - E_1 / 2 to the linear
+    solves' precision (derived in ``tests/test_thermal_axisym.py``, ``bdf2_stored``); the raw
+    account's 0.3 % is BDF2's lag in the stored heat (next test)."""
     for name in ("contact", "film"):
         s = runs[force][name].series
-        balance = s["energy_absorbed"] + s["energy_oil"] + s["energy_boundary"]
-        assert balance[-1] == pytest.approx(s["energy_generated"][-1], rel=5e-3), name
-        power = s["torque"] * s["slip_speed"]
-        assert s["energy_generated"][-1] == pytest.approx(
-            np.sum(power[1:]) * runs[force][name].dt, rel=1e-9), name
+        E = s["energy_absorbed"]
+        net = s["energy_generated"][-1] - s["energy_oil"][-1] - s["energy_boundary"][-1]
+        assert net == pytest.approx(E[-1] + 0.5 * (E[-1] - E[-2]) - 0.5 * E[1], rel=1e-9), name
+        # (generated = sum of torque x slip x dt is an identity of the solver loop, not a
+        # check: both are summed from the same step values)
 
 
 def test_energy_error_is_the_time_step_s(mu):
@@ -92,27 +96,44 @@ def test_energy_error_is_the_time_step_s(mu):
     assert errors[1] / errors[2] == pytest.approx(2, rel=0.15)
 
 
-@pytest.mark.parametrize("force", [10e3, 20e3])
-def test_hydrodynamic_torque_below_three_percent(runs, force):
-    s = runs[force]["film"].series
-    share = s["torque_hydrodynamic"][-1] / s["torque"][-1]
-    assert 0 < share < 0.03
-    assert np.allclose(s["torque"], s["torque_boundary"] + s["torque_hydrodynamic"])
-    assert np.all(s["separation"] > 0)
+def test_hydrodynamic_torque_below_three_percent(runs):
+    """Section E.3: under 3 % of the total at 100 rpm and 10 kN, and "less significant for
+    simulations with higher axial loads": the 20 kN share below the 10 kN share."""
+    shares = {}
+    for force in (10e3, 20e3):
+        s = runs[force]["film"].series
+        shares[force] = s["torque_hydrodynamic"][-1] / s["torque"][-1]
+        assert 0 < shares[force] < 0.03, force
+        assert np.allclose(s["torque"], s["torque_boundary"] + s["torque_hydrodynamic"])
+        assert np.all(s["separation"] > 0)
+    assert shares[20e3] < shares[10e3]
 
 
-def test_pads_run_hotter_than_the_core_after_four_seconds(runs):
-    """Fig. E.6 (20 kN, 4 s): core about 35 degC, contact above 41 degC."""
-    for name, margin in (("contact", 2.5), ("film", 3.5)):
-        s = runs[20e3][name].series
-        i = int(np.searchsorted(runs[20e3][name].time, 4.0))
-        assert s["pad_temperature_mean"][i] - s["core_temperature_mean"][i] > margin, name
-        assert 32 < s["core_temperature_mean"][i] < 38, name
-    r = runs[20e3]["contact"]
-    disc = r.disc_fields[4.0]
-    surface = disc[0]
-    pads = r.sector.pad
-    assert surface[pads].mean() > surface[~pads].mean()   # grooves cooler than the pads
+def at_four_seconds(run):
+    return int(np.searchsorted(run.time, 4.0))
+
+
+@pytest.mark.parametrize("name", ["contact", "film"])
+def test_pads_run_hotter_than_the_core_after_four_seconds(runs, name):
+    """Fig. E.6 / Fig. 8.7 (20 kN, 4 s): "the temperature in the core disc is around 35 degC"
+    (about X = X +- 5 K, the convention of ``workflows.thesis.WORDS``); the pads hotter than the
+    core, the grooves cooler than the pads."""
+    r = runs[20e3][name]
+    s, i = r.series, at_four_seconds(r)
+    assert s["core_temperature_mean"][i] == pytest.approx(35.0, abs=5.0)
+    assert s["pad_temperature_mean"][i] > s["core_temperature_mean"][i]
+    if name == "contact":
+        surface = r.disc_fields[4.0][0]
+        pads = r.sector.pad
+        assert surface[pads].mean() > surface[~pads].mean()   # grooves cooler than the pads
+
+
+@pytest.mark.xfail(strict=True, reason="thesis Fig. 8.7 (E.6), 20 kN after 4 s: the contact "
+                   "region above 41 degC; ours: hottest pad 38.6 degC (film), 38.7 (touching)")
+@pytest.mark.parametrize("name", ["contact", "film"])
+def test_the_contact_region_is_above_41_degrees_after_four_seconds(runs, name):
+    r = runs[20e3][name]
+    assert r.series["pad_temperature_max"][at_four_seconds(r)] > 41.0
 
 
 def test_against_the_axisymmetric_model(runs):
@@ -164,6 +185,7 @@ def test_sector_model_from_the_command_line(tmp_path, cli, pooled_fit_file):
         cli("simulate", "--model", "sector2d", "--friction", pooled_fit_file, "--duty", "case1",
             "--force", "10e3", "--start-temperature", "40", "--out", tmp_path / "x.nc")
     assert exc.value.code == 2
+    assert not (tmp_path / "x.nc").exists()
 
 
 def test_a_groove_table_that_cannot_fit_is_refused():
@@ -179,8 +201,8 @@ def test_a_groove_table_that_cannot_fit_is_refused():
 
 
 def test_the_gap_workflow_compares_the_models(manifest, mu):
-    """The shipped paper E traces were generated with the axisymmetric paper_e model: that
-    model must leave the smaller gap on them."""
+    """The shipped paper E traces were made by the sector model (with the rig's sensors,
+    datasets/README.md): the sector model must leave the smaller gap on them."""
     import wcdata
     from workflows.gap import Model, gap_of, prepare
 
@@ -191,4 +213,4 @@ def test_the_gap_workflow_compares_the_models(manifest, mu):
     cfg = preset("paper_e")
     gaps = {name: gap_of(Model(cfg, dict(cfg.effects), mu, model=name), traces)[0]
             for name in ("axisym", "sector3d")}
-    assert 0 < gaps["axisym"] < gaps["sector3d"]
+    assert 0 < gaps["sector3d"] < gaps["axisym"]

@@ -83,9 +83,14 @@ def _case(preset, key):
 
 @pytest.mark.parametrize("preset,key", [_case(p, k) for p in ("rig", "paper_a")
                                         for k in thesis.CHECKS])
-def test_case1_with_table_a2_friction_meets_paper_a(check, preset, key):
+def test_case1_with_table_a2_friction_meets_paper_a(check, preset, key, ledger):
     row = check[(check.preset == preset) & (check.id == key)].iloc[0]
     label = "" if row.independent else " (not independent: the preset was chosen for Case 1)"
+    interval = " to ".join(f"{x:g}" for x in (row.low, row.high) if abs(x) != math.inf)
+    side = {">": "above ", "<": "below "}.get(row.relation, "")
+    verdict = "within" if row.low <= row.ours <= row.high else "**misses** (strict xfail)"
+    ledger(f"thesis_{key}_{preset}", f"{row.statistic} {row.ours:.1f} {row.unit}; limit "
+           f"{side}{interval}: {verdict}", ours=row.ours)
     assert row.low <= row.ours <= row.high, (
         f"{preset} {key}: thesis '{row.words}' -> [{row.low:g}, {row.high:g}] {row.unit}, "
         f"ours {row.ours:.1f}{label}")

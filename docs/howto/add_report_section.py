@@ -19,6 +19,7 @@ from pathlib import Path
 
 from scipy.integrate import trapezoid
 
+import wcdata
 from wcdata.store import Store
 from workflows import report
 from workflows.demo import DATASETS, load_manifest
@@ -30,6 +31,7 @@ def trace_energy(ctx):
     """The heat each rig trace dissipated: the integral of torque x slip speed."""
     rows = []
     for ds in ctx.db.open_all(kind="rig_trace", material=ctx.material, fluid=ctx.fluid):
+        ds = wcdata.valid_samples(ds)   # leave out the rig's dropouts
         power = ds["torque"].values * ds["slip_speed"].values
         rows.append((ds.attrs["store_id"], float(trapezoid(power, ds["time"].values))))
     ctx.markdown("\n".join(f"* {name}: {energy / 1e3:.2f} kJ" for name, energy in rows))

@@ -1,0 +1,199 @@
+"""The validation ledger: every quantitative claim, its evidence, the figure measured, the test.
+
+The figures are not typed: the tests that check a claim record what they measured (the
+``ledger`` fixture of ``tests/conftest.py``) and ``pytest --ledger docs/ledger_figures.json``
+writes them. Run from the repository root::
+
+    python docs/ledger.py --run     # run the ledger's tests, then write the README's table
+    python docs/ledger.py           # write the README's table from docs/ledger_figures.json
+
+The documentation renders the same table (``docs/generate.py``); a test checks that the README's
+table is this script's rendering of the committed figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+FIGURES = HERE / "ledger_figures.json"
+README = ROOT / "README.md"
+START, END = "<!-- ledger:start -->", "<!-- ledger:end -->"
+
+# What a claim rests on, strongest first. "own generator" data are consistency checks: the
+# model under test, or a richer model of ours, made them.
+EVIDENCE = {
+    "analytic": "an analytic solution, a limit or a discrete conservation law",
+    "peer": "a peer library computing the same thing",
+    "thesis": "a number of Marklund (2008) our choices had no hand in",
+    "thesis, not independent": "a number of Marklund (2008) a preset was chosen to reproduce",
+    "richer world": "data of our generator made by a richer model than the one under test "
+                    "(the sector model with rig features; consistency, not validation)",
+    "own generator": "data of our generator made by the model under test (consistency)",
+}
+
+# (claim id, the claim as the docs make it, evidence)
+CLAIMS = [
+    ("thesis_a_case1_torque_10kN_rig", "Case 1, 10.3 kN, Table A.2 friction, `rig`: mean "
+     "torque 'about 45 Nm' (paper A)", "thesis"),
+    ("thesis_a_case1_torque_25kN_rig", "Case 1, 25.3 kN, Table A.2 friction, `rig`: torque "
+     "'over 110 Nm'", "thesis"),
+    ("thesis_a_case1_torque_10kN_paper_a", "the same at 10.3 kN with `paper_a`", "thesis"),
+    ("thesis_a_case1_torque_25kN_paper_a", "the same at 25.3 kN with `paper_a`", "thesis"),
+    ("thesis_a_case1_tmax_10kN_rig", "Case 1, 10.3 kN, `rig`: 'about 90 degC in the warmest "
+     "parts' (the interface, not the thermocouple)", "thesis, not independent"),
+    ("thesis_a_case1_temperature_25kN_rig", "Case 1, 25.3 kN, `rig`: the thermocouple "
+     "'almost 110 degC'", "thesis, not independent"),
+    ("thesis_a_case1_tmax_10kN_paper_a", "Case 1, 10.3 kN, `paper_a`: warmest parts about "
+     "90 degC", "thesis"),
+    ("thesis_a_case1_temperature_25kN_paper_a", "Case 1, 25.3 kN, `paper_a`: almost 110 degC",
+     "thesis"),
+    ("paper_a_uncooled_160", "`paper_a`, Case 2, 5.7 MPa, no cooling flow: 'over 160 degC'",
+     "thesis"),
+    ("paper_a_uncooled_torque", "same: torque 'about 10 % lower' than the measured", "thesis"),
+    ("paper_e_hydrodynamic_share", "paper E: hydrodynamic torque 'less than 3 %' of the total, "
+     "less at the higher load", "thesis"),
+    ("paper_e_core_35", "paper E, 20 kN, 4 s: core 'around 35 degC'", "thesis"),
+    ("paper_e_contact_41", "paper E, 20 kN, 4 s: contact 'above 41 degC'", "thesis"),
+    ("energy_bdf2", "energy: generated = stored + oil + boundary, BDF2's discrete balance",
+     "analytic"),
+    ("energy_raw", "energy: the raw balance's residual at the default step (Case 1)",
+     "analytic"),
+    ("time_order", "BDF2 converges at second order in the time step (Case 2)", "analytic"),
+    ("slab_fourier", "conduction in a slab under a constant flux = the Fourier series",
+     "analytic"),
+    ("radial_conduction", "steady radial conduction = the logarithmic profile", "analytic"),
+    ("sector_is_axisym", "the sector model without grooves = the axisymmetric model",
+     "analytic"),
+    ("contact_hertz", "contact: Hertz radius by DC-FFT", "analytic"),
+    ("contact_westergaard", "contact: Westergaard's wavy surface, partial contact", "analytic"),
+    ("contact_peer", "contact area = ContactMechanics'", "peer"),
+    ("flow_factors_smooth", "flow factors of a smooth gap = h^3 I", "analytic"),
+    ("wedge_slider", "Reynolds: a wide wedge converges to the slider solution", "analytic"),
+    ("friction_rmse", "Eq. 7.1 fit: rmse = the generator's noise within 3 %", "own generator"),
+    ("friction_recovery", "Eq. 7.1 fit: every coefficient within 3 standard errors",
+     "own generator"),
+    ("permeability_recovery", "Darcy K recovered from the balance logs", "own generator"),
+    ("gap_hidden", "gap workflow: a hidden library effect is named and closed to the noise",
+     "own generator"),
+    ("demo_validation", "`rig` (axisymmetric) against the shipped Case 1, 10.3 kN trace",
+     "richer world"),
+    ("demo_sector", "the sector model against the shipped paper E 20 kN trace",
+     "richer world"),
+    ("demo_gap", "gap workflow (`paper_a`) on the six shipped bronze_normal/lsc_fluid traces",
+     "richer world"),
+]
+
+# The constants that were chosen, and what for (the ledger says so beside the claims).
+CHOSEN = [
+    ("`rig` preset", "Table A.1 materials at full disc thickness, paper E's alpha_z = 2500 and "
+     "alpha_r = 2000 W/m2K, the sump, the A.12 flow at its defaults", "so that one pair of "
+     "discs reproduces paper A's Case 1 temperatures: the `rig` temperatures are not "
+     "independent of Case 1"),
+    ("A.12 defaults", "a = 0.05, b = 0.3, c = 5e-4, d = 1, e = 0 (7-28 % of Q_tot)",
+     "an interface share of the pumped oil the rig can have; not fitted to a trace"),
+    ("`lsc_fluid` truth (generator)", "Eq. 7.1 coefficients in datasets/README.md",
+     "mu = 0.091 at 0.25 m/s and 70 degC (Table A.2) and 45 N m at 10.3 kN: a torque with "
+     "this friction is not a check of paper A; the Table A.2 rows above are"),
+    ("rig-world sensors (generator)", "junction 1.0 x 0.2 mm, contact tau 0.27 s, 1.5 % "
+     "ripple, drift 0.01 N m/s, 16-bit ADCs, 3 dropouts", "stated rig hardware, none fitted "
+     "to a result (datasets/README.md)"),
+    ("start temperatures", "Case 1 at 10.3 kN from 77 degC (paper A); the others 75-85 degC",
+     "paper A gives 77 degC and '75 to 110 degC' for the rest"),
+]
+
+
+def _row(claim: str, text: str, evidence: str, figure: dict | None) -> str:
+    if figure is None:
+        return f"| {text} | {evidence} | (not measured: run `python docs/ledger.py --run`) | |"
+    test = figure["test"].replace("::", " :: ")
+    return f"| {text} | {evidence} | {figure['text']} | `{test}` |"
+
+
+def render(figures: dict) -> str:
+    """The ledger as Markdown: the claims table, the evidence classes, the chosen constants.
+
+    Parameters
+    ----------
+    figures : dict
+        Claim id -> ``{"text", "test", "numbers"}``, as the tests recorded them.
+
+    Returns
+    -------
+    str
+    """
+    lines = ["| claim | evidence | measured | test |", "|---|---|---|---|"]
+    lines += [_row(c, text, ev, figures.get(c)) for c, text, ev in CLAIMS]
+    lines += ["", "Evidence: " + "; ".join(f"*{k}*: {v}" for k, v in EVIDENCE.items()) + ".",
+              "", "Constants that were chosen:", "", "| what | value | chosen for |",
+              "|---|---|---|"]
+    lines += [f"| {a} | {b} | {c} |" for a, b, c in CHOSEN]
+    return "\n".join(lines) + "\n"
+
+
+def readme_section(readme: str) -> str:
+    """The README's ledger section, between its markers.
+
+    Parameters
+    ----------
+    readme : str
+        The README's text.
+
+    Returns
+    -------
+    str
+    """
+    return readme.split(START, 1)[1].split(END, 1)[0].strip("\n") + "\n"
+
+
+def tests_of_claims() -> list[str]:
+    """The test files that record the ledger's figures (``ledger(...)`` calls).
+
+    Returns
+    -------
+    list of str
+    """
+    return sorted(str(p.relative_to(ROOT)) for p in (ROOT / "tests").glob("test_*.py")
+                  if "ledger(" in p.read_text())
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the ledger's tests (``--run``) and write the README's table.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments.
+
+    Returns
+    -------
+    int
+        0, or pytest's exit code when the tests fail.
+    """
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--run", action="store_true", help="run the ledger's tests first")
+    args = parser.parse_args(argv)
+    if args.run:
+        code = subprocess.call([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                                "--ledger", str(FIGURES), *tests_of_claims()], cwd=ROOT)
+        if code not in (0, 1):   # 1: a failing test; its figure is still recorded
+            return code
+    figures = json.loads(FIGURES.read_text())
+    missing = [c for c, _, _ in CLAIMS if c not in figures]
+    text = README.read_text()
+    new = text.replace(readme_section(text), render(figures))
+    tmp = README.with_suffix(".tmp")
+    tmp.write_text(new)
+    tmp.replace(README)
+    print(f"ledger: {len(CLAIMS) - len(missing)} of {len(CLAIMS)} claims measured"
+          + (f"; missing {', '.join(missing)}" if missing else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
