@@ -36,7 +36,14 @@ def test_ingest_reports_noop(cli, data, tmp_path):
     assert code == 0 and "already in the store, unchanged" in out
 
 
-def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest):
+# The effects of the shipped traces' world that paper_a lacks and the library has (datasets/
+# README.md, "Rig traces"): the rig's axial heat path, the junction's contact lag, and the load
+# dependence of the pin-on-disc truth (n = 0.04) that the pooled surface does not carry.
+WORLD_EFFECTS = {"axial_heat_loss", "thermocouple_lag", "load_dependent_friction"}
+THERMOCOUPLE_NOISE = (0.1**2 + 0.1**2 / 12) ** 0.5   # K: Gaussian 0.1 K, 0.1 K steps
+
+
+def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest, ledger):
     code, out, err = cli("demo", "--out", tmp_path / "demo", "--quiet")
     assert code == 0, err
     assert f"ingested {len(manifest)} shipped files" in out
@@ -48,8 +55,26 @@ def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest):
     # the worked example: paper A's model names the axial heat loss first
     report = json.loads((tmp_path / "demo" / "reports" / "gap_bronze_normal_lsc_fluid.json")
                         .read_text())
-    assert report["added"][0] == "axial_heat_loss"
-    assert report["gap_final"] < 0.1 * report["gap_initial"]
+    steps = {st["effect"]: st["parameters"] for st in report["steps"]}
+    ledger("demo_gap", f"adds {', '.join(report['added'])} "
+           f"({', '.join(f'{k} {v:.3g}' for p in steps.values() for k, v in p.items())}); "
+           f"gap {report['gap_initial']:.3f} -> {report['gap_final']:.4f}, noise floor "
+           f"{report['noise_floor']:.4f}", gap_initial=report["gap_initial"],
+           gap_final=report["gap_final"], noise_floor=report["noise_floor"])
+    assert set(report["added"]) == WORLD_EFFECTS
+    assert report["gap_final"] <= 2 * report["noise_floor"] and not report["unexplained"]
+    summary = json.loads((tmp_path / "demo" / "reports" / "demo_summary.json").read_text())
+    v, sec = summary["validation"], summary["sector"]
+    ledger("demo_validation", f"torque rms {v['torque_rms']:.2f} N m, thermocouple rms "
+           f"{v['temperature_rms']:.2f} K", **{k: v[k] for k in ("torque_rms",
+                                                                 "temperature_rms")})
+    ledger("demo_sector", f"thermocouple rms {sec['rms_sector3d']:.2f} K (axisymmetric "
+           f"{sec['rms_axisym']:.2f} K)", rms_sector3d=sec["rms_sector3d"],
+           rms_axisym=sec["rms_axisym"])
+    # the traces hold a model-form gap the axisymmetric model cannot close: beyond the noise
+    assert v["temperature_rms"] > 3 * THERMOCOUPLE_NOISE
+    # they were made by the sector model: it is the closer of the two
+    assert sec["rms_sector3d"] < sec["rms_axisym"]
     assert (tmp_path / "demo" / "figures" / "gap.png").exists()
     # it ends with a report per shipped pair and the index
     reports = tmp_path / "demo" / "reports"

@@ -130,3 +130,27 @@ def test_compression_lining_deflects_less_than_the_machine_precision(manifest):
     lining = generate.lining_strain(p_max, "bronze_normal") * c["lining_thickness"]
     assert lining < 1e-6 < c["displacement_noise"] * 2
     assert ds.sizes["sample"] == ds.sizes["sample_empty"] == 2 * c["samples_per_branch"] + 1
+
+
+def test_shipped_files_match_their_manifest_sha256(manifest):
+    """The rig traces are frozen data: a model change must never change them (datasets/
+    README.md, "Rig traces"); every other file is pinned the same way."""
+    for entry in manifest:
+        digest = hashlib.sha256((DATASETS / entry["path"]).read_bytes()).hexdigest()
+        assert digest == entry["sha256"], entry["path"]
+    rigs = [e for e in manifest if e["kind"] == "rig_trace"]
+    assert len(rigs) == 38 and all(e["truth"]["model"] == "sector3d" for e in rigs)
+
+
+def test_rig_traces_carry_dropouts_flagged_invalid(manifest):
+    import wcdata
+
+    entry = next(e for e in manifest if e["kind"] == "rig_trace")
+    ds = wcdata.read("rig_trace", DATASETS / entry["path"])
+    valid = ds["valid"].values
+    assert ds["valid"].attrs["flag_meanings"] == "dropout valid"
+    assert (valid == 0).sum() == entry["truth"]["dropouts"] > 0
+    assert np.isnan(ds["torque"].values[valid == 0]).all()
+    assert np.isfinite(ds["torque"].values[valid == 1]).all()
+    clean = wcdata.valid_samples(ds)
+    assert clean.sizes["time"] == int(valid.sum()) and np.isfinite(clean["temperature"]).all()

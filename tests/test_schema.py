@@ -79,3 +79,29 @@ def test_attribute_choices_and_types(pod):
 def test_kinds_are_the_five_of_the_design():
     assert set(KINDS) == {"pin_on_disc", "permeability", "topography", "rig_trace",
                           "compression"}
+
+
+def _rig_csv(path, rows, valid=True):
+    head = ["thermocouple_radius: 48 mm", "thermocouple_depth: 0.25 mm",
+            "time [s],slip [rad/s],axial force [N],torque [N m],temperature [degC]"
+            + (",valid" if valid else "")]
+    path.write_text("\n".join(head + rows) + "\n")
+    return path
+
+
+def test_a_dropout_is_accepted_only_where_the_valid_flag_says_so(tmp_path):
+    from wcdata.errors import InputError
+
+    good = ["0.0,1,1000,10,40,1", "0.1,1,1000,10,40.1,1", "0.2,,,,,0", "0.3,1,1000,10,40.2,1"]
+    ds = wcdata.read("rig_trace", _rig_csv(tmp_path / "a.csv", good))
+    assert ds["valid"].dtype == "int8" and list(ds["valid"].values) == [1, 1, 0, 1]
+    assert wcdata.valid_samples(ds).sizes["time"] == 3
+    unflagged = [r.rsplit(",", 1)[0] for r in good]
+    with pytest.raises(InputError, match="line 6, column 'slip': empty cell"):
+        wcdata.read("rig_trace", _rig_csv(tmp_path / "b.csv", unflagged, valid=False))
+    flagged_valid = good[:2] + ["0.2,,,,,1"] + good[3:]
+    with pytest.raises(InputError, match="empty cell"):
+        wcdata.read("rig_trace", _rig_csv(tmp_path / "c.csv", flagged_valid))
+    two = good[:2] + ["0.2,1,1000,10,40.1,2"] + good[3:]
+    with pytest.raises(ValidationError, match="'valid' is neither 0 nor 1"):
+        wcdata.read("rig_trace", _rig_csv(tmp_path / "d.csv", two))

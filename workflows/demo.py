@@ -131,7 +131,8 @@ def run_demo(out: Path, *, datasets: Path = DATASETS, quiet: bool = False) -> in
     pair and material (:func:`workflows.demo.calibrate_shipped`), runs a validation simulation
     and the gap workflow (:func:`workflows.demo.close_the_gap_example`), the sector model
     (:func:`workflows.demo.sector_example`) and a small screen
-    (:func:`workflows.demo.screen_example`), and renders the report of every pair.
+    (:func:`workflows.demo.screen_example`), and renders the report of every pair. The
+    validation's and the sector model's figures go to ``out/reports/demo_summary.json``.
 
     Parameters
     ----------
@@ -160,13 +161,14 @@ def run_demo(out: Path, *, datasets: Path = DATASETS, quiet: bool = False) -> in
     print()
     calibrate_shipped(store, out, quiet=quiet)
     print()
-    close_the_gap_example(store, out, quiet=quiet)
+    summary = close_the_gap_example(store, out, quiet=quiet)
     print()
-    sector_example(store, out)
+    summary["sector"] = sector_example(store, out)
     print()
     screen_example(store, out)
     print()
     render_all(store.root, out / "reports")
+    (out / "reports" / "demo_summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     return 0
 
 
@@ -210,7 +212,7 @@ def screen_example(store: Store, out: Path) -> None:
 
 
 def sector_example(store: Store, out: Path, material: str = "bronze_normal",
-                   fluid: str = "lsc_fluid") -> None:
+                   fluid: str = "lsc_fluid") -> dict:
     """Paper E's 20 kN trace on the sector model with the lining's film, beside the
     axisymmetric model: torque split, pads against core after 4 s, and a Fig. E.6-style
     figure.
@@ -228,9 +230,15 @@ def sector_example(store: Store, out: Path, material: str = "bronze_normal",
         The demo's output folder.
     material, fluid : str, optional
         The pair (default: ``bronze_normal`` with ``lsc_fluid``).
+
+    Returns
+    -------
+    dict
+        The printed figures: ``torque`` and ``torque_hydrodynamic`` [N m] at the end,
+        ``pad_temperature_mean``, ``pad_temperature_max`` and ``core_temperature_mean``
+        [degC] after 4 s, and the thermocouple rms [K] of each model (``rms_sector3d``,
+        ``rms_axisym``).
     """
-
-
     friction = _pooled_surface(store, material, fluid)
     flow = store.open(store.records(kind="flow_factors", material=material)[-1].id)
     trace = next(valid_samples(t) for t in store.open_all(kind="rig_trace", material=material,
@@ -258,6 +266,11 @@ def sector_example(store: Store, out: Path, material: str = "bronze_normal",
           f"{float(at4['pad_temperature_max']):.1f}), the core at "
           f"{float(at4['core_temperature_mean']):.1f} degC; thermocouple rms against the trace "
           f"{rms['sector3d']:.2f} K (axisymmetric {rms['axisym']:.2f} K); figure {figure}")
+    return {"torque": float(end["torque"]),
+            "torque_hydrodynamic": float(end["torque_hydrodynamic"]),
+            **{k: float(at4[k]) for k in ("pad_temperature_mean", "pad_temperature_max",
+                                          "core_temperature_mean")},
+            **{f"rms_{m}": v for m, v in rms.items()}}
 
 
 def _pooled_surface(store: Store, material: str, fluid: str):
@@ -267,7 +280,7 @@ def _pooled_surface(store: Store, material: str, fluid: str):
 
 
 def close_the_gap_example(store: Store, out: Path, *, quiet: bool = False,
-                          material: str = "bronze_normal", fluid: str = "lsc_fluid") -> None:
+                          material: str = "bronze_normal", fluid: str = "lsc_fluid") -> dict:
     """One validation simulation against a rig trace, and the worked example of the gap
     workflow: paper A's model against the single-pair rig traces.
 
@@ -287,9 +300,12 @@ def close_the_gap_example(store: Store, out: Path, *, quiet: bool = False,
         No per-candidate lines of the gap workflow.
     material, fluid : str, optional
         The pair (default: ``bronze_normal`` with ``lsc_fluid``).
+
+    Returns
+    -------
+    dict
+        ``{"validation": {"trace", "torque_rms" [N m], "temperature_rms" [K]}}``.
     """
-
-
     friction = _pooled_surface(store, material, fluid)
     traces = [valid_samples(ds) for ds in store.open_all(kind="rig_trace", material=material,
                                                          fluid=fluid)
@@ -304,9 +320,11 @@ def close_the_gap_example(store: Store, out: Path, *, quiet: bool = False,
     dT = np.interp(trace["time"].values, ds["time"].values, ds["temperature"].values) - \
         trace["temperature"].values
     figure = plot_result(ds, out / "figures" / "validation_case1_10.3kN.png", trace)
+    validation = {"trace": trace.attrs["store_id"], "torque_rms": float(np.sqrt(np.mean(dM**2))),
+                  "temperature_rms": float(np.sqrt(np.mean(dT**2)))}
     print(f"validation, rig preset vs {trace.attrs['store_id']} (Case 1, 10.3 kN): torque rms "
-          f"{np.sqrt(np.mean(dM**2)):.2f} N m, thermocouple rms {np.sqrt(np.mean(dT**2)):.2f} K;"
-          f" figure {figure}")
+          f"{validation['torque_rms']:.2f} N m, thermocouple rms "
+          f"{validation['temperature_rms']:.2f} K; figure {figure}")
     print(f"\nclosing the gap: paper A's model (paper_a) against the {len(traces)} single-pair "
           f"rig traces of {material}/{fluid}")
     report = close_the_gap(preset("paper_a"), traces, Friction(friction),
@@ -327,6 +345,7 @@ def close_the_gap_example(store: Store, out: Path, *, quiet: bool = False,
     print(f"  pin-on-disc sweeps at {len(pod)} pressures: added "
           f"{', '.join(fr['added']) or 'nothing'} (rms {fr['gap_initial']:.2e} -> "
           f"{fr['gap_final']:.2e}, noise {fr['noise_floor']:.2e})")
+    return {"validation": validation}
 
 
 def calibrate_shipped(store: Store, out: Path, *, quiet: bool = False) -> None:
