@@ -79,8 +79,33 @@ def true_contribution(truth, baseline, traces):
     return float(np.sqrt(np.mean(np.square(g))))
 
 
+# Fixed before the run, from each effect's size on these traces (docs/gap.md): the first five
+# are named first and closed to the noise, the 10 um film and the 0.1 l sump stay undetected.
+NAMED = ("axial_heat_loss", "interface_cooling_flow", "load_dependent_friction",
+         "temperature_dependent_friction", "thermocouple_lag")
+NOT_ADDED = ("hydrodynamic_torque", "sump_heating")
+# the hidden parameter each named effect must recover (docs/gap.md: within 5 %)
+RECOVERED = {"axial_heat_loss": ("alpha_z", 2500.0), "interface_cooling_flow": ("e", 0.5),
+             "load_dependent_friction": ("n", 0.15), "thermocouple_lag": ("tau", 1.0)}
+TORQUE_NOISE = generate.RIG["torque_noise"]
+TEMPERATURE_NOISE = np.hypot(generate.RIG["temperature_noise"],
+                             generate.RIG["temperature_resolution"] / np.sqrt(12))
+FOUND: dict[str, str] = {}
+
+
+def generator_floor(traces) -> float:
+    """The gap formula applied to the generator's own noise (not the workflow's estimate)."""
+    g2 = [((TORQUE_NOISE / tr.ptp_torque) ** 2 + (TEMPERATURE_NOISE / tr.ptp_temperature) ** 2)
+          / 2 for tr in prepare(traces)]
+    return float(np.sqrt(np.mean(g2)))
+
+
+def test_every_library_effect_is_in_one_fixed_list():
+    assert sorted(NAMED + NOT_ADDED) == sorted(HIDDEN)
+
+
 @pytest.mark.parametrize("hidden", sorted(HIDDEN))
-def test_a_hidden_effect_is_named_when_it_shows(hidden):
+def test_a_hidden_effect_is_named_and_closed_to_the_noise(hidden, ledger):
     base_effects = {k: v for k, v in RIG.items() if k != hidden}
     truth = {**base_effects, hidden: HIDDEN[hidden]}
     lag = 1.0 if hidden == "thermocouple_lag" else LAG
@@ -90,13 +115,25 @@ def test_a_hidden_effect_is_named_when_it_shows(hidden):
     traces = traces_with({k: v for k, v in truth.items() if k != "thermocouple_lag"}, lag=lag)
     report = close_the_gap(preset("rig"), traces, mu, baseline=base_effects,
                            progress=lambda _: None)
-    contribution = true_contribution(truth, base_effects, traces)
-    floor = report["noise_floor"]
-    if contribution > 3 * floor:
-        assert report["added"] and report["added"][0] == hidden, report["added"]
-        assert report["gap_final"] - floor <= 0.5 * (report["gap_initial"] - floor)
-        assert not report["unexplained"]
-    elif contribution < floor:
+    floor = generator_floor(traces)
+    size = true_contribution(truth, base_effects, traces) / floor
+    steps = {st["effect"]: st["parameters"] for st in report["steps"]}
+    FOUND[hidden] = f"{hidden} {size:.1f}x the floor: " + (
+        f"added first, gap {report['gap_initial']:.3f} -> {report['gap_final']:.4f}"
+        if report["added"][:1] == [hidden] else f"added {report['added'] or 'nothing'}")
+    ledger("gap_hidden", "; ".join(FOUND[k] for k in sorted(FOUND)) +
+           f" (floor from the generator's noise {floor:.4f})")
+    # the workflow's own estimate (first differences of the residual) must not call noise a
+    # gap; it can only be higher: a steep model-form residual leaks into the differences
+    # (21 % high where axial_heat_loss is hidden, 70x the floor; left for the next workflow)
+    assert report["noise_floor"] >= 0.95 * floor
+    if hidden in NAMED:
+        assert report["added"][:1] == [hidden], report["added"]
+        assert report["gap_final"] <= 2 * floor and not report["unexplained"]
+        if hidden in RECOVERED:
+            name, value = RECOVERED[hidden]
+            assert steps[hidden][name] == pytest.approx(value, rel=0.05)
+    else:
         assert hidden not in report["added"]
         assert hidden in report["not_identifiable"] + report["rejected"]
     # the report is the gap workflow's JSON contract
