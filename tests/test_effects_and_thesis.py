@@ -9,6 +9,7 @@ from simulate.duty import RPM, case1, case2
 from simulate.effects import EFFECTS, parse_effects
 from simulate.thermal_axisym import simulate
 from wcdata.errors import InputError
+from workflows import thesis
 
 
 def mu(v, T, p):
@@ -86,8 +87,8 @@ def test_hydrodynamic_torque_adds_the_film_shear():
     r_in, r_out = cfg.r_in, cfg.r_out
     estimate = cfg.net_fraction * eta * 100 * RPM / 1e-5 * 2 * np.pi * (r_out**4 - r_in**4) / 4
     assert extra == pytest.approx(estimate, rel=0.05)
-    assert 0.02 < extra < 0.2  # about 0.06 N m at 100 rpm for a 10 um film (issue 8)
-    assert on["torque"][-1] - off["torque"][-1] == pytest.approx(extra, rel=0.1)
+    # the film's heat (about 0.4 W) hardly moves the boundary torque: the rest is the film's
+    assert on["torque"][-1] - off["torque"][-1] == pytest.approx(extra, rel=0.01)
 
 
 def test_load_dependent_friction():
@@ -99,7 +100,8 @@ def test_load_dependent_friction():
     harder = run(duty=duty, effects={**base, "load_dependent_friction":
                                      {"n": -0.1, "p_ref": 4e6}})
     ratio = (9.58e6 / 4e6) ** -0.1
-    assert softer["torque"][1] == pytest.approx(plain["torque"][1] * ratio, rel=0.01)
+    # at the first step the temperatures differ by one step's heat only
+    assert softer["torque"][1] == pytest.approx(plain["torque"][1] * ratio, rel=1e-3)
     assert harder["torque"][1] > plain["torque"][1]
 
 
@@ -119,19 +121,34 @@ def test_thermocouple_lag_is_a_first_order_filter():
 
 # -- the thesis' numbers ------------------------------------------------------------------
 
+def _within(key, value):
+    low, high = thesis.limits(thesis.quoted(key))
+    return low <= value <= high, (low, high, value)
+
+
 def test_rig_case1_at_10_3_kN():
-    """Fig. A.8: about 45 N m and about 90 degC after 10 s from 77 degC. Tolerances: the
-    figure's torque varies over the run (+-5 N m), its temperature is read to +-3 K."""
+    """Fig. A.8: "about 45 Nm", "about 90 degC in the warmest parts" after 10 s from 77 degC
+    (limits: workflows/thesis.py). Not independent: the shipped lsc_fluid truth was chosen
+    for 45 N m and the rig preset for Case 1's temperatures (datasets/README.md); the
+    independent torque check is Table A.2's friction (tests/test_thesis_numbers.py)."""
     s = run(duty=case1(10300, 77))
-    assert np.mean(s["torque"]) == pytest.approx(45.0, abs=5.0)
-    assert s["temperature"][-1] == pytest.approx(90.0, abs=3.0)
+    ok, why = _within("a_case1_torque_10kN", np.mean(s["torque"]))
+    assert ok, why
+    ok, why = _within("a_case1_tmax_10kN", s["interface_temperature_max"][-1])
+    assert ok, why
 
 
-def test_rig_case1_at_25_3_kN():
-    """Fig. A.12: torque over 110 N m, temperature rising to almost 110 degC (+-5 K)."""
-    s = run(duty=case1(25300, 77))
-    assert s["torque"].max() > 110.0
-    assert s["temperature"][-1] == pytest.approx(110.0, abs=5.0)
+def test_rig_case1_at_25_3_kN_torque():
+    """Fig. A.12: the torque is "over 110 Nm" (lsc_fluid truth: not independent)."""
+    ok, why = _within("a_case1_torque_25kN", run(duty=case1(25300, 77))["torque"].max())
+    assert ok, why
+
+
+@pytest.mark.xfail(strict=True, reason="thesis: the temperature rises to 'almost 110 degC' "
+                                       "(105..110); ours 112.7 degC at the thermocouple")
+def test_rig_case1_at_25_3_kN_temperature():
+    ok, why = _within("a_case1_temperature_25kN", run(duty=case1(25300, 77))["temperature"][-1])
+    assert ok, why
 
 
 @pytest.fixture(scope="module")
@@ -164,29 +181,52 @@ def _case2(friction, start, name, cooling=True):
         return simulate(cfg, case2(15000, start), friction).series
 
 
-def test_paper_a_case2_without_cooling_flow_passes_160_degC(paper_a_friction):
-    """Section A.4: without the cooling flow Case 2 climbs over 160 degC, "a torque about 10 %
-    lower than the measured torque". The thesis states no start temperature: the lowest start
-    in 75..110 degC at which ours passes 160 degC is found by bisection (README table). The
-    measured torque is the rig preset's; the drop comes from paper A's own extrapolation of
-    friction above 90 degC (C4 -2.1e-4 per degC), averaged over the radius: about 5 % here,
-    so the band is 3..15 % (a reading of "about 10 %", not a fit to it)."""
+@pytest.fixture(scope="module")
+def uncooled(paper_a_friction):
+    """Section A.4's case: Case 2 at 5.7 MPa (15 kN) without the cooling flow, from the lowest
+    start in the "about 75 to 110 degC" of normal operation at which ours passes 160 degC (the
+    thesis states no start temperature), beside the rig preset from the same start."""
     def peak(start):
         return _case2(paper_a_friction, start, "paper_a", cooling=False)[
             "interface_temperature_max"].max()
 
     lo, hi = 75.0, 110.0
-    assert peak(hi) > 160
-    for _ in range(10):
+    for _ in range(10):   # bisection: finds the start, asserts nothing
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if peak(mid) > 160 else (mid, hi)
-    hot = _case2(paper_a_friction, hi, "paper_a", cooling=False)
-    measured = _case2(paper_a_friction, hi, "rig")
+    return (hi, _case2(paper_a_friction, hi, "paper_a", cooling=False),
+            _case2(paper_a_friction, hi, "rig"), peak(110.0))
+
+
+def test_paper_a_case2_without_cooling_flow_passes_160_degC(uncooled, ledger):
+    """Section A.4: without the cooling flow Case 2 climbs "over 160 degC": from the top of
+    normal operation (110 degC) ours must pass it."""
+    start, _, _, peak_110 = uncooled
+    ledger("paper_a_uncooled_160", f"interface {peak_110:.1f} degC from 110 degC; passes 160 "
+           f"from a start of {start:.1f} degC", peak=peak_110, start=start)
+    ok, why = _within("a_case2_uncooled_temperature", peak_110)
+    assert ok, why
+
+
+@pytest.mark.xfail(strict=True, reason="thesis: a torque 'about 10 % lower' than the measured "
+                                       "(9..11 %); ours 5.1 % (paper A's C4 slope of -2.1e-4 "
+                                       "per degC, averaged over the radius)")
+def test_paper_a_uncooled_torque_is_about_10_percent_lower(uncooled, ledger):
+    _, hot, measured, _ = uncooled
     k = int(np.argmax(hot["interface_temperature_max"]))
-    drop = 1 - hot["torque"][k] / measured["torque"][k]
-    assert 0.03 < drop < 0.15, (hi, drop)
-    # the rig itself stays in the 75..110 degC of normal operation from 85 degC
-    assert _case2(paper_a_friction, 85.0, "rig")["temperature"].max() < 111
+    drop = 100 * (hot["torque"][k] / measured["torque"][k] - 1)
+    ledger("paper_a_uncooled_torque", f"{drop:.1f} % at the peak", drop=drop)
+    ok, why = _within("a_case2_uncooled_torque", drop)
+    assert ok, why
+
+
+def test_the_rig_stays_in_normal_operation_from_85_degC(paper_a_friction):
+    """Figs. A.8-A.13: "temperatures during the tests between about 75°C to 110°C", i.e.
+    70..115 degC with the ledger's reading of "about" (workflows/thesis.py)."""
+    T = _case2(paper_a_friction, 85.0, "rig")["temperature"]
+    low, high = thesis.limits({"value": 75.0, "relation": "about", "unit": "degC"})[0], \
+        thesis.limits({"value": 110.0, "relation": "about", "unit": "degC"})[1]
+    assert low <= T.min() and T.max() <= high
 
 
 def test_fig_a14_constant_versus_simulated_temperature():
@@ -196,4 +236,8 @@ def test_fig_a14_constant_versus_simulated_temperature():
                    effects=without("rig", "temperature_dependent_friction"))
     simulated = run(duty=case1(25300, 77))
     gap = constant["torque"] - simulated["torque"]
-    assert np.all(gap[1:] >= -1e-9) and gap.max() > 2.0
+    assert np.all(gap[1:] >= -1e-9)
+    # docs/physics.md: "gap up to 2-3 N m mid-run; small at 100 rpm"
+    t = np.linspace(0, 10, gap.size)   # Case 1: 10 s at the preset's uniform step
+    assert 2.0 <= gap.max() <= 3.0 and 3.0 < t[np.argmax(gap)] < 8.0
+    assert gap[-1] < 0.5 * gap.max()
