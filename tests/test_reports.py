@@ -118,6 +118,15 @@ def test_a_failing_cell_fails_the_command_clearly(pair_store, tmp_path, monkeypa
     assert code == 1
     assert "report pod_only/lsc_fluid failed in cell" in err
     assert "RuntimeError: deliberate failure" in err
+    # only the executed notebook is kept, for the post-mortem the message points at
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["report_pod_only_lsc_fluid.ipynb"]
+
+
+@pytest.mark.parametrize("which", (["--material", "a", "--fluid", "b"], ["--all"]))
+def test_a_missing_store_is_bad_input_and_writes_nothing(tmp_path, cli, which):
+    code, _, err = cli("report", "--store", tmp_path / "nowhere", *which, "--out", tmp_path / "o")
+    assert code == 2 and "no store here" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
 
 
 def test_report_in_a_real_headless_browser(pair_store, tmp_path):

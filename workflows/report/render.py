@@ -55,6 +55,8 @@ def render(store: str | Path, material: str, fluid: str, out: str | Path,
 
     Raises
     ------
+    wcdata.catalog.StoreError
+        No store at ``store`` (bad input: nothing is written).
     ReportError
         A cell failed: names the pair, the cell (and its section) and the error.
     """
@@ -62,8 +64,8 @@ def render(store: str | Path, material: str, fluid: str, out: str | Path,
     import papermill
 
     template = template or TEMPLATE
+    Store(store).records()   # bad input (no store) before anything is written
     out = Path(out).resolve()
-    out.mkdir(parents=True, exist_ok=True)
     if not template.is_file():
         raise InputError("report template not found (run from a clone installed with "
                          "'pip install -e .')", file=str(template))
@@ -71,6 +73,7 @@ def render(store: str | Path, material: str, fluid: str, out: str | Path,
     executed = out / f"{stem}.ipynb"
     built = out / f".{stem}.template.ipynb"
     nb = nbformat.read(template, as_version=4)
+    out.mkdir(parents=True, exist_ok=True)
     for s in registered():
         module = s.render.__module__
         if module == "__main__" or module.startswith("<"):
