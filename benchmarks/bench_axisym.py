@@ -1,51 +1,180 @@
-"""Benchmark: the implicit axisymmetric solver against the thesis' explicit scheme.
+"""Benchmark: the axisymmetric model against ``scipy.integrate.solve_ivp(method="BDF")`` with a
+sparse Jacobian on the same semi-discretisation, at equal accuracy, in one process.
 
-Run: ``python benchmarks/bench_axisym.py``. Case 2 (30 s) at 25.3 kN, start 77 degC, preset
-paper_a, default grid, with the shipped lsc_fluid friction truth (datasets/generate.py). The
-implicit run at the default step is compared at the thermocouple with the same grid at a 16x
-smaller step, and timed against the explicit first-order scheme at its stability limit, all in
-this process (best of 3 for the fast runs).
+Run: ``python benchmarks/bench_axisym.py`` (or ``benchmarks/run_all.py``). Case 2 (30 s) at
+25.3 kN from 77 degC on preset paper_a (its effects: temperature-dependent friction, the A.12
+interface cooling flow with van Leer faces, the sump), default 20 x 14 grid, the shipped
+lsc_fluid friction truth (datasets/generate.py); a second row with the sump switched off.
+
+The peer's right-hand side is the model's own assembled semi-discretisation (``AxisymModel``
+after ``prepare``: capacities C, conduction and boundary operator K, the interface's split and
+advection operators), C dT/dt = -K T + G_b T_ref + E (Q(T_f) - A(q, T_f)) with the interface
+temperature T_f = W T + Q(T_f) / g solved to 1e-11 K, and the sump's own ODE. Our BDF2 with
+extrapolated nonlinear terms converges to it (second order; first order with the sump, whose
+update is explicit). Errors and tuning: ``ode_compare``. Extra line (not a peer): the thesis'
+explicit scheme at its stability limit, the old benchmark's baseline.
 """
 
 import sys
 from pathlib import Path
 
+import _threads  # noqa: F401  (before numpy: one BLAS thread)
 import numpy as np
+import scipy.sparse as sp
+from ode_compare import compare
+from timing import best_of
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "datasets"))
-from timing import best_of  # noqa: E402
-
+sys.path[:0] = [str(ROOT), str(ROOT / "datasets")]
 import generate  # noqa: E402
+from simulate import core  # noqa: E402
 from simulate.config import preset  # noqa: E402
 from simulate.duty import case2  # noqa: E402
-from simulate.thermal_axisym import simulate  # noqa: E402
+from simulate.effects.interface_cooling_flow import cooling_flow  # noqa: E402
+from simulate.thermal_axisym import AxisymModel, simulate  # noqa: E402
+
+# the effects whose terms the ODE below writes out; any other is refused
+SUPPORTED = {"temperature_dependent_friction", "interface_cooling_flow", "sump_heating",
+             "axial_heat_loss"}
+TARGET = 0.01   # K at the thermocouple
 
 
 def mu(v, T, p):
     return generate.friction_truth(v, T, p, "lsc_fluid", "bronze_normal")
 
 
-def main():
-    cfg = preset("paper_a")
+class AxisymODE:
+    """The axisymmetric model's semi-discretisation as an ODE in (T, T_sump).
+
+    Parameters
+    ----------
+    cfg : simulate.config.ClutchConfig
+        Clutch, grid and effects (a subset of ``SUPPORTED``).
+    duty : simulate.duty.DutyCycle
+        The duty.
+    friction : callable
+        ``mu(v, T, p)``.
+    """
+
+    def __init__(self, cfg, duty, friction):
+        if set(cfg.effects) - SUPPORTED:
+            raise NotImplementedError(f"effects {set(cfg.effects) - SUPPORTED}")
+        self.m = m = AxisymModel(cfg)
+        self.eff = eff = core.ActiveEffects(
+            core.Context(m.name, cfg, duty, friction, None, m.contact_area), m.hooks)
+        m.prepare(eff)     # the very operators our solver factorises
+        self.duty, self.mu, self.T0 = duty, friction, duty.start_temperature
+        self.n = m.n
+        self.flow = eff.params.get("interface_cooling_flow")
+        self.capacity = eff.reservoir()
+        _, t_amb = eff.axial_faces()
+        bG = m.boundary_G
+        self.fixed = t_amb * (bG[0] + bG[1]) + self.T0 * bG[2]   # W, the sump's rim apart
+        self.g3 = bG[3]
+        self.weights = m.area / m.area.sum()
+        self.inv_c = 1 / m.C
+        self.span = (float(duty.time[0]), float(duty.time[-1]))
+        self.y0 = np.full(self.n + 1, self.T0)
+        # Newton matrix: conduction, boundaries and upwind advection (per unit flow) exactly;
+        # the friction's and the limiter's derivatives are left out (they change the iteration
+        # count, not the solution)
+        self.J_cond = (sp.diags(-self.inv_c) @ m.K_total).tocsr()
+        self.J_adv = (sp.diags(-self.inv_c) @ m.M_adv).tocsr()
+        self.col = sp.csr_matrix((self.g3 * self.inv_c)[:, None])
+        cap = self.capacity or np.inf
+        self.row = sp.csr_matrix(self.g3[None, :] / cap)
+        self.corner = -self.g3.sum() / cap
+
+    def interface(self, t, T):
+        """Slip [rad/s], interface temperature T_f [degC] and heat Q [W] of each ring, and the
+        cooling flow [m3/s] at time ``t``."""
+        m = self.m
+        slip, force = (float(x) for x in self.duty.at(t))
+        p = force / m.contact_area
+        v = m.radius * slip
+        base = m._film(T)
+        Tf = base
+        for _ in range(50):   # T_f = W T + Q(T_f) / g: a contraction (Q / g is a few K)
+            Q = self.mu(v, self.eff.friction_temperature(Tf), p) * p * v * m.area
+            new = base + Q / m.op.g_sum
+            done = np.max(np.abs(new - Tf)) < 1e-11
+            Tf = new
+            if done:
+                break
+        q = cooling_flow(self.flow, slip, float(self.weights @ Tf)) if self.flow else 0.0
+        return slip, Tf, Q, q
+
+    def rhs(self, t, y):
+        """dy/dt of (T, T_sump) [K/s]."""
+        m, T, Ts = self.m, y[:-1], y[-1]
+        _, Tf, Q, q = self.interface(t, T)
+        c = m._faces(Tf, Ts)
+        adv = m._upwind(Tf + c)
+        adv[0] -= self.T0                       # the oil enters at the start temperature
+        dT = (-(m.K_total @ T) + self.fixed + self.g3 * Ts
+              + m._spread(Q - m.rho_c_oil * q * adv)) * self.inv_c
+        dTs = 0.0
+        if self.capacity is not None:
+            oil = m.rho_c_oil * q * (Tf[-1] + c[-1] - self.T0)
+            dTs = (oil + self.g3 @ T - self.g3.sum() * Ts) / self.capacity
+        return np.r_[dT, dTs]
+
+    def jac(self, t, y):
+        """The sparse Newton matrix at (t, y)."""
+        q = self.interface(t, y[:-1])[3]
+        return sp.bmat([[self.J_cond + q * self.J_adv, self.col],
+                        [self.row, sp.csr_matrix([[self.corner]])]], format="csc")
+
+    def thermocouple(self, t, Y):
+        """Thermocouple temperature [degC] at each time of ``t`` (columns of ``Y``)."""
+        return np.array([self.m.node(Y[:-1, k], self.interface(tk, Y[:-1, k])[1])
+                         for k, tk in enumerate(t)])
+
+
+def case(cfg, label, repeats=3):
+    """One equal-accuracy row for ``cfg`` on Case 2 at 25.3 kN from 77 degC."""
     duty = case2(25300, 77)
-    t_imp, imp = best_of(lambda: simulate(cfg, duty, mu))
-    fine = simulate(cfg, duty, mu, dt=cfg.dt / 16)
-    t_exp, exp = best_of(lambda: simulate(cfg, duty, mu, scheme="explicit"), 1)
-    ref_t = fine.time
-    dev_fine = np.max(np.abs(np.interp(ref_t, imp.time, imp.series["temperature"])
-                             - fine.series["temperature"]))
-    dev_exp = np.max(np.abs(np.interp(ref_t, exp.time, exp.series["temperature"])
-                            - fine.series["temperature"]))
-    nz, nr = imp.grid.shape
-    print(f"Case 2, 25.3 kN, paper_a, grid {nr} x {nz} (r x z) = {nr * nz} cells")
-    print(f"  implicit BDF2 : {imp.steps:6d} steps of {imp.dt:.4g} s, {t_imp * 1e3:7.1f} ms wall, "
-          f"max |dT_tc| vs 16x smaller step = {dev_fine:.4f} K")
-    print(f"  explicit      : {exp.steps:6d} steps of {exp.dt:.3g} s (stability limit), "
-          f"{t_exp * 1e3:7.1f} ms wall, max |dT_tc| vs the same reference = {dev_exp:.4f} K")
-    print(f"  speed-up explicit / implicit = {t_exp / t_imp:.0f}x; final thermocouple "
-          f"{imp.series['temperature'][-1]:.2f} degC")
+    row = compare(lambda dt: simulate(cfg, duty, mu, dt=dt), lambda: AxisymODE(cfg, duty, mu),
+                  (float(duty.time[0]), float(duty.time[-1])), TARGET, repeats)
+    g = AxisymModel(cfg).grid
+    return {"name": f"axisymmetric, {label}", **row,
+            "case": f"Case 2, 25.3 kN, 77 degC, {g.r.size} x {g.z.size} cells (r x z)"}
+
+
+def run(repeats=3, explicit=True):
+    """The benchmark's rows: paper_a as shipped, and without the sump.
+
+    Parameters
+    ----------
+    repeats : int
+        Timed calls of each solver.
+    explicit : bool
+        Also time the explicit scheme once (the extra line).
+
+    Returns
+    -------
+    dict
+        ``rows`` and ``extra``.
+    """
+    cfg = preset("paper_a")
+    no_sump = cfg.with_effects({k: v for k, v in cfg.effects.items() if k != "sump_heating"})
+    rows = [case(cfg, "paper_a", repeats), case(no_sump, "paper_a without the sump", repeats)]
+    extra = {}
+    if explicit:
+        duty = case2(25300, 77)
+        t_exp, res = best_of(lambda: simulate(cfg, duty, mu, scheme="explicit"), 1)
+        extra["explicit_scheme"] = {
+            "label": "strawman, not a peer: the thesis' explicit scheme at its stability limit",
+            "time_s": t_exp, "steps": res.steps, "ratio_to_ours": t_exp / rows[0]["ours_s"]}
+    return {"peer_short": "solve_ivp BDF, sparse Jacobian",
+            "title": "Axisymmetric model (paper A)",
+            "peer": "scipy.integrate.solve_ivp(method='BDF'), sparse Newton matrix from the "
+                    "model's own operators",
+            "criterion": f"max |T_tc - T_ref| at every 0.5 s <= {TARGET} K; T_ref: Radau at "
+                         "rtol = atol = 1e-10 on the same ODE",
+            "rows": rows, "extra": extra}
 
 
 if __name__ == "__main__":
-    main()
+    from run_all import print_result
+    print_result("axisym", run())

@@ -1,25 +1,31 @@
-"""Benchmark: rough contact on 512 x 512 against ContactMechanics, same surface and tolerance.
+"""Benchmark: rough contact on 512 x 512 against ContactMechanics, same surface and tolerance,
+in one process.
 
-Run: ``python benchmarks/bench_contact.py``. A self-affine surface (Hurst 0.8, 5 um rms,
-1 mm square), E* of a 5 GPa lining with Poisson 0.3, 4 MPa nominal; elastic and with a 200 MPa
-plasticity pressure. Both solvers stop at the same relative pressure change / penetration scale
-(1e-8); the contact areas are compared and the wall times taken in this process (best of 3).
+Run: ``python benchmarks/bench_contact.py`` (or ``benchmarks/run_all.py``). A self-affine
+surface (Hurst 0.8, 5 um rms, 1 mm square, periodic), E* of a 5 GPa lining with Poisson 0.3,
+4 MPa nominal; elastic and with a 200 MPa plasticity pressure. Ours: ``simulate.contact.solve``
+(Polonsky-Keer conjugate gradients, exact periodic kernel). Peer: ContactMechanics'
+``constrained_conjugate_gradients`` on a ``PeriodicFFTElasticHalfSpace``. Both stop at 1e-8 (our
+relative pressure change; its penetration tolerance 1e-8 x rms). Accuracy: the contact areas
+and the pressure fields of the two (relative L1 difference), best of 3 each.
 """
 
 import sys
 from pathlib import Path
 
+import _threads  # noqa: F401  (before numpy: one BLAS thread)
 import numpy as np
+from timing import best_of
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from timing import best_of  # noqa: E402
-
 from simulate.contact import solve  # noqa: E402
 
 N, SIZE, RMS, E_STAR, P = 512, 1e-3, 5e-6, 5e9 / (1 - 0.3**2), 4e6
+TOL = 1e-8
 
 
 def surface(seed=1):
+    """Periodic self-affine heights [m] (Hurst 0.8, rolled off above a quarter of Nyquist)."""
     rng = np.random.default_rng(seed)
     k = np.fft.fftfreq(N, SIZE / N)
     q = np.hypot(*np.meshgrid(k, k))
@@ -31,31 +37,57 @@ def surface(seed=1):
     return z * RMS / z.std()
 
 
-def main():
+def peer(z, hardness):
+    """ContactMechanics' solution: (pressure field [Pa] on our grid, contact-area fraction)."""
     from ContactMechanics import PeriodicFFTElasticHalfSpace
     from ContactMechanics.Optimization import constrained_conjugate_gradients
     from SurfaceTopography import Topography
 
+    dx = SIZE / N
+    sub = PeriodicFFTElasticHalfSpace((N, N), E_STAR, physical_sizes=(SIZE, SIZE))
+    res = constrained_conjugate_gradients(
+        sub, Topography(z.T.copy(), (SIZE, SIZE)), external_force=P * SIZE**2,
+        hardness=None if hardness is None else hardness * dx**2, pentol=TOL * RMS)
+    return res.jac.T / dx**2, float((res.jac > 0).mean())
+
+
+def run(repeats=3):
+    """One row per material law.
+
+    Parameters
+    ----------
+    repeats : int
+        Timed calls of each solver.
+
+    Returns
+    -------
+    dict
+        ``rows``.
+    """
     z = surface()
     dx = SIZE / N
+    rows = []
     for hardness in (None, 2e8):
         t_ours, ours = best_of(lambda h=hardness: solve(z, dx, dx, P, E_STAR, hardness=h,
-                                                      tol=1e-8))
-
-        def peer(h=hardness):
-            sub = PeriodicFFTElasticHalfSpace((N, N), E_STAR, physical_sizes=(SIZE, SIZE))
-            return constrained_conjugate_gradients(
-                sub, Topography(z.T.copy(), (SIZE, SIZE)), external_force=P * SIZE**2,
-                hardness=None if h is None else h * dx**2, pentol=1e-8 * RMS)
-
-        t_cm, res = best_of(peer)
-        a_cm = float((res.jac > 0).mean())
-        label = "elastic" if hardness is None else f"plastic (p_p {hardness / 1e6:.0f} MPa)"
-        print(f"{label:24s} ours {t_ours:6.2f} s, area {ours.contact_area_fraction:.5f}, "
-              f"{ours.iterations} iterations | ContactMechanics {t_cm:6.2f} s, area {a_cm:.5f} | "
-              f"area difference {100 * (ours.contact_area_fraction / a_cm - 1):+.2f} %, "
-              f"time ratio ContactMechanics / ours = {t_cm / t_ours:.1f}")
+                                                        tol=TOL), repeats)
+        t_cm, (p_cm, a_cm) = best_of(lambda h=hardness: peer(z, h), repeats)
+        a_ours = ours.contact_area_fraction
+        l1 = float(np.abs(ours.pressure - p_cm).sum() / np.abs(p_cm).sum())
+        law = "elastic" if hardness is None else f"plastic (p_p {hardness / 1e6:.0f} MPa)"
+        rows.append({"name": f"contact 512 x 512, {law}", "ours_s": t_ours, "peer_s": t_cm,
+                     "ratio": t_cm / t_ours, "ours_area": a_ours, "peer_area": a_cm,
+                     "pressure_l1": l1,
+                     "accuracy": f"areas {a_ours:.4f} / {a_cm:.4f}, pressures differ "
+                                 f"{l1:.1e} (L1)",
+                     "ours_setting": f"tol {TOL:g}, {ours.iterations} iterations",
+                     "peer_setting": f"pentol {TOL:g} x rms"})
+    return {"peer_short": "ContactMechanics",
+            "title": "Rough contact (paper E, E.27-E.30)",
+            "peer": "ContactMechanics constrained_conjugate_gradients",
+            "criterion": f"both stopped at {TOL:g}; contact areas and pressure fields compared",
+            "rows": rows, "extra": {}}
 
 
 if __name__ == "__main__":
-    main()
+    from run_all import print_result
+    print_result("contact", run())

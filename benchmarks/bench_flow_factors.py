@@ -1,63 +1,132 @@
-"""Benchmark: a flow-factor table of 30 separations on the shipped 256 x 256 lining patch.
+"""Benchmark: the flow-factor cell problems (E.34) on the shipped 256 x 256 lining patch,
+ours against scipy's default sparse LU, both factorising once per gap, in one process.
 
-Run: ``python benchmarks/bench_flow_factors.py``. The bronze_normal topography (Wyko OPD, 4 um
-pixels), plane-levelled, E* of paper E's 5.0 GPa lining with Poisson 0.3, elastic: 22 contact
-solutions (1e-5..0.02 E*) and 8 full-film separations, three cell problems each (target: under
-60 s). Baseline in the same process: the cell problems of the 8 full-film gaps solved one right-
-hand side at a time with scipy's default sparse solver (``spsolve``, COLAMD ordering, no reuse of
-the factorisation), against ours (one symmetric-mode LU per gap, reused for all three).
+Run: ``python benchmarks/bench_flow_factors.py`` (or ``benchmarks/run_all.py``). The
+bronze_normal topography (Wyko OPD, 4 um pixels), plane-levelled, E* of paper E's 5.0 GPa
+lining with Poisson 0.3. Eight gap fields of the table's range: the elastic contact gaps at
+four of its 22 nominal pressures (1e-5 and 0.02 E* and two between) and four of its eight
+full-film separations; three cell problems (chi_1, chi_2, psi) each.
+
+Both sides run ``simulate.flow_factors.cell_factors`` unchanged but for the factorisation:
+ours is SuperLU with the minimum-degree ordering of A^T + A in symmetric mode (the operator
+is symmetric), the peer ``scipy.sparse.linalg.splu`` at its defaults (COLAMD, partial pivoting,
+what ``factorized`` and ``spsolve`` use without UMFPACK); each factorises once per gap and
+solves the three right-hand sides with it. Equal accuracy: direct solves, so the factors (A, C,
+D, e) of both agree to rounding; the largest relative difference is reported. Extra line: the
+whole 30-separation table (22 contact solutions and 8 film gaps), ours only.
 """
 
+import functools
 import sys
 from pathlib import Path
+from unittest import mock
 
+import _threads  # noqa: F401  (before numpy: one BLAS thread)
 import numpy as np
 import scipy.sparse.linalg as spla
+from timing import best_of
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-from timing import best_of  # noqa: E402
-
 import wcdata  # noqa: E402
 from calibration.roughness import level_plane  # noqa: E402
+from simulate import contact  # noqa: E402
 from simulate import flow_factors as ffm  # noqa: E402
-from simulate.contact import PAPER_E_CONTACT_MODULUS, fill_missing  # noqa: E402
+from simulate.contact import PAPER_E_CONTACT_MODULUS  # noqa: E402
+
+PRESSURE_INDEX = (0, 7, 14, 21)   # of the table's 22 log-spaced nominal pressures
+FILM_INDEX = (0, 3, 5, 7)         # of its 8 full-film separations
 
 
-def naive_cell_solves(h, dx):
-    """The baseline: the same matrix and right-hand sides, three separate spsolve calls."""
-    hs = h / h.max()
-    gx, gy, cx = ffm._faces(hs)
-    matrix, pinned = ffm._operator(gx, gy, dx, dx)
-    rhs = [((gx - np.roll(gx, 1, axis=1)) / dx).ravel(),
-           ((gy - np.roll(gy, 1, axis=0)) / dx).ravel(),
-           (-(cx - np.roll(cx, 1, axis=1)) / dx).ravel()]
-    out = []
-    for b in rhs:
-        b[pinned] = 0.0
-        out.append(spla.spsolve(matrix, b))
-    return out
+class _ScipyDefaults:
+    """``scipy.sparse.linalg`` as ``cell_factors`` sees it, with ``splu`` at scipy's defaults
+    (our ordering and symmetric-mode options ignored)."""
+
+    @staticmethod
+    def splu(matrix, **_ours):
+        return spla.splu(matrix)
 
 
-def main():
+def peer_cell_factors(h, dx, dy, h_min):
+    """``cell_factors`` with scipy's default LU in place of ours."""
+    with mock.patch.object(ffm, "spla", _ScipyDefaults):
+        return ffm.cell_factors(h, dx, dy, h_min)
+
+
+@functools.cache
+def patch():
+    """(levelled heights [m], pixel [m]) of the shipped bronze_normal topography."""
     topo = wcdata.read("topography", ROOT / "datasets" / "raw" / "topo_bronze_normal.opd")
     x, y = topo["x"].values, topo["y"].values
-    z = level_plane(topo["height"].values, x, y)
-    dx = float(x[1] - x[0])
-    t_table, table = best_of(lambda: ffm.flow_factor_table(z, dx, dx, PAPER_E_CONTACT_MODULUS),
-                             repeats=2)
-    s = table["separation"].values
-    print(f"table: {s.size} separations ({s[0] * 1e6:.1f}..{s[-1] * 1e6:.1f} um) on "
-          f"{z.shape[0]} x {z.shape[1]} in {t_table:.1f} s (target 60 s); contact area up to "
-          f"{100 * table['contact_area_fraction'].values.max():.1f} %")
-    zf = fill_missing(z)
-    gaps = [float(sep) - (zf - zf.mean()) for sep in s[-8:]]
-    h_min = table.attrs["h_min"]
-    t_ours, _ = best_of(lambda: [ffm.cell_factors(h, dx, dx, h_min) for h in gaps])
-    t_naive, _ = best_of(lambda: [naive_cell_solves(h, dx) for h in gaps], repeats=1)
-    print(f"8 full-film gaps, three cell problems each: ours {t_ours:.2f} s, one spsolve per "
-          f"problem {t_naive:.2f} s: ratio {t_naive / t_ours:.1f}")
+    return level_plane(topo["height"].values, x, y), float(x[1] - x[0])
+
+
+@functools.cache
+def lining_table():
+    """(wall time [s], the ``flow_factor_table`` of the patch), computed once per process."""
+    z, dx = patch()
+    return best_of(lambda: ffm.flow_factor_table(z, dx, dx, PAPER_E_CONTACT_MODULUS), 1)
+
+
+def gaps():
+    """The eight gap fields [m] and h_min [m], as ``flow_factor_table`` makes them."""
+    z, dx = patch()
+    zf = contact.fill_missing(z)
+    zf = zf - zf.mean()
+    E = PAPER_E_CONTACT_MODULUS
+    pressures = np.geomspace(1e-5 * E, 0.02 * E, 22)[list(PRESSURE_INDEX)]
+    film = (zf.max() + zf.std() * np.geomspace(0.02, 3.0, 8))[list(FILM_INDEX)]
+    fields = [contact.solve(zf, dx, dx, float(p), E).gap for p in pressures]
+    fields += [float(s) - zf for s in film]
+    return fields, ffm.slope_resolution(zf, dx, dx), dx
+
+
+def _vector(f):
+    return np.r_[f.A.ravel(), f.C, f.D, f.e]
+
+
+def run(repeats=2, table=True):
+    """The benchmark's row and, as an extra, the whole table's time.
+
+    Parameters
+    ----------
+    repeats : int
+        Timed passes over the eight gaps, each side.
+    table : bool
+        Also time the whole table once (ours).
+
+    Returns
+    -------
+    dict
+        ``rows`` and ``extra``.
+    """
+    fields, h_min, dx = gaps()
+    t_ours, ours = best_of(lambda: [ffm.cell_factors(h, dx, dx, h_min) for h in fields],
+                           repeats)
+    t_peer, peer = best_of(lambda: [peer_cell_factors(h, dx, dx, h_min) for h in fields],
+                           repeats)
+    diff = max(float(np.max(np.abs(_vector(a) - _vector(b))) / np.max(np.abs(_vector(a))))
+               for a, b in zip(ours, peer, strict=True))
+    n = fields[0].size
+    row = {"name": "flow factors, 8 gaps x 3 cell problems", "ours_s": t_ours,
+           "peer_s": t_peer, "ratio": t_peer / t_ours,
+           "ours_setting": "SuperLU, MMD on A^T + A, symmetric mode, one LU per gap",
+           "peer_setting": "SuperLU at scipy's defaults (COLAMD), one LU per gap",
+           "accuracy": f"factors agree to {diff:.1g} (relative)", "max_relative_difference": diff,
+           "case": f"256 x 256 patch ({n} unknowns), 4 contact + 4 film gaps"}
+    extra = {}
+    if table:
+        t_table, ds = lining_table()
+        extra["table_ours"] = {"label": "ours only: the whole table, 22 contact solutions and "
+                                        "8 film gaps", "time_s": t_table,
+                               "separations": int(ds["separation"].size)}
+    return {"peer_short": "scipy splu (defaults), reused",
+            "title": "Flow factors (paper E, E.31-E.35)",
+            "peer": "scipy.sparse.linalg.splu (defaults), factorised once per gap",
+            "criterion": "direct solves of the same cell problems: factors equal to rounding",
+            "rows": [row], "extra": extra}
 
 
 if __name__ == "__main__":
-    main()
+    from run_all import print_result
+    print_result("flow_factors", run())
