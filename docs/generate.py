@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import json
 import re
 from pathlib import Path
 
+import ledger
 import public_api
 from sphinx.util import logging
 
@@ -185,6 +187,15 @@ def equation_page() -> None:
     _write(OUT / "equations.rst", "\n".join(lines) + "\n")
 
 
+def ledger_page() -> None:
+    """The validation ledger (``docs/ledger.py``) from the figures the tests recorded."""
+    figures = json.loads(ledger.FIGURES.read_text()) if ledger.FIGURES.is_file() else {}
+    _write(OUT / "ledger.md", "# Validation ledger\n\nEvery quantitative claim, what it rests "
+           "on, the figure measured and the test that checks it. The figures are recorded by "
+           "the tests themselves (``python docs/ledger.py --run``), not typed.\n\n"
+           + ledger.render(figures))
+
+
 def pages() -> None:
     """Write the generated pages."""
     cli_pages()
@@ -192,6 +203,7 @@ def pages() -> None:
     profile_page()
     api_page()
     equation_page()
+    ledger_page()
 
 
 def check_coverage(app, exception) -> None:
