@@ -5,9 +5,10 @@ Case 1: torque and temperature against a rig trace (Fig. A.8)
 Paper A's axisymmetric model (Eq. A.3 in separator, lining and core, the interface source
 Eq. A.4, the cooling flow A.9-A.12) with the pooled Eq. 7.1 friction of bronze_normal in the LSC
 fluid, run on the shipped Case 1 trace at 10.3 kN (3.9 MPa on the net area): the slip rises from
-1 to 100 rpm in 10 s, starting at 77 degC, as in Fig. A.8. The shipped trace was generated with
-the ``rig`` preset and effects the paper A model lacks, so the gap seen here is by construction
-(the gap workflow example names the missing effect).
+1 to 100 rpm in 10 s, starting at 77 degC, as in Fig. A.8. The shipped trace was made by our
+sector model with the rig's axial heat path, grooves, the lining's film and the rig's sensors
+(datasets/README.md): a consistency check on data our generator made, with a model-form gap
+paper A's model cannot close (the gap workflow example names what it can).
 """
 
 import tempfile
@@ -23,6 +24,7 @@ from simulate.duty import for_trace, from_trace, trace_duty_name
 from simulate.friction_eval import FrictionRangeWarning
 from simulate.plots import result_figure
 from simulate.run import run
+from wcdata import valid_samples
 from wcdata.store import Store
 from workflows.demo import DATASETS, load_manifest
 
@@ -32,10 +34,10 @@ for e in load_manifest():
         store.ingest(e["kind"], DATASETS / e["path"], material=e["material"], fluid=e["fluid"],
                      attrs=e.get("attrs"))
 friction = calibrate_friction(store, "bronze_normal", "lsc_fluid").dataset
-trace = next(t for t in store.open_all(kind="rig_trace", material="bronze_normal",
-                                       fluid="lsc_fluid")
-             if trace_duty_name(t) == "case1" and abs(float(t["axial_force"].mean()) - 10.3e3)
-             < 200)
+trace = next(valid_samples(t) for t in store.open_all(kind="rig_trace", material="bronze_normal",
+                                                     fluid="lsc_fluid")   # dropouts left out
+             if trace_duty_name(t) == "case1"
+             and abs(float(np.nanmean(t["axial_force"])) - 10.3e3) < 200)
 
 # %%
 # Simulate the trace's duty with paper A's preset, read at the trace's thermocouple.

@@ -6,10 +6,12 @@ The gap workflow (``workflows.gap``) compares a model with measured rig traces, 
 nuisances (torque offset, thermocouple bias, time shift), finds where the residuals exceed the
 noise, and tries each effect of the library: an effect is added only if its BIC on an effective
 sample size improves by more than 10 and a hold-out on whole traces confirms it. Here paper A's
-model meets the shipped single-pair rig traces of bronze_normal in the LSC fluid, generated with
-the rig's axial heat loss into pistons and holders that paper A's model does not have (paper E
-added ``axial_heat_loss``). The workflow should name it: a consistency check on data our own
-generator made, with an effect hidden in it.
+model meets the shipped single-pair rig traces of bronze_normal in the LSC fluid. They were made
+by our sector model with the rig's axial heat loss into pistons and holders (paper E's
+``axial_heat_loss``), grooves, the lining's film, a finite thermocouple junction behind a contact
+lag and the rig's other sensor faults (datasets/README.md). The workflow should name what the
+library can describe: a consistency check on data our own generator made, from a richer world
+than the model under test.
 """
 
 import tempfile
