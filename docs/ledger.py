@@ -73,6 +73,7 @@ CLAIMS = [
     ("contact_hertz", "contact: Hertz radius by DC-FFT", "analytic"),
     ("contact_westergaard", "contact: Westergaard's wavy surface, partial contact", "analytic"),
     ("contact_peer", "contact area = ContactMechanics'", "peer"),
+    ("roughness_peer", "areal roughness parameters = surfalize's", "peer"),
     ("flow_factors_smooth", "flow factors of a smooth gap = h^3 I", "analytic"),
     ("wedge_slider", "Reynolds: a wide wedge converges to the slider solution", "analytic"),
     ("friction_rmse", "Eq. 7.1 fit: rmse = the generator's noise within 3 %", "own generator"),

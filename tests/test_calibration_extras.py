@@ -16,7 +16,7 @@ from calibration.shudder import classify, slope_map
 from calibration.starved import starved_summary
 from simulate.friction_eval import Friction, friction_surface
 
-from .conftest import DATASETS
+from .conftest import DATASETS, snapshot
 
 
 def surface(manifest, material, fluid, pressure=4e6):
@@ -166,16 +166,22 @@ def test_calibrate_pooled_and_matrix_cli(pod_store, cli):
     assert "C4 slope above -2.10e-04" in stdout
 
 
-def test_calibrate_cli_bad_input(pod_store, cli):
-    code, _, err = cli("calibrate", "friction", "--store", pod_store.root, "--material",
-                       "bronze_low", "--fluid", "lsc_fluid")
-    assert code == 2 and "no flooded pin-on-disc data for bronze_low/lsc_fluid" in err
-    code, _, err = cli("calibrate", "friction", "--store", pod_store.root, "--material",
-                       "bronze_normal", "--fluid", "lsc_fluid", "--pressure", "5.0 MPa")
-    assert code == 2 and "no flooded pin-on-disc dataset at 5 MPa" in err
-    code, _, err = cli("calibrate", "friction", "--store", pod_store.root, "--material",
-                       "bronze_normal", "--fluid", "lsc_fluid", "--pressure", "high")
-    assert code == 2 and "is not a pressure" in err
+def test_calibrate_cli_bad_input(pod_store, cli, tmp_path):
+    """Refused input writes nothing: the store is byte-identical and no --out file appears."""
+    before = snapshot(pod_store.root)
+    out = tmp_path / "fit.nc"
+    for args, message in (
+            (("--material", "bronze_low", "--fluid", "lsc_fluid"),
+             "no flooded pin-on-disc data for bronze_low/lsc_fluid"),
+            (("--material", "bronze_normal", "--fluid", "lsc_fluid", "--pressure", "5.0 MPa"),
+             "no flooded pin-on-disc dataset at 5 MPa"),
+            (("--material", "bronze_normal", "--fluid", "lsc_fluid", "--pressure", "high"),
+             "is not a pressure")):
+        code, _, err = cli("calibrate", "friction", "--store", pod_store.root, *args,
+                           "--out", out)
+        assert code == 2 and message in err, err
+        assert not out.exists()
+        assert snapshot(pod_store.root) == before
 
 
 def test_fitted_surface_evaluates_like_eq_7_1(manifest):

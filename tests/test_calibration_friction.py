@@ -50,21 +50,38 @@ def pair_fits(request, manifest):
     return material, fluid, datasets, fits
 
 
-def test_rmse_equals_generator_noise_at_each_pressure(pair_fits):
-    _, _, _, fits = pair_fits
-    for fit in fits.values():
-        load = fit.samples.p.mean() * np.pi * generate.PIN_DIAMETER**2 / 4
-        assert fit.rmse == pytest.approx(noise_mu(load), rel=0.10)
+RMSE: dict[str, float] = {}
+Z: dict[str, float] = {}
 
 
-def test_parameters_recover_within_three_standard_errors(pair_fits):
+def test_rmse_equals_generator_noise_at_each_pressure(pair_fits, ledger):
+    """docs/calibration.md: "the single-pressure RMSE equals the generator's noise to within
+    3 %". The rms of n samples of Gaussian noise scatters by 1 / sqrt(2 n) of itself (the
+    resolution's uniform part has a lighter tail, so less): with n = 4816 samples per
+    pressure three of those are 3.06 %, so 3 % is a three-sigma claim."""
     material, fluid, _, fits = pair_fits
     for p, fit in fits.items():
-        joint = {name for pair in fit.jointly_identifiable() for name in pair[:2]}
+        load = fit.samples.p.mean() * np.pi * generate.PIN_DIAMETER**2 / 4
+        RMSE[f"{material}/{fluid}/{p}"] = abs(fit.rmse / noise_mu(load) - 1)
+        ledger("friction_rmse", f"largest deviation {100 * max(RMSE.values()):.2f} % over "
+               f"{len(RMSE)} fits (limit 3 %)")
+        n = fit.samples.v.size
+        assert 3 / np.sqrt(2 * n) > 0.03     # the claim is within three sigma
+        assert fit.rmse == pytest.approx(noise_mu(load), rel=0.03)
+
+
+def test_parameters_recover_within_three_standard_errors(pair_fits, ledger):
+    """docs/calibration.md: "every coefficient is within 3 standard errors of the truth", so
+    none may be set aside as known only in combination."""
+    material, fluid, _, fits = pair_fits
+    for p, fit in fits.items():
+        assert fit.jointly_identifiable() == [], p
         z = (fit.a - truth_at(material, fluid, p)) / fit.stderr
+        Z[f"{material}/{fluid}/{p}"] = float(np.abs(z).max())
+        ledger("friction_recovery", f"largest |z| {max(Z.values()):.2f} over {len(Z)} fits x 9 "
+               "coefficients (limit 3)")
         for name, zk in zip(SURFACE_PARAMS, z, strict=True):
-            if name not in joint:
-                assert abs(zk) < 3, (p, name, zk)
+            assert abs(zk) < 3, (p, name, zk)
 
 
 def test_truth_within_prediction_band_over_valid_range(pair_fits):

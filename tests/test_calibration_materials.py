@@ -22,7 +22,7 @@ from calibration.roughness import (
     roughness_dataset,
 )
 
-from .conftest import DATASETS
+from .conftest import DATASETS, snapshot
 
 
 def shipped(manifest, kind, material=None):
@@ -39,10 +39,14 @@ def test_water_properties_iapws():
     assert eta == pytest.approx(1.0016e-3, rel=1e-3)  # IAPWS 2008
 
 
-def test_permeability_recovers_the_truth(manifest):
+def test_permeability_recovers_the_truth(manifest, ledger):
+    worst = 0.0
     for entry, ds in shipped(manifest, "permeability"):
         r = specimen_permeability(ds)
         k_true = entry["truth"]["K_apparent"]
+        worst = max(worst, abs(r["permeability"] / k_true - 1))
+        ledger("permeability_recovery", f"largest error {100 * worst:.2f} % over 12 logs "
+               "(limits 2 % and 3 standard errors)")
         assert r["permeability"] == pytest.approx(k_true, rel=0.02), entry["path"]
         assert abs(r["permeability"] - k_true) < 3 * r["permeability_stderr"], entry["path"]
         assert r["method"] == "slope over pressure steps"
@@ -110,7 +114,7 @@ def test_zero_pressure_drop_is_an_error(manifest):
 
 # -- roughness ----------------------------------------------------------------------------
 
-def test_areal_parameters_equal_surfalize(manifest):
+def test_areal_parameters_equal_surfalize(manifest, ledger):
     surfalize = pytest.importorskip("surfalize", reason="test oracle: pip install '.[test]'")
     for _, topo in shipped(manifest, "topography"):
         h = topo["height"].values
@@ -119,6 +123,10 @@ def test_areal_parameters_equal_surfalize(manifest):
         ours = areal_parameters(level_plane(h, x, y))
         dx = float(x[1] - x[0]) * 1e6
         ref = surfalize.Surface(h * 1e6, dx, dx).level().height_parameters()
+        worst = max(abs(v / (ref[k] * (1.0 if k in ("Ssk", "Sku") else 1e-6)) - 1)
+                    for k, v in ours.items())
+        ledger("roughness_peer", f"{len(ours)} areal parameters within {worst:.1e} relative "
+               "(limit 1e-6)")
         for key, value in ours.items():
             scale = 1.0 if key in ("Ssk", "Sku") else 1e-6
             assert value == pytest.approx(ref[key] * scale, rel=1e-6), key
@@ -165,6 +173,14 @@ def test_roughness_dataset_of_the_shipped_normal_bronze(manifest):
     assert float(ds["Rsk"]) == pytest.approx(-1.26, abs=0.15)
     assert ds["Sa"].attrs["units"] == "m" and ds["Ssk"].attrs["units"] == "1"
     assert ds["bearing_ratio"].dims == ("height_level",)
+
+
+@pytest.mark.xfail(strict=True, reason="thesis Fig. 6.4: Rt = 308 um; ours 128 um (the generated "
+                   "lognormal pores have a lighter tail than the real ones, datasets/README.md)")
+def test_profile_rt_of_the_shipped_normal_bronze_as_fig_6_4(manifest):
+    """Fig. 6.4's Rt, to the 3 % the Ra above is held to."""
+    (_, topo), = shipped(manifest, "topography", "bronze_normal")
+    assert float(roughness_dataset(topo)["Rt"]) == pytest.approx(308e-6, rel=0.03)
 
 
 @pytest.mark.parametrize("fill", [np.nan, 3e-6])
@@ -246,6 +262,8 @@ def test_calibrate_material_level_cli(tmp_path, manifest, cli):
         assert code == 0, err
         assert text in out
         assert xr.load_dataset(tmp_path / f"{what}.nc").attrs["material"] == "bronze_high"
+    before = snapshot(store)   # a refused calibration writes nothing: not the store, no --out
     code, _, err = cli("calibrate", "modulus", "--store", store, "--material", "bronze_low",
-                       "--fluid", "x")
+                       "--fluid", "x", "--out", tmp_path / "refused.nc")
     assert code == 2 and "no compression data for bronze_low" in err
+    assert snapshot(store) == before and not (tmp_path / "refused.nc").exists()

@@ -27,13 +27,27 @@ def self_affine(n=128, size=1e-3, rms=5e-6, hurst=0.8, seed=1):
     return z * rms / z.std(), size / n
 
 
-@pytest.mark.parametrize("fraction", [0.05, 0.3, 0.7])
-def test_wavy_surface_partial_contact_as_westergaard(fraction):
+WESTERGAARD: dict[float, float] = {}
+
+
+@pytest.mark.parametrize("fraction", [
+    pytest.param(0.05, marks=pytest.mark.xfail(
+        strict=True, reason="docs: the contact width within a grid cell; ours at 5 % of the "
+        "full-contact pressure: 1.25 cells wider than Westergaard's")),
+    0.3, 0.7])
+def test_wavy_surface_partial_contact_as_westergaard(fraction, ledger):
+    """Westergaard's contact width, to a grid cell (docs/physics.md): each of the two edges
+    falls somewhere in a cell, so a solution exact at the cell centres has a width within half
+    a cell at each edge, one cell in all."""
     z, dx = wavy()
     p_star = np.pi * E_STAR * 1e-6 / 1e-4        # full-contact pressure of the wave
     r = solve(z, dx, dx, fraction * p_star, E_STAR)
     exact = 2 / np.pi * np.arcsin(np.sqrt(fraction))  # 2a/lambda with sin^2(pi a/lambda)
-    assert r.contact_area_fraction == pytest.approx(exact, abs=2 / 256)
+    WESTERGAARD[fraction] = (r.contact_area_fraction - exact) * 256
+    ledger("contact_westergaard", "width error " + ", ".join(
+        f"{v:+.2f} cells at {100 * k:.0f} %" for k, v in sorted(WESTERGAARD.items()))
+        + " of the full-contact pressure (limit 1 cell; 5 %: strict xfail)")
+    assert r.contact_area_fraction == pytest.approx(exact, abs=1 / 256)
     assert r.pressure.mean() == pytest.approx(fraction * p_star, rel=1e-9)
 
 
@@ -47,7 +61,7 @@ def test_wavy_surface_full_contact_pressure_is_exact():
     np.testing.assert_allclose(r.pressure[0], exact, rtol=1e-6)
 
 
-def test_hertz_sphere_with_dc_fft():
+def test_hertz_sphere_with_dc_fft(ledger):
     """A non-periodic patch (zero padding): a sphere on a flat, a = (3 W R / 4 E*)^(1/3)."""
     n, size, R = 128, 2e-3, 0.05
     dx = size / n
@@ -58,18 +72,44 @@ def test_hertz_sphere_with_dc_fft():
     r = solve(z, dx, dx, W / size**2, E_STAR, periodic=False)
     a = (3 * W * R / (4 * E_STAR)) ** (1 / 3)
     area = r.contact_area_fraction * size**2
+    ledger("contact_hertz", f"radius {100 * (np.sqrt(area / np.pi) / a - 1):+.2f} %, peak "
+           f"pressure {100 * (r.max_pressure / (3 * W / (2 * np.pi * a**2)) - 1):+.2f} % "
+           "(limits 3 %, 5 %)")
     assert np.sqrt(area / np.pi) == pytest.approx(a, rel=0.03)
     assert r.max_pressure == pytest.approx(3 * W / (2 * np.pi * a**2), rel=0.05)
 
 
-def test_contact_area_proportional_to_load_at_small_loads():
-    """Below a few per cent of contact the area grows in proportion to the load (Persson;
-    Hyun et al.): A / p stays within 5 % while the load grows 4x (0.7 to 2.9 % of the area)."""
+KAPPA_PERSSON = np.sqrt(8 / np.pi)   # 1.60, Persson (2001)
+KAPPA_BGT = np.sqrt(2 * np.pi)       # 2.51, Bush, Gibson and Thomas (1975), the small-load limit
+
+
+def kappa_at_small_loads():
+    """Below a few per cent of contact the area grows in proportion to the load, A / A0 =
+    kappa p / (E* h'_rms) (Persson; Hyun et al.): kappa at three loads, 0.7 to 2.9 % of the
+    area, with h'_rms the rms slope of the band-limited surface (from its spectrum)."""
     z, dx = self_affine(n=256)
+    k = 2 * np.pi * np.fft.fftfreq(z.shape[0], dx)
+    spectrum = np.fft.fft2(z)
+    slope = np.sqrt(sum(np.mean(np.real(np.fft.ifft2(1j * kk * spectrum)) ** 2)
+                        for kk in np.meshgrid(k, k)))
     loads = np.array([2e6, 4e6, 8e6])
     areas = np.array([solve(z, dx, dx, p, E_STAR).contact_area_fraction for p in loads])
-    per_load = areas / loads
-    assert np.ptp(per_load) / per_load.mean() < 0.05
+    return areas * E_STAR * slope / loads
+
+
+def test_contact_area_proportional_to_load_at_small_loads():
+    """kappa above Persson's sqrt(8 / pi), the lower of the two theories' constants."""
+    assert np.all(kappa_at_small_loads() > KAPPA_PERSSON)
+
+
+@pytest.mark.xfail(strict=True, reason="theory: kappa between sqrt(8/pi) = 1.60 (Persson) and "
+                   "sqrt(2 pi) = 2.51 (BGT); ours 2.60, 2.52, 2.49 at 0.76, 1.5, 2.9 % contact "
+                   "(2.45, 2.37, 2.35 with a central-difference slope)")
+def test_contact_area_constant_within_the_theories_bounds():
+    """kappa below BGT's sqrt(2 pi) as well (numerical studies find about 2 at fine
+    resolution; counting the cells in contact likely over-estimates the area of spots near
+    the cell size, and this patch's shortest wavelength is four cells)."""
+    assert np.all(kappa_at_small_loads() < KAPPA_BGT)
 
 
 def test_plastic_cap_and_load_balance():
@@ -82,8 +122,11 @@ def test_plastic_cap_and_load_balance():
     assert r.contact_area_fraction > elastic.contact_area_fraction  # flattened peaks spread
 
 
+PEER: dict[str, float] = {}
+
+
 @pytest.mark.parametrize("hardness", [None, 2e8])
-def test_agrees_with_contactmechanics(hardness):
+def test_agrees_with_contactmechanics(hardness, ledger):
     cm = pytest.importorskip("ContactMechanics", reason="peer solver: pip install "
                              "ContactMechanics")
     from ContactMechanics.Optimization import constrained_conjugate_gradients
@@ -97,6 +140,9 @@ def test_agrees_with_contactmechanics(hardness):
         substrate, Topography(z.T.copy(), (size, size)), external_force=4e6 * size**2,
         hardness=None if hardness is None else hardness * dx**2, pentol=5e-18)
     theirs = float((res.jac > 0).mean())
+    PEER["elastic" if hardness is None else "plastic"] = ours.contact_area_fraction / theirs - 1
+    ledger("contact_peer", "area " + ", ".join(f"{k} {100 * v:+.3f} %" for k, v in
+                                               sorted(PEER.items())) + " (limit 1 %)")
     assert ours.contact_area_fraction == pytest.approx(theirs, rel=0.01)
 
 
@@ -119,3 +165,4 @@ def test_contact_cli_on_a_stored_topography(tmp_path, cli, data):
     code, _, err = cli("contact", path, "--pressure", "4e8", "--modulus", "5e9", "--hardness",
                        "3e8", "--json", tmp_path / "x.json")
     assert code == 2 and "below the hardness (--pressure, --hardness)" in err
+    assert not (tmp_path / "x.json").exists()

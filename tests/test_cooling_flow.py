@@ -20,16 +20,40 @@ def trace(rng, duty, e_true):
                                                effects=effects))
 
 
-def test_cooling_flow_constant_recovered_and_judged_identifiable():
+E_TRUE = 0.4  # Q_oil / Q_tot raised by 40 %: a strongly cooled interface
+
+
+@pytest.fixture(scope="module")
+def cooled_fit():
     rng = np.random.default_rng(3)
-    e_true = 0.4  # Q_oil / Q_tot raised by 40 %: a strongly cooled interface
-    traces = [trace(rng, case1(25300, 77), e_true), trace(rng, case2(15000, 80), e_true)]
-    fit = fit_cooling_flow(preset("rig"), traces, truth_mu, params=("e",), max_nfev=40)
-    assert fit["value"]["e"] == pytest.approx(e_true, abs=0.05)
-    assert fit["tau"] == pytest.approx(generate.RIG["thermocouple_lag"], abs=0.15)
+    traces = [trace(rng, case1(25300, 77), E_TRUE), trace(rng, case2(15000, 80), E_TRUE)]
+    return fit_cooling_flow(preset("rig"), traces, truth_mu, params=("e",), max_nfev=40)
+
+
+def test_cooling_flow_constant_recovered_and_judged_identifiable(cooled_fit):
+    fit = cooled_fit
+    assert fit["value"]["e"] == pytest.approx(E_TRUE, abs=3 * fit["stderr"]["e"])
     assert fit["rmse_after"] < fit["rmse_before"]
-    assert fit["rmse_after"] == pytest.approx(generate.RIG["temperature_noise"], rel=0.5)
     assert fit["identifiable"] == ["e"]
+
+
+@pytest.mark.xfail(strict=True, reason="generator: tau = 0.3 s; ours 0.373 +- 0.003 s (25 "
+                   "standard errors high; the fit runs at 0.2 s steps on traces made at 0.1 s)")
+def test_the_thermocouple_lag_is_recovered(cooled_fit):
+    tau = cooled_fit["result"].params["tau"]
+    assert tau.value == pytest.approx(generate.RIG["thermocouple_lag"], abs=3 * tau.stderr)
+
+
+@pytest.mark.xfail(strict=True, reason="physics: the sensor's noise and resolution, "
+                   "sqrt(0.1^2 + 0.1^2 / 12) = 0.104 K within 3 / sqrt(2 n) (11 % at n = 402); "
+                   "ours 0.129 K")
+def test_the_residual_is_the_sensor_noise(cooled_fit):
+    """What the fit leaves is the thermocouple's noise and its 0.1 K resolution, nothing of
+    the model: the rms of n residuals scatters by 1 / sqrt(2 n) of itself."""
+    n = cooled_fit["result"].residual.size
+    floor = np.hypot(generate.RIG["temperature_noise"],
+                     generate.RIG["temperature_resolution"] / np.sqrt(12))
+    assert cooled_fit["rmse_after"] == pytest.approx(floor, rel=3 / np.sqrt(2 * n))
 
 
 def test_constants_the_traces_cannot_see_are_reported():

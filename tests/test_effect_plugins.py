@@ -3,6 +3,7 @@ by ``simulate`` (both models), ``gap --candidates``, a screen and ``wetclutch ef
 plugins listed with their reason and refused with exit 2; no model file names an effect."""
 
 import ast
+import hashlib
 import importlib
 import json
 import shutil
@@ -117,10 +118,12 @@ def test_plugin_in_simulate_cli(windage, cli, tmp_path, model):
 
     ds = xr.load_dataset(out)
     assert json.loads(ds.attrs["effects"])["windage_rim_loss"] == {"c_w": 4.0}
+    written = hashlib.sha256(out.read_bytes()).hexdigest()
     code, _, err = cli("simulate", "--model", model, "--preset", "paper_e", "--friction",
                        FRICTION, "--duty", "case1", "--force", "12000", "--start-temperature",
                        "60", "--effects", "windage_rim_loss:c_w=40", "--out", out)
     assert code == 2 and "windage_rim_loss" in err and "outside its bounds" in err
+    assert hashlib.sha256(out.read_bytes()).hexdigest() == written   # the refusal kept it
 
 
 def test_gap_cli_finds_a_hidden_plugin_effect(windage, cli, tmp_path):
@@ -221,6 +224,7 @@ def test_a_plugin_failing_at_run_time_is_bad_input_naming_it(site, cli, tmp_path
                        f"lab_faulty:mode={mode}", "--out", tmp_path / "x.nc")
     assert code == 2, err
     assert "lab_faulty" in err and problem in err
+    assert not (tmp_path / "x.nc").exists()
 
 
 def test_broken_plugins_are_listed_and_refused(site, cli, tmp_path):
@@ -246,6 +250,7 @@ def test_broken_plugins_are_listed_and_refused(site, cli, tmp_path):
                            tmp_path / "x.nc")
         assert code == 2
         assert f"effect plugin {name!r}" in err and listed[name]["broken"] in err
+        assert not (tmp_path / "x.nc").exists()
     code, _, err = cli("simulate", "--friction", FRICTION, "--duty", "case1", "--force",
                        "10300", "--start-temperature", "77", "--effects", "axial_heat_loss",
                        "--out", tmp_path / "ok.nc")

@@ -162,6 +162,8 @@ def test_an_edited_profile_is_not_taken_for_the_same_one(tmp_path, cli):
             "--profile", profile)
     assert cli(*args)[0] == 0
     assert "unchanged" in cli(*args)[1]
+    before = snapshot(store)
     profile.write_text(text.replace('"R" = "N"', '"R" = "kgf"'))   # the friction column in kgf
     code, _, err = cli(*args)
     assert code == 2 and "profile_sha256" in err
+    assert snapshot(store) == before

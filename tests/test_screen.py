@@ -77,10 +77,13 @@ def test_bad_screens_exit_2(tmp_path, cli, screen_file):
     bad.write_text('preset = "rig"\n[[pairs]]\nname = "x"\nfriction = "missing.nc"\n')
     code, _, err = cli("screen", "--config", bad, "--out", tmp_path / "r.nc")
     assert code == 2 and "pairs[0].friction': no file" in err
+    assert not (tmp_path / "r.nc").exists() and not (tmp_path / "r.journal.jsonl").exists()
     bad.write_text(screen_file.read_text().replace('"case1"', '"case9"').replace(
         'friction = "fit.nc"', f'friction = "{screen_file.parent / "fit.nc"}"'))
     code, _, err = cli("screen", "--config", bad, "--out", tmp_path / "r.nc")
     assert code == 2 and "unknown duty 'case9'" in err
+    # refused before anything ran: neither the results nor their journal was written
+    assert not (tmp_path / "r.nc").exists() and not (tmp_path / "r.journal.jsonl").exists()
 
 
 def test_screen_cli_prints_the_ranking(screen_file, tmp_path, cli):
@@ -110,7 +113,10 @@ def test_the_sector_model_resolves_the_pads_the_axisymmetric_one_smears(tmp_path
         assert ds.attrs["model"] == model and np.all(ds["error"].values == "")
         peaks[model] = ds["peak_interface_temperature"].squeeze().values
     axi, sec = peaks["axisym"], peaks["sector3d"]
-    assert abs(axi[0] - axi[1]) < 0.2
+    # the axisymmetric model puts the same heat on each annulus whatever the fraction (the
+    # fraction scales the pressure and the area it acts on inversely): the same peak, to
+    # round-off
+    np.testing.assert_allclose(axi[0], axi[1], rtol=1e-12)
     assert sec[0] - sec[1] > 1.0
     (tmp_path / "bad.toml").write_text('model = "sector2d"\n' + text)
     with pytest.raises(Exception, match="unknown model 'sector2d'"):

@@ -79,6 +79,7 @@ def test_duty_from_a_csv_file(cli, friction_file, tmp_path):
     code, _, err = cli("simulate", "--duty", bad, "--friction", friction_file, "--out",
                        tmp_path / "X.nc")
     assert code == 2 and "give --force" in err
+    assert not (tmp_path / "X.nc").exists()
 
 
 def test_duty_from_a_stored_trace(cli, friction_file, tmp_path, data):
@@ -116,6 +117,7 @@ def test_clutch_from_a_toml_file(cli, friction_file, tmp_path):
                        "--start-temperature", "70", "--friction", friction_file, "--out",
                        tmp_path / "R.nc")
     assert code == 2 and "'geometry.thickness.lining' must be positive" in err
+    assert not (tmp_path / "R.nc").exists()
     toml.write_text(text.replace("lining = -0.00056", "lining = 0.00056"))
     code, out, err = cli("simulate", "--preset", toml, "--duty", "case1", "--force", "1e4",
                          "--start-temperature", "70", "--friction", friction_file, "--out",

@@ -53,12 +53,15 @@ def test_reingest_same_metadata_is_a_noop(store, data):
 
 def test_same_file_different_metadata_is_a_conflict(store, data, cli):
     ingest_rig(store, data)
+    before = snapshot(store.root)
     with pytest.raises(StoreError, match="different metadata.*material: stored 'bronze_normal'"):
         store.ingest("rig_trace", data / "rig_trace.csv", material="bronze_low",
                      fluid="lsc_fluid")
+    assert snapshot(store.root) == before
     code, _, err = cli("ingest", "rig_trace", data / "rig_trace.csv", "--store", store.root,
                        "--material", "bronze_normal", "--fluid", "atf")
     assert code == 2 and "fluid: stored 'lsc_fluid', now 'atf'" in err
+    assert snapshot(store.root) == before
 
 
 def test_rejected_file_leaves_store_byte_identical(store, data, tmp_path, cli):

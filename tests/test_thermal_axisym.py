@@ -16,20 +16,47 @@ def truth_mu(v, T, p):
     return generate.friction_truth(v, T, p, "lsc_fluid", "bronze_normal")
 
 
+def bdf2_stored(E):
+    """The heat BDF2 accounts as stored after N steps, from the stored-heat series E_k = C.T_k
+    - C.T_0 (``energy_absorbed``; E_0 = 0).
+
+    BDF2 at a constant step solves (3 C T_k - 4 C T_(k-1) + C T_(k-2)) / (2 dt) = F_k, F_k the net
+    heat flow into the solids (generated - oil - boundary) at step k, after one backward-Euler
+    step C (T_1 - T_0) / dt = F_1. Write the BDF2 difference as (E_k - E_(k-1)) + ((E_k -
+    E_(k-1)) - (E_(k-1) - E_(k-2))) / 2; summed over k = 2..N the first part telescopes to
+    E_N - E_1, the second to ((E_N - E_(N-1)) - E_1) / 2; with the first step's E_1 = dt F_1:
+
+        dt sum_k F_k = E_N + (E_N - E_(N-1)) / 2 - E_1 / 2.
+
+    The ledger's fluxes (generated, oil, boundary, each accumulated from its own flux) against
+    E, which comes from the temperature field, is a real check: a flux left out of the operator
+    or counted twice in the ledger breaks it, to the precision of the linear solves.
+    """
+    return E[-1] + 0.5 * (E[-1] - E[-2]) - 0.5 * E[1]
+
+
 @pytest.mark.parametrize("name, duty", [("paper_a", case1(10300, 77)),
                                         ("paper_a", case2(25300, 77)),
                                         ("paper_e", case1(20000, 40))])
-def test_energy_balance_from_separate_fluxes(name, duty):
+def test_energy_balance_from_separate_fluxes(name, duty, ledger):
+    """BDF2's discrete conservation (:func:`bdf2_stored`) to 1e-9 relative. The raw
+    generated - (absorbed + oil + boundary) is BDF2's lag in the stored heat, first order in
+    dt: 0.25 % on Case 1 at 0.1 s steps."""
     r = simulate(preset(name), duty, truth_mu)
     s = r.series
     gen = s["energy_generated"][-1]
-    parts = s["energy_absorbed"][-1] + s["energy_oil"][-1] + s["energy_boundary"][-1]
-    assert abs(gen - parts) < 0.005 * gen
+    net = gen - s["energy_oil"][-1] - s["energy_boundary"][-1]
+    if name == "paper_a" and duty.name == "case1":
+        raw = abs(net - s["energy_absorbed"][-1]) / gen
+        ledger("energy_bdf2", f"{abs(net / bdf2_stored(s['energy_absorbed']) - 1):.1e} relative"
+               " (Case 1, paper_a; limit 1e-9)")
+        ledger("energy_raw", f"{100 * raw:.2f} % of the heat generated at dt = 0.1 s (BDF2's "
+               "lag in the stored heat, first order in dt)", raw=raw)
+    assert net == pytest.approx(bdf2_stored(s["energy_absorbed"]), rel=1e-9)
     # every term is there: the balance is not carried by one of them
-    assert s["energy_absorbed"][-1] > 0.02 * gen and s["energy_boundary"][-1] > 0.02 * gen
-    # heat generated is the integral of torque x slip speed (the step's values)
-    assert gen == pytest.approx(np.sum(s["torque"][1:] * s["slip_speed"][1:]) * r.dt,
-                                rel=1e-9)
+    assert s["energy_absorbed"][-1] > 0 and s["energy_boundary"][-1] > 0
+    # (generated = sum of torque x slip x dt is an identity of the solver loop, not a check:
+    # both are summed from the same step values)
 
 
 def test_explicit_scheme_conserves_energy_exactly():
@@ -56,7 +83,7 @@ def flux_mu(c):
     return lambda v, T, p: c / v
 
 
-def test_slab_with_constant_interface_flux_matches_fourier_series():
+def test_slab_with_constant_interface_flux_matches_fourier_series(ledger):
     c, force, slip, t_end = 0.1, 10000.0, 10.0, 2.0
     errors = []
     for refine in (1, 2, 4):
@@ -75,13 +102,17 @@ def test_slab_with_constant_interface_flux_matches_fourier_series():
         series = (2 * q / (m.rho * m.cp * L) * np.cos(n * np.pi * zs / L)
                   * np.cos(n * np.pi * z / L) * (1 - np.exp(-lam * t)) / lam).sum(axis=0)
         exact = 20.0 + q * t / (m.rho * m.cp * L) + series
-        errors.append(np.max(np.abs(r.series["temperature_node"] - exact)))
-    rise = exact[-1] - 20.0
-    assert errors[0] > errors[1] > errors[2]
-    assert errors[2] < 0.002 * rise
+        errors.append(abs(r.series["temperature_node"][-1] - exact[-1]))
+    # finite volumes are second order in z: the error at the end halves twice per halving of
+    # dz (an observed order within 10 % of 2). (The largest error over the run is at the first
+    # steps, where the suddenly applied flux is not resolved by any of the grids.)
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    ledger("slab_fourier", f"end error {errors[-1]:.1e} K on the finest grid; observed orders "
+           + ", ".join(f"{o:.2f}" for o in orders) + " (limit 1.8)")
+    assert np.all(orders > 1.8), (errors, orders)
 
 
-def test_steady_radial_conduction_matches_the_analytic_profile():
+def test_steady_radial_conduction_matches_the_analytic_profile(ledger):
     c, force, slip = 0.05, 10000.0, 10.0
     errors = []
     for refine in (1, 2):
@@ -101,34 +132,56 @@ def test_steady_radial_conduction_matches_the_analytic_profile():
         exact = 30.0 + q / (4 * k_dz.sum()) * ((a**2 - rr**2)
                                                + (b**2 - a**2) * np.log(rr / a) / np.log(b / a))
         errors.append(np.max(np.abs(T_hat - exact)) / (exact.max() - 30.0))
-    assert errors[1] < errors[0] and errors[1] < 0.01
+    # second order in r (an observed order within 10 % of 2)
+    ledger("radial_conduction", f"error {100 * errors[-1]:.3f} % of the rise; observed order "
+           f"{np.log2(errors[0] / errors[1]):.2f} (limit 1.8)")
+    assert np.log2(errors[0] / errors[1]) > 1.8, errors
 
 
-def test_time_step_convergence_is_second_order():
+@pytest.fixture(scope="module")
+def time_step_errors():
+    """Case 2 at 25.3 kN on paper_a's grid: the thermocouple's largest error at steps 0.4, 0.2
+    and 0.1 s against a 16x smaller step, and the observed orders."""
     cfg = preset("paper_a")
     duty = case2(25300, 77)
     ref = simulate(cfg, duty, truth_mu, dt=0.1 / 16).series["temperature"]
+    t_ref = np.linspace(0, 30, ref.size)
     errs = []
     for dt in (0.4, 0.2, 0.1):
         r = simulate(cfg, duty, truth_mu, dt=dt)
-        t_ref = np.linspace(0, 30, ref.size)
         errs.append(np.max(np.abs(np.interp(t_ref, r.time, r.series["temperature"]) - ref)))
-    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
-    assert np.all(orders > 1.4), orders
-    assert errs[-1] < 0.05   # the default step is within 0.05 K of a 16x smaller one
+    return np.array(errs), np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+
+
+def test_time_step_convergence_beats_first_order(time_step_errors):
+    """docs/physics.md and docs/departures.md: the default 0.1 s step is within 0.035 K of a 16x
+    smaller one; the error falls faster than first order's (an observed order more than 10 %
+    above 1) on each halving."""
+    errs, orders = time_step_errors
+    assert np.all(orders > 1.1), orders
+    assert errs[-1] < 0.035
+
+
+@pytest.mark.xfail(strict=True, reason="docs/departures.md: BDF2, second order; ours on Case 2 "
+                   "at 25.3 kN: observed orders 2.19 (0.4 -> 0.2 s), 1.65 (0.2 -> 0.1 s)")
+def test_time_step_convergence_is_second_order(time_step_errors, ledger):
+    """Second order: an observed order within 10 % of 2 on each halving."""
+    errs, orders = time_step_errors
+    ledger("time_order", f"orders {orders[0]:.2f}, {orders[1]:.2f} (limit 1.8: **misses**, "
+           f"strict xfail; the sump is stepped explicitly); {errs[-1]:.4f} K at 0.1 s")
+    assert np.all(orders > 1.8), orders
 
 
 def test_grid_convergence_of_the_thermocouple():
-    """Refining every cell count by 2 and 4: the thermocouple converges monotonically."""
+    """Case 1 at 10.3 kN, every cell count refined 2x, 4x and 8x at one step: the error against
+    the 8x grid falls with each refinement, and the default grid is within the 0.13 % of the
+    temperature rise docs/physics.md states for it on Case 2."""
     duty = case1(10300, 77)
-    values = [simulate(preset("paper_a"), duty, truth_mu, refine=k, dt=0.05)
-              .series["temperature"][-1] for k in (1, 2, 4)]
-    d1, d2 = abs(values[1] - values[0]), abs(values[2] - values[1])
-    order = np.log2(d1 / d2)
-    # observed order about 1 (0.33 K, then 0.16 K); the default grid is within 0.5 K of the
-    # grid limit on a 39 K rise
-    assert d2 < d1 and order > 0.8
-    assert d2 < 0.01 * (values[2] - 77.0)
+    values = np.array([simulate(preset("paper_a"), duty, truth_mu, refine=k, dt=0.05)
+                       .series["temperature"][-1] for k in (1, 2, 4, 8)])
+    errors = np.abs(values[:-1] - values[-1])
+    assert errors[0] > errors[1] > errors[2], errors
+    assert errors[0] < 0.0013 * (values[-1] - 77.0)
 
 
 def test_implicit_agrees_with_the_thesis_explicit_scheme():

@@ -52,7 +52,7 @@ def ungrooved(name="paper_e"):
 
 
 @pytest.mark.parametrize("force", [10e3, 20e3])
-def test_without_grooves_it_is_the_axisymmetric_model(mu, force):
+def test_without_grooves_it_is_the_axisymmetric_model(mu, force, ledger):
     cfg = ungrooved()
     duty = paper_e_duty(force)
     r3 = thermal_sector3d.simulate(cfg, duty, mu, grooves=False, field_times=(5.0,))
@@ -65,6 +65,9 @@ def test_without_grooves_it_is_the_axisymmetric_model(mu, force):
     disc = r3.disc_fields[5.0]
     assert np.ptp(disc, axis=2).max() < 1e-9
     np.testing.assert_allclose(r3.fields[5.0], r2.fields[5.0], rtol=1e-10)
+    diff = np.max(np.abs(r3.series["temperature"] - r2.series["temperature"]))
+    ledger("sector_is_axisym", f"thermocouple within {diff:.1e} K (limit 1e-9 relative), "
+           "theta-uniform to 1e-9 K")
 
 
 @pytest.mark.parametrize("force", [10e3, 20e3])
@@ -96,7 +99,7 @@ def test_energy_error_is_the_time_step_s(mu):
     assert errors[1] / errors[2] == pytest.approx(2, rel=0.15)
 
 
-def test_hydrodynamic_torque_below_three_percent(runs):
+def test_hydrodynamic_torque_below_three_percent(runs, ledger):
     """Section E.3: under 3 % of the total at 100 rpm and 10 kN, and "less significant for
     simulations with higher axial loads": the 20 kN share below the 10 kN share."""
     shares = {}
@@ -106,6 +109,8 @@ def test_hydrodynamic_torque_below_three_percent(runs):
         assert 0 < shares[force] < 0.03, force
         assert np.allclose(s["torque"], s["torque_boundary"] + s["torque_hydrodynamic"])
         assert np.all(s["separation"] > 0)
+    ledger("paper_e_hydrodynamic_share", f"{100 * shares[10e3]:.2f} % at 10 kN, "
+           f"{100 * shares[20e3]:.2f} % at 20 kN (limit 3 %, and less at 20 kN)")
     assert shares[20e3] < shares[10e3]
 
 
@@ -114,12 +119,15 @@ def at_four_seconds(run):
 
 
 @pytest.mark.parametrize("name", ["contact", "film"])
-def test_pads_run_hotter_than_the_core_after_four_seconds(runs, name):
+def test_pads_run_hotter_than_the_core_after_four_seconds(runs, name, ledger):
     """Fig. E.6 / Fig. 8.7 (20 kN, 4 s): "the temperature in the core disc is around 35 degC"
     (about X = X +- 5 K, the convention of ``workflows.thesis.WORDS``); the pads hotter than the
     core, the grooves cooler than the pads."""
     r = runs[20e3][name]
     s, i = r.series, at_four_seconds(r)
+    if name == "film":
+        ledger("paper_e_core_35", f"core {s['core_temperature_mean'][i]:.1f} degC (limit 30 "
+               f"to 40), pads {s['pad_temperature_mean'][i]:.1f} degC")
     assert s["core_temperature_mean"][i] == pytest.approx(35.0, abs=5.0)
     assert s["pad_temperature_mean"][i] > s["core_temperature_mean"][i]
     if name == "contact":
@@ -129,10 +137,14 @@ def test_pads_run_hotter_than_the_core_after_four_seconds(runs, name):
 
 
 @pytest.mark.xfail(strict=True, reason="thesis Fig. 8.7 (E.6), 20 kN after 4 s: the contact "
-                   "region above 41 degC; ours: hottest pad 38.6 degC (film), 38.7 (touching)")
+                   "region above 41 degC; ours: hottest pad 38.8 degC (touching), 38.6 (film)")
 @pytest.mark.parametrize("name", ["contact", "film"])
-def test_the_contact_region_is_above_41_degrees_after_four_seconds(runs, name):
+def test_the_contact_region_is_above_41_degrees_after_four_seconds(runs, name, ledger):
     r = runs[20e3][name]
+    if name == "film":
+        hottest = r.series["pad_temperature_max"][at_four_seconds(r)]
+        ledger("paper_e_contact_41", f"hottest pad {hottest:.1f} degC (limit above 41: "
+               "**misses**, strict xfail)")
     assert r.series["pad_temperature_max"][at_four_seconds(r)] > 41.0
 
 
