@@ -160,7 +160,7 @@ def tests_of_claims() -> list[str]:
     list of str
     """
     return sorted(str(p.relative_to(ROOT)) for p in (ROOT / "tests").glob("test_*.py")
-                  if "ledger(" in p.read_text())
+                  if "ledger(" in p.read_text() and p.name != "test_ledger.py")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -186,8 +186,8 @@ def main(argv: list[str] | None = None) -> int:
             return code
     figures = json.loads(FIGURES.read_text())
     missing = [c for c, _, _ in CLAIMS if c not in figures]
-    text = README.read_text()
-    new = text.replace(readme_section(text), render(figures))
+    head, rest = README.read_text().split(START, 1)
+    new = head + START + "\n" + render(figures) + END + rest.split(END, 1)[1]
     tmp = README.with_suffix(".tmp")
     tmp.write_text(new)
     tmp.replace(README)
