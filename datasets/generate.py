@@ -689,6 +689,27 @@ def is_rig_trace(name: str) -> bool:
     return name.startswith("rig_")
 
 
+def write_material(raw: Path, material: str) -> tuple[list[dict], np.ndarray]:
+    """Every file of one material but its rig traces; returns their manifest entries and the
+    material's surface heights [m] (the rig traces' film comes from them)."""
+    # one stream per material, so adding a file type elsewhere leaves these bytes alone
+    rng = np.random.default_rng([SEED, zlib.crc32(material.encode())])
+    entries = [write_pin_on_disc(raw, rng, fluid, material, pressure)
+               for fluid in FRICTION for pressure in PRESSURES]
+    entries += [write_starved(raw, rng, material, edge) for edge in ("porous", "sealed")]
+    heights = surface_heights(rng, material)
+    entries += [write_permeability(raw, rng, material, counter, grooved, layer_thickness(heights))
+                for counter in ("sealed", "steel") for grooved in (False, True)]
+    entries.append(write_topography(raw, heights, material))
+    entries.append(write_compression(raw, rng, material))
+    return entries, heights
+
+
+def paper_e_rng():
+    """The paper E traces' random stream."""
+    return np.random.default_rng([SEED, zlib.crc32(b"paper_e")])
+
+
 def write_rig_traces(raw: Path, films: dict) -> list[dict]:
     """Regenerate the shipped rig traces (one random stream per material, and one for paper E);
     ``films`` holds each material's flow factors."""
@@ -702,7 +723,7 @@ def write_rig_traces(raw: Path, films: dict) -> list[dict]:
                 print(f"  rig trace {material} {fluid} {case} {force / 1e3:.1f} kN", flush=True)
                 entries.append(write_world_trace(raw, rng, material, fluid,
                                                  CASES[case](force, start), "rig", film))
-    rng = np.random.default_rng([SEED, zlib.crc32(b"paper_e")])
+    rng = paper_e_rng()
     for force, start in PAPER_E_CASES:
         entries.append(write_world_trace(raw, rng, "bronze_normal", "lsc_fluid",
                                          paper_e_duty(force, start), "paper_e",
@@ -734,20 +755,8 @@ def generate(root: Path = HERE, rig_traces: bool = False) -> list[dict]:
             old.unlink()
     manifest, films = [], {}
     for material in MATERIALS:
-        # one stream per material, so adding a file type elsewhere leaves these bytes alone
-        rng = np.random.default_rng([SEED, zlib.crc32(material.encode())])
-        for fluid in FRICTION:
-            for pressure in PRESSURES:
-                manifest.append(write_pin_on_disc(raw, rng, fluid, material, pressure))
-        for edge in ("porous", "sealed"):
-            manifest.append(write_starved(raw, rng, material, edge))
-        heights = surface_heights(rng, material)
-        for counter in ("sealed", "steel"):
-            for grooved in (False, True):
-                manifest.append(write_permeability(raw, rng, material, counter, grooved,
-                                                   layer_thickness(heights)))
-        manifest.append(write_topography(raw, heights, material))
-        manifest.append(write_compression(raw, rng, material))
+        entries, heights = write_material(raw, material)
+        manifest += entries
         if rig_traces:
             films[material] = lining_flow_factors(heights, material)
     manifest += write_rig_traces(raw, films) if rig_traces else _frozen_rig_traces(root)

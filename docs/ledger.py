@@ -32,6 +32,8 @@ EVIDENCE = {
     "peer": "a peer library computing the same thing",
     "thesis": "a number of Marklund (2008) our choices had no hand in",
     "thesis, not independent": "a number of Marklund (2008) a preset was chosen to reproduce",
+    "thesis, friction ours": "a number of Marklund (2008), simulated with our generator's "
+                             "friction truth",
     "richer world": "data of our generator made by a richer model than the one under test "
                     "(the sector model with rig features; consistency, not validation)",
     "own generator": "data of our generator made by the model under test (consistency)",
@@ -57,9 +59,15 @@ CLAIMS = [
      "thesis"),
     ("paper_a_uncooled_torque", "same: torque 'about 10 % lower' than the measured", "thesis"),
     ("paper_e_hydrodynamic_share", "paper E: hydrodynamic torque 'less than 3 %' of the total, "
-     "less at the higher load", "thesis"),
-    ("paper_e_core_35", "paper E, 20 kN, 4 s: core 'around 35 degC'", "thesis"),
-    ("paper_e_contact_41", "paper E, 20 kN, 4 s: contact 'above 41 degC'", "thesis"),
+     "less at the higher load (an upper bound: its 'at most 1.5 Nm' is not a value to meet)",
+     "thesis, friction ours"),
+    ("paper_e_core_35", "paper E, 20 kN, 4 s: core 'around 35 degC'", "thesis, friction ours"),
+    ("paper_e_contact_41", "paper E, 20 kN, 4 s: contact 'above 41 degC'",
+     "thesis, friction ours"),
+    ("rig_lsc_temperature_25kN", "`rig` with the `lsc_fluid` truth, Case 1, 25.3 kN: "
+     "'almost 110 degC'", "thesis, not independent"),
+    ("rt_fig_6_4", "the generated bronze_normal topography: Rt as Fig. 6.4's 308 um",
+     "own generator"),
     ("energy_bdf2", "energy: generated = stored + oil + boundary, BDF2's discrete balance",
      "analytic"),
     ("energy_raw", "energy: the raw balance's residual at the default step (Case 1)",
@@ -72,6 +80,8 @@ CLAIMS = [
      "analytic"),
     ("contact_hertz", "contact: Hertz radius by DC-FFT", "analytic"),
     ("contact_westergaard", "contact: Westergaard's wavy surface, partial contact", "analytic"),
+    ("contact_kappa", "contact area at small loads: kappa between Persson's 1.60 and "
+     "Bush-Gibson-Thomas' 2.51", "analytic"),
     ("contact_peer", "contact area = ContactMechanics'", "peer"),
     ("roughness_peer", "areal roughness parameters = surfalize's", "peer"),
     ("flow_factors_smooth", "flow factors of a smooth gap = h^3 I", "analytic"),
@@ -80,12 +90,17 @@ CLAIMS = [
     ("friction_recovery", "Eq. 7.1 fit: every coefficient within 3 standard errors",
      "own generator"),
     ("permeability_recovery", "Darcy K recovered from the balance logs", "own generator"),
+    ("cooling_flow_e", "A.12 fit: the cooling-flow constant e recovered", "own generator"),
+    ("cooling_flow_tau", "A.12 fit: the thermocouple lag recovered", "own generator"),
+    ("cooling_flow_rmse", "A.12 fit: the residual is the sensor's noise", "own generator"),
+    ("report_gap", "report: `rig` (axisymmetric) against a pair's six shipped traces",
+     "richer world"),
     ("gap_hidden", "gap workflow: a hidden library effect is named and closed to the noise",
      "own generator"),
     ("demo_validation", "`rig` (axisymmetric) against the shipped Case 1, 10.3 kN trace",
      "richer world"),
-    ("demo_sector", "the sector model against the shipped paper E 20 kN trace",
-     "richer world"),
+    ("demo_sector", "the sector model against the shipped paper E 20 kN trace (the model that "
+     "made it, with the rig's sensors)", "own generator"),
     ("demo_gap", "gap workflow (`paper_a`) on the six shipped bronze_normal/lsc_fluid traces",
      "richer world"),
 ]
@@ -101,12 +116,28 @@ CHOSEN = [
     ("`lsc_fluid` truth (generator)", "Eq. 7.1 coefficients in datasets/README.md",
      "mu = 0.091 at 0.25 m/s and 70 degC (Table A.2) and 45 N m at 10.3 kN: a torque with "
      "this friction is not a check of paper A; the Table A.2 rows above are"),
-    ("rig-world sensors (generator)", "junction 1.0 x 0.2 mm, contact tau 0.27 s, 1.5 % "
-     "ripple, drift 0.01 N m/s, 16-bit ADCs, 3 dropouts", "stated rig hardware, none fitted "
-     "to a result (datasets/README.md)"),
+    ("rig-world sensors (generator)", "junction {junction_diameter:.1e} x {junction_depth:.1e} m, "
+     "contact tau {contact_tau:.2f} s, {ripple:.1%} ripple, drift {torque_drift_rate} N m/s, "
+     "16-bit ADCs, {dropouts} dropouts a trace", "stated rig hardware, none fitted to a result "
+     "(datasets/README.md)"),
     ("start temperatures", "Case 1 at 10.3 kN from 77 degC (paper A); the others 75-85 degC",
      "paper A gives 77 degC and '75 to 110 degC' for the rest"),
+    ("the thesis' words as limits", "'about X': 10 % (torque), 5 K (temperature); 'almost X': at "
+     "most that below X; 'over X': above X", "one convention for every quoted number, fixed "
+     "before the comparison (workflows/thesis.py)"),
+    ("the statistic of each quoted torque", "'about 45 Nm': the run's mean; 'over 110 Nm': its "
+     "maximum", "the words: a level during the run, and a value the torque exceeds"),
+    ("section A.4's start", "the lowest start in 75-110 degC at which `paper_a` passes 160 "
+     "degC; 'over 160' checked from 110 degC", "the thesis states no start temperature"),
 ]
+
+
+def _rig_world() -> dict:
+    """The generator's rig-world constants (``datasets/generate.py`` ``RIG_WORLD``)."""
+    sys.path.insert(0, str(ROOT / "datasets"))
+    import generate
+
+    return generate.RIG_WORLD
 
 
 def _row(claim: str, text: str, evidence: str, figure: dict | None) -> str:
@@ -133,7 +164,8 @@ def render(figures: dict) -> str:
     lines += ["", "Evidence: " + "; ".join(f"*{k}*: {v}" for k, v in EVIDENCE.items()) + ".",
               "", "Constants that were chosen:", "", "| what | value | chosen for |",
               "|---|---|---|"]
-    lines += [f"| {a} | {b} | {c} |" for a, b, c in CHOSEN]
+    world = _rig_world()
+    lines += [f"| {a} | {b.format(**world)} | {c} |" for a, b, c in CHOSEN]
     return "\n".join(lines) + "\n"
 
 

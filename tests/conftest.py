@@ -102,9 +102,32 @@ def ledger(request):
     return record
 
 
+def roundoff(x: float, below: float) -> str:
+    """A round-off-level figure as the ledger shows it: ``below 1e-11`` when it is (the digits
+    of round-off differ between machines), else the figure."""
+    return f"below {below:g}" if abs(x) < below else f"{x:.1e}"
+
+
 def pytest_sessionfinish(session):
     path = session.config.getoption("--ledger")
-    if not path or not FIGURES:
+    if not FIGURES:
+        return
+    committed = ROOT / "docs" / "ledger_figures.json"
+    if not path:
+        # the whole default run re-measures every ledger figure: the README's must still hold
+        opts = session.config.option
+        if opts.file_or_dir or opts.keyword or opts.markexpr or not committed.is_file():
+            return
+        old = json.loads(committed.read_text())
+        drift = [f"{c}: README {old[c]['text']!r}, now {f['text']!r}" for c, f in FIGURES.items()
+                 if c in old and old[c]["text"] != f["text"]]
+        if drift:
+            reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+            reporter.write_line("ledger figures drifted (run python docs/ledger.py --run):",
+                                red=True)
+            for line in drift:
+                reporter.write_line("  " + line, red=True)
+            session.exitstatus = pytest.ExitCode.TESTS_FAILED
         return
     path = Path(path)
     figures = json.loads(path.read_text()) if path.is_file() else {}

@@ -22,7 +22,7 @@ from calibration.roughness import (
     roughness_dataset,
 )
 
-from .conftest import DATASETS, snapshot
+from .conftest import DATASETS, roundoff, snapshot
 
 
 def shipped(manifest, kind, material=None):
@@ -125,8 +125,8 @@ def test_areal_parameters_equal_surfalize(manifest, ledger):
         ref = surfalize.Surface(h * 1e6, dx, dx).level().height_parameters()
         worst = max(abs(v / (ref[k] * (1.0 if k in ("Ssk", "Sku") else 1e-6)) - 1)
                     for k, v in ours.items())
-        ledger("roughness_peer", f"{len(ours)} areal parameters within {worst:.1e} relative "
-               "(limit 1e-6)")
+        ledger("roughness_peer", f"{len(ours)} areal parameters: difference "
+               f"{roundoff(worst, 1e-12)} relative (limit 1e-6)")
         for key, value in ours.items():
             scale = 1.0 if key in ("Ssk", "Sku") else 1e-6
             assert value == pytest.approx(ref[key] * scale, rel=1e-6), key
@@ -177,10 +177,12 @@ def test_roughness_dataset_of_the_shipped_normal_bronze(manifest):
 
 @pytest.mark.xfail(strict=True, reason="thesis Fig. 6.4: Rt = 308 um; ours 128 um (the generated "
                    "lognormal pores have a lighter tail than the real ones, datasets/README.md)")
-def test_profile_rt_of_the_shipped_normal_bronze_as_fig_6_4(manifest):
+def test_profile_rt_of_the_shipped_normal_bronze_as_fig_6_4(manifest, ledger):
     """Fig. 6.4's Rt, to the 3 % the Ra above is held to."""
     (_, topo), = shipped(manifest, "topography", "bronze_normal")
-    assert float(roughness_dataset(topo)["Rt"]) == pytest.approx(308e-6, rel=0.03)
+    rt = float(roughness_dataset(topo)["Rt"])
+    ledger("rt_fig_6_4", f"Rt {rt * 1e6:.0f} um (limit 308 um +- 3 %: **misses**, strict xfail)")
+    assert rt == pytest.approx(308e-6, rel=0.03)
 
 
 @pytest.mark.parametrize("fill", [np.nan, 3e-6])

@@ -105,11 +105,14 @@ def test_contact_area_proportional_to_load_at_small_loads():
 @pytest.mark.xfail(strict=True, reason="theory: kappa between sqrt(8/pi) = 1.60 (Persson) and "
                    "sqrt(2 pi) = 2.51 (BGT); ours 2.60, 2.52, 2.49 at 0.76, 1.5, 2.9 % contact "
                    "(2.45, 2.37, 2.35 with a central-difference slope)")
-def test_contact_area_constant_within_the_theories_bounds():
+def test_contact_area_constant_within_the_theories_bounds(ledger):
     """kappa below BGT's sqrt(2 pi) as well (numerical studies find about 2 at fine
     resolution; counting the cells in contact likely over-estimates the area of spots near
     the cell size, and this patch's shortest wavelength is four cells)."""
-    assert np.all(kappa_at_small_loads() < KAPPA_BGT)
+    kappa = kappa_at_small_loads()
+    ledger("contact_kappa", "kappa " + ", ".join(f"{k:.2f}" for k in kappa) + " (limits 1.60 "
+           "to 2.51: **misses** above, strict xfail)")
+    assert np.all(kappa < KAPPA_BGT)
 
 
 def test_plastic_cap_and_load_balance():

@@ -30,8 +30,10 @@ def cooled_fit():
     return fit_cooling_flow(preset("rig"), traces, truth_mu, params=("e",), max_nfev=40)
 
 
-def test_cooling_flow_constant_recovered_and_judged_identifiable(cooled_fit):
+def test_cooling_flow_constant_recovered_and_judged_identifiable(cooled_fit, ledger):
     fit = cooled_fit
+    ledger("cooling_flow_e", f"e {fit['value']['e']:.3f} +- {fit['stderr']['e']:.3f} for 0.4 "
+           "(limit 3 standard errors)")
     assert fit["value"]["e"] == pytest.approx(E_TRUE, abs=3 * fit["stderr"]["e"])
     assert fit["rmse_after"] < fit["rmse_before"]
     assert fit["identifiable"] == ["e"]
@@ -39,20 +41,24 @@ def test_cooling_flow_constant_recovered_and_judged_identifiable(cooled_fit):
 
 @pytest.mark.xfail(strict=True, reason="generator: tau = 0.3 s; ours 0.373 +- 0.003 s (25 "
                    "standard errors high; the fit runs at 0.2 s steps on traces made at 0.1 s)")
-def test_the_thermocouple_lag_is_recovered(cooled_fit):
+def test_the_thermocouple_lag_is_recovered(cooled_fit, ledger):
     tau = cooled_fit["result"].params["tau"]
+    ledger("cooling_flow_tau", f"tau {tau.value:.3f} +- {tau.stderr:.3f} s for 0.3 s (limit 3 "
+           "standard errors: **misses**, strict xfail)")
     assert tau.value == pytest.approx(generate.RIG["thermocouple_lag"], abs=3 * tau.stderr)
 
 
 @pytest.mark.xfail(strict=True, reason="physics: the sensor's noise and resolution, "
                    "sqrt(0.1^2 + 0.1^2 / 12) = 0.104 K within 3 / sqrt(2 n) (11 % at n = 402); "
                    "ours 0.129 K")
-def test_the_residual_is_the_sensor_noise(cooled_fit):
+def test_the_residual_is_the_sensor_noise(cooled_fit, ledger):
     """What the fit leaves is the thermocouple's noise and its 0.1 K resolution, nothing of
     the model: the rms of n residuals scatters by 1 / sqrt(2 n) of itself."""
     n = cooled_fit["result"].residual.size
     floor = np.hypot(generate.RIG["temperature_noise"],
                      generate.RIG["temperature_resolution"] / np.sqrt(12))
+    ledger("cooling_flow_rmse", f"rmse {cooled_fit['rmse_after']:.3f} K for the sensor's "
+           f"{floor:.3f} K (limit {100 * 3 / np.sqrt(2 * n):.0f} %: **misses**, strict xfail)")
     assert cooled_fit["rmse_after"] == pytest.approx(floor, rel=3 / np.sqrt(2 * n))
 
 

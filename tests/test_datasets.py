@@ -154,3 +154,18 @@ def test_rig_traces_carry_dropouts_flagged_invalid(manifest):
     assert np.isfinite(ds["torque"].values[valid == 1]).all()
     clean = wcdata.valid_samples(ds)
     assert clean.sizes["time"] == int(valid.sum()) and np.isfinite(clean["temperature"]).all()
+
+
+def test_the_frozen_traces_are_what_the_generator_writes(tmp_path, manifest):
+    """Today's generator still writes the frozen traces byte for byte: the paper E 10 kN trace,
+    the first of its own random stream, regenerated (the others follow the same code)."""
+    raw = tmp_path / "raw"
+    raw.mkdir()
+    _, heights = generate.write_material(raw, "bronze_normal")
+    force, start = generate.PAPER_E_CASES[0]
+    entry = generate.write_world_trace(raw, generate.paper_e_rng(), "bronze_normal", "lsc_fluid",
+                                       generate.paper_e_duty(force, start), "paper_e",
+                                       generate.lining_flow_factors(heights, "bronze_normal"))
+    frozen = next(e for e in manifest if e["path"] == entry["path"])
+    assert hashlib.sha256((tmp_path / entry["path"]).read_bytes()).hexdigest() == \
+        frozen["sha256"]

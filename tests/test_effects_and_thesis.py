@@ -146,28 +146,21 @@ def test_rig_case1_at_25_3_kN_torque():
 
 @pytest.mark.xfail(strict=True, reason="thesis: the temperature rises to 'almost 110 degC' "
                                        "(105..110); ours 112.7 degC at the thermocouple")
-def test_rig_case1_at_25_3_kN_temperature():
-    ok, why = _within("a_case1_temperature_25kN", run(duty=case1(25300, 77))["temperature"][-1])
+def test_rig_case1_at_25_3_kN_temperature(ledger):
+    T = run(duty=case1(25300, 77))["temperature"][-1]
+    ledger("rig_lsc_temperature_25kN", f"thermocouple {T:.1f} degC (limit 105 to 110: "
+           "**misses**, strict xfail)")
+    ok, why = _within("a_case1_temperature_25kN", T)
     assert ok, why
 
 
 @pytest.fixture(scope="module")
-def paper_a_friction(manifest):
-    """Paper A's friction model: the Eq. A.13 matrix, here fitted to the shipped pin-on-disc
-    data, with paper A's -2.1e-4 per degC above the measured temperatures."""
-    import wcdata
-    from calibration.friction import flooded_samples
-    from calibration.matrix import fit_matrix
+def paper_a_friction():
+    """Paper A's own friction model: Table A.2's 70 degC row, C4 falling 2.1e-4 per degC above
+    90 degC (``workflows.thesis.table_a2_friction``): nothing of our generator in it."""
     from simulate.friction_eval import Friction
 
-    from .conftest import DATASETS
-
-    datasets = [wcdata.read("pin_on_disc", DATASETS / e["path"]) for e in manifest
-                if e["kind"] == "pin_on_disc" and e["material"] == "bronze_normal"
-                and e["fluid"] == "lsc_fluid"]
-    ds = fit_matrix(flooded_samples(datasets), material="bronze_normal", fluid="lsc_fluid",
-                    parents=[], c4_slope_high=-2.1e-4)
-    return Friction(ds)
+    return Friction(thesis.table_a2_friction())
 
 
 def _case2(friction, start, name, cooling=True):
@@ -215,7 +208,8 @@ def test_paper_a_uncooled_torque_is_about_10_percent_lower(uncooled, ledger):
     _, hot, measured, _ = uncooled
     k = int(np.argmax(hot["interface_temperature_max"]))
     drop = 100 * (hot["torque"][k] / measured["torque"][k] - 1)
-    ledger("paper_a_uncooled_torque", f"{drop:.1f} % at the peak", drop=drop)
+    ledger("paper_a_uncooled_torque", f"{drop:.1f} % at the peak (limit -11 to -9 %: **misses**,"
+           " strict xfail)", drop=drop)
     ok, why = _within("a_case2_uncooled_torque", drop)
     assert ok, why
 

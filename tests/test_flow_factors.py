@@ -6,6 +6,8 @@ import pytest
 from generate import surface_heights
 from simulate.flow_factors import FlowFactors, cell_factors, flow_factor_table
 
+from .conftest import roundoff
+
 DX = 1e-6
 
 
@@ -36,8 +38,8 @@ def x_percolates(is_open: np.ndarray) -> bool:
 def test_smooth_film_is_exact(ledger):
     h = 3e-6
     f = cell_factors(np.full((16, 16), h), DX, DX, h_min=1e-9)
-    ledger("flow_factors_smooth", f"A / h^3 - I {np.abs(f.A / h**3 - np.eye(2)).max():.1e} "
-           "(limit 1e-13)")
+    ledger("flow_factors_smooth", "A / h^3 - I "
+           f"{roundoff(np.abs(f.A / h**3 - np.eye(2)).max(), 1e-14)} (limit 1e-13)")
     np.testing.assert_allclose(f.A, h**3 * np.eye(2), rtol=1e-13, atol=0)
     np.testing.assert_allclose(f.C, [h, 0.0], rtol=1e-13, atol=1e-25)
     np.testing.assert_allclose(f.D, [h, 0.0], rtol=1e-13, atol=1e-25)

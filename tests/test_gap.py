@@ -125,8 +125,10 @@ def test_a_hidden_effect_is_named_and_closed_to_the_noise(hidden, ledger):
            f" (floor from the generator's noise {floor:.4f})")
     # the workflow's own estimate (first differences of the residual) must not call noise a
     # gap; it can only be higher: a steep model-form residual leaks into the differences
-    # (21 % high where axial_heat_loss is hidden, 70x the floor; left for the next workflow)
-    assert report["noise_floor"] >= 0.95 * floor
+    # (21 % high where axial_heat_loss is hidden, 70x the floor; left for the next workflow).
+    # Lower only by the scatter of a noise estimate from n samples, 3 / sqrt(2 n) at 3 sigma.
+    n = sum(tr["time"].size for tr in traces)
+    assert report["noise_floor"] >= (1 - 3 / np.sqrt(2 * n)) * floor
     if hidden in NAMED:
         assert report["added"][:1] == [hidden], report["added"]
         assert report["gap_final"] <= 2 * floor and not report["unexplained"]

@@ -7,8 +7,11 @@ import shutil
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
+import generate
+import wcdata
 from wcdata.store import Store
 
 from .conftest import DATASETS, install
@@ -68,7 +71,7 @@ def test_report_renders_with_every_section_and_figure(pair_store, cli):
     assert "anti-shudder: positive at low speed only" in index
 
 
-def test_sidecar_numbers_equal_the_calibration(pair_store):
+def test_sidecar_numbers_equal_the_calibration(pair_store, ledger):
     store, fits, root = pair_store
     side = json.loads((root / "out" / "report_bronze_high_atf.json").read_text())
     fr = fits["friction"].dataset
@@ -82,7 +85,19 @@ def test_sidecar_numbers_equal_the_calibration(pair_store):
     assert side["youngs_modulus"][0] == fits["modulus"].dataset.attrs[
         "youngs_modulus_at_max_load"]
     assert side["roughness"]["Sa"] == float(fits["roughness"].dataset["Sa"])
-    assert side["simulation_gap"] > 0
+    # the rig preset (axisymmetric) against the six sector-made traces: a model-form gap
+    # beyond the generator's noise (the gap formula on sigma_M = 0.3 N m, sigma_T = 0.104 K)
+    traces = [wcdata.valid_samples(t) for t in store.open_all(kind="rig_trace",
+                                                               material="bronze_high",
+                                                               fluid="atf")]
+    sigma_T = np.hypot(generate.RIG["temperature_noise"], 0.1 / np.sqrt(12))
+    floor = np.sqrt(np.mean([((generate.RIG["torque_noise"] / np.ptp(t["torque"])) ** 2
+                              + (sigma_T / np.ptp(t["temperature"])) ** 2) / 2
+                             for t in traces]))
+    ledger("report_gap", f"gap {side['simulation_gap']:.4f} over the six bronze_high/atf traces, "
+           f"{side['simulation_gap'] / floor:.1f}x the generator's noise floor {floor:.4f}",
+           gap=side["simulation_gap"], floor=floor)
+    assert side["simulation_gap"] > 3 * floor
     ff = fits["flow_factors"]
     assert side["flow_factors"]["id"] == ff.record.id
     assert side["flow_factors"]["h_min"] == ff.dataset.attrs["h_min"]
@@ -90,6 +105,9 @@ def test_sidecar_numbers_equal_the_calibration(pair_store):
     models = side["models"]
     assert {m["model"] for m in models} == {"axisym", "sector3d"} and len(models) == 6
     assert all(m["temperature_rms"] > 0 for m in models)
+    # the sector model made the traces: it is the closer one by construction (not a validation)
+    rms = {(m["trace"], m["model"]): m["temperature_rms"] for m in models}
+    assert all(rms[t, "sector3d"] < rms[t, "axisym"] for t, _ in rms)
 
 
 def test_a_pair_with_only_pin_on_disc_data_renders(pair_store):

@@ -105,3 +105,17 @@ def test_a_dropout_is_accepted_only_where_the_valid_flag_says_so(tmp_path):
     two = good[:2] + ["0.2,1,1000,10,40.1,2"] + good[3:]
     with pytest.raises(ValidationError, match="'valid' is neither 0 nor 1"):
         wcdata.read("rig_trace", _rig_csv(tmp_path / "d.csv", two))
+
+
+def test_a_rig_trace_read_as_a_duty_leaves_its_dropouts_out(manifest):
+    from wcdata.readers.duty import read_duty_table
+
+    from .conftest import DATASETS
+
+    entry = next(e for e in manifest if e["kind"] == "rig_trace")
+    ds = wcdata.read("rig_trace", DATASETS / entry["path"])
+    duty = read_duty_table(DATASETS / entry["path"])
+    assert duty["time"].size == int(ds["valid"].sum()) < ds.sizes["time"]
+    np.testing.assert_allclose(duty["slip_speed"], wcdata.valid_samples(ds)["slip_speed"])
+    kindless = ds.drop_attrs() if hasattr(ds, "drop_attrs") else ds.assign_attrs(kind="")
+    assert wcdata.valid_samples(kindless).sizes["time"] == duty["time"].size

@@ -11,6 +11,8 @@ from simulate.duty import DutyCycle, case1, case2
 from simulate.thermal_axisym import simulate
 from wcdata.errors import InputError
 
+from .conftest import roundoff
+
 
 def truth_mu(v, T, p):
     return generate.friction_truth(v, T, p, "lsc_fluid", "bronze_normal")
@@ -48,8 +50,8 @@ def test_energy_balance_from_separate_fluxes(name, duty, ledger):
     net = gen - s["energy_oil"][-1] - s["energy_boundary"][-1]
     if name == "paper_a" and duty.name == "case1":
         raw = abs(net - s["energy_absorbed"][-1]) / gen
-        ledger("energy_bdf2", f"{abs(net / bdf2_stored(s['energy_absorbed']) - 1):.1e} relative"
-               " (Case 1, paper_a; limit 1e-9)")
+        ledger("energy_bdf2", roundoff(net / bdf2_stored(s["energy_absorbed"]) - 1, 1e-11)
+               + " relative (Case 1, paper_a; limit 1e-9)")
         ledger("energy_raw", f"{100 * raw:.2f} % of the heat generated at dt = 0.1 s (BDF2's "
                "lag in the stored heat, first order in dt)", raw=raw)
     assert net == pytest.approx(bdf2_stored(s["energy_absorbed"]), rel=1e-9)

@@ -14,6 +14,8 @@ from simulate.duty import RPM, DutyCycle
 from simulate.flow_factors import FlowFactors
 from simulate.friction_eval import Friction
 
+from .conftest import roundoff
+
 
 def paper_e_duty(force, start=30.0, seconds=10.0):
     """Table E.1's test: 0 -> 100 rpm in 10 s at constant force; 30 degC start (Fig. E.6:
@@ -66,8 +68,8 @@ def test_without_grooves_it_is_the_axisymmetric_model(mu, force, ledger):
     assert np.ptp(disc, axis=2).max() < 1e-9
     np.testing.assert_allclose(r3.fields[5.0], r2.fields[5.0], rtol=1e-10)
     diff = np.max(np.abs(r3.series["temperature"] - r2.series["temperature"]))
-    ledger("sector_is_axisym", f"thermocouple within {diff:.1e} K (limit 1e-9 relative), "
-           "theta-uniform to 1e-9 K")
+    ledger("sector_is_axisym", f"thermocouple difference {roundoff(diff, 1e-10)} K (limit 1e-9 "
+           "relative), theta-uniform to 1e-9 K")
 
 
 @pytest.mark.parametrize("force", [10e3, 20e3])

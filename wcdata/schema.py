@@ -529,7 +529,8 @@ def problems_of(ds: xr.Dataset) -> list[str]:
 def valid_samples(ds: xr.Dataset) -> xr.Dataset:
     """``ds`` without the samples its kind's flag marks as dropouts (``valid`` = 0).
 
-    A dataset without the flag variable is returned unchanged.
+    A dataset without a ``kind`` attribute is taken to flag them in ``valid``; one without the
+    flag variable is returned unchanged.
 
     Parameters
     ----------
@@ -542,9 +543,10 @@ def valid_samples(ds: xr.Dataset) -> xr.Dataset:
         The valid samples, with the dataset's attributes.
     """
     kind = KINDS.get(ds.attrs.get("kind", ""))
-    if kind is None or kind.flag is None or kind.flag not in ds.variables:
+    name = kind.flag if kind is not None else "valid"   # a dataset without its kind
+    if name is None or name not in ds.variables:
         return ds
-    flag = ds[kind.flag]
+    flag = ds[name]
     return ds.isel({flag.dims[0]: np.asarray(flag.values) == 1})
 
 

@@ -2,7 +2,8 @@
 
 Columns: ``time`` and ``slip_speed`` (any speed unit: rpm, rad/s), optionally ``axial_force``
 (N, kN) and ``temperature`` (its first value is the start temperature), with units in the
-header or a units row, as the lab readers accept.
+header or a units row, as the lab readers accept. A rig trace's ``valid`` column (0 for a
+dropout) leaves its dropout rows out.
 """
 
 from __future__ import annotations
@@ -44,6 +45,9 @@ def read_duty_table(path: str | Path) -> dict[str, np.ndarray]:
     file = str(path)
     table = parse_table(path)
     by_name = {normalize_name(c.name): c for c in table.columns}
+    flag = by_name.get("valid")
+    keep = np.ones(len(table.lines), dtype=bool) if flag is None else \
+        ~flag.blank & (np.asarray(flag.values, dtype=float) != 0)
     values = {}
     for key, (unit, aliases) in COLUMNS.items():
         col = next((by_name[a] for a in aliases if a in by_name), None)
@@ -51,9 +55,9 @@ def read_duty_table(path: str | Path) -> dict[str, np.ndarray]:
             continue
         if not col.unit:
             raise InputError(f"column {col.name!r} has no unit", file=file)
-        if np.any(col.blank):
+        if np.any(col.blank[keep]):
             raise InputError(f"column {col.name!r} has empty cells", file=file)
-        values[key] = convert(col.values, col.unit, unit)
+        values[key] = convert(col.values[keep], col.unit, unit)
     for key in ("time", "slip_speed"):
         if key not in values:
             raise InputError(f"duty file needs a {key!r} column", file=file)

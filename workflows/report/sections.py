@@ -559,8 +559,9 @@ def models(ctx: Context) -> None:
         "(about half the area), so the pads run hotter than the axisymmetric model's smeared "
         "interface; the oil in the grooves insulates the lining there, so more of the heat "
         "stays in the separator where the thermocouple is; the grooves' centrifugal oil flow "
-        "(Eq. E.39) replaces the interface flow of Eq. A.12. The rig traces were generated with "
-        "the axisymmetric `rig` model (datasets/README.md), so its smaller rms is expected.")
+        "(Eq. E.39) replaces the interface flow of Eq. A.12. The shipped rig traces were made by "
+        "the sector model with the rig's sensors (datasets/README.md), so its smaller rms there "
+        "is by construction, not a validation.")
     ctx.numbers["models"] = numbers
 
 
