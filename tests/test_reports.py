@@ -91,8 +91,8 @@ def test_sidecar_numbers_equal_the_calibration(pair_store, ledger):
                                                                material="bronze_high",
                                                                fluid="atf")]
     sigma_T = np.hypot(generate.RIG["temperature_noise"], 0.1 / np.sqrt(12))
-    floor = np.sqrt(np.mean([((generate.RIG["torque_noise"] / np.ptp(t["torque"])) ** 2
-                              + (sigma_T / np.ptp(t["temperature"])) ** 2) / 2
+    floor = np.sqrt(np.mean([((generate.RIG["torque_noise"] / np.ptp(t["torque"].values)) ** 2
+                              + (sigma_T / np.ptp(t["temperature"].values)) ** 2) / 2
                              for t in traces]))
     ledger("report_gap", f"gap {side['simulation_gap']:.4f} over the six bronze_high/atf traces, "
            f"{side['simulation_gap'] / floor:.1f}x the generator's noise floor {floor:.4f}",
