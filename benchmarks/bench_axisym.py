@@ -21,13 +21,12 @@ from pathlib import Path
 import _threads  # noqa: F401  (before numpy: one BLAS thread)
 import numpy as np
 import scipy.sparse as sp
-from ode_compare import compare
+from ode_compare import compare, prepared
 from timing import best_of
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / "datasets")]
 import generate  # noqa: E402
-from simulate import core  # noqa: E402
 from simulate.config import preset  # noqa: E402
 from simulate.duty import case2  # noqa: E402
 from simulate.effects.interface_cooling_flow import cooling_flow  # noqa: E402
@@ -57,12 +56,8 @@ class AxisymODE:
     """
 
     def __init__(self, cfg, duty, friction):
-        if set(cfg.effects) - SUPPORTED:
-            raise NotImplementedError(f"effects {set(cfg.effects) - SUPPORTED}")
         self.m = m = AxisymModel(cfg)
-        self.eff = eff = core.ActiveEffects(
-            core.Context(m.name, cfg, duty, friction, None, m.contact_area), m.hooks)
-        m.prepare(eff)     # the very operators our solver factorises
+        self.eff = eff = prepared(m, cfg, duty, friction, SUPPORTED)
         self.duty, self.mu, self.T0 = duty, friction, duty.start_temperature
         self.n = m.n
         self.flow = eff.params.get("interface_cooling_flow")

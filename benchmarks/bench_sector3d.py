@@ -27,14 +27,13 @@ import _threads  # noqa: F401  (before numpy: one BLAS thread)
 import numpy as np
 import scipy.sparse as sp
 from bench_flow_factors import lining_table
-from ode_compare import compare
+from ode_compare import compare, prepared
 from timing import best_of
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / "datasets")]
 import generate  # noqa: E402
 import wcdata  # noqa: E402
-from simulate import core  # noqa: E402
 from simulate.config import preset  # noqa: E402
 from simulate.duty import RPM, DutyCycle  # noqa: E402
 from simulate.flow_factors import FlowFactors  # noqa: E402
@@ -68,13 +67,9 @@ class SectorODE:
     """
 
     def __init__(self, cfg, duty, friction):
-        if set(cfg.effects) - SUPPORTED:
-            raise NotImplementedError(f"effects {set(cfg.effects) - SUPPORTED}")
         self.m = m = SectorModel(cfg, cfg.pattern, dt=None, pad_cells_r=4, pad_cells_theta=6,
                                  theta_cells=4)
-        self.eff = eff = core.ActiveEffects(
-            core.Context(m.name, cfg, duty, friction, None, m.contact_area), m.hooks)
-        m.prepare(eff)       # the very system our solver assembles each step
+        self.eff = eff = prepared(m, cfg, duty, friction, SUPPORTED)
         s, pad, n = m.sys, m.g.pad, m.n
         self.duty, self.mu, self.T0, self.fluid = duty, friction, duty.start_temperature, cfg.fluid
         _, t_amb = eff.axial_faces()

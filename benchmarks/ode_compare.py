@@ -14,6 +14,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from timing import best_of, first_within
 
+from simulate import core
+
 DT_LADDER = tuple(0.5 / m for m in (1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32))
 RTOL_LADDER = tuple(1e-3 * 0.5 ** (k / 2) for k in range(41))
 REFERENCE_TOL = 1e-10
@@ -99,3 +101,16 @@ def compare(ours, system, span, target, repeats=3):
             "ours_observed_order": order,
             "ladder_ours": [[float(d), e] for d, e in tried_ours],
             "ladder_peer": [[float(r), e] for r, e in tried_peer]}
+
+
+def prepared(model, cfg, duty, friction, supported: set):
+    """The run's effects, with ``model`` prepared: the very operators our solver uses.
+
+    Raises NotImplementedError for an effect the peer's right-hand side does not write out.
+    """
+    if set(cfg.effects) - supported:
+        raise NotImplementedError(f"effects {set(cfg.effects) - supported}")
+    eff = core.ActiveEffects(core.Context(model.name, cfg, duty, friction, None,
+                                          model.contact_area), model.hooks)
+    model.prepare(eff)
+    return eff
