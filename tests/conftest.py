@@ -5,8 +5,15 @@ import textwrap
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 from wetclutch.cli import main
+
+# The fuzz tests draw the same examples on every run, so that a CI run is reproducible; a bug
+# found by exploring (``pytest --hypothesis-profile explore``) becomes a fixed test.
+settings.register_profile("ci", derandomize=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile("ci")
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"

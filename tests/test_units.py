@@ -44,3 +44,11 @@ def test_split_quantity():
     assert split_quantity("0,6") == (0.6, "")
     assert split_quantity("[15 mm]") is None
     assert split_quantity("abc") is None
+
+
+@pytest.mark.parametrize("text", ["(mm", "mm)", "[mm", "m s-1 ("])
+def test_an_unbalanced_bracket_is_an_unknown_unit(text):
+    """pint tokenises a unit as Python: an unclosed bracket must still be bad input (found by
+    the fuzz test on a damaged Rtec export)."""
+    with pytest.raises(InputError, match="unknown unit"):
+        parse_unit(text)

@@ -7,6 +7,7 @@ is a CF unit string (``"m s-1"``, ``"degC"``). Unknown units are an error, never
 from __future__ import annotations
 
 import re
+import tokenize
 from functools import lru_cache
 
 import numpy as np
@@ -76,7 +77,8 @@ def parse_unit(text: str) -> pint.Unit:
     try:
         unit = _ureg.parse_units(expr)
     except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError, AssertionError,
-            ValueError, TypeError, AttributeError) as err:
+            ValueError, TypeError, AttributeError, SyntaxError, tokenize.TokenError) as err:
+        # pint tokenises the text as Python: an unclosed bracket is a TokenError
         raise InputError(f"unknown unit {text!r}") from err
     return unit
 
