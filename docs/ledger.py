@@ -14,6 +14,7 @@ table is this script's rendering of the committed figures.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import subprocess
 import sys
@@ -133,11 +134,13 @@ CHOSEN = [
 
 
 def _rig_world() -> dict:
-    """The generator's rig-world constants (``datasets/generate.py`` ``RIG_WORLD``)."""
-    sys.path.insert(0, str(ROOT / "datasets"))
-    import generate
-
-    return generate.RIG_WORLD
+    """The generator's rig-world constants (``datasets/generate.py`` ``RIG_WORLD``; loaded by
+    its path: ``docs/generate.py`` takes the name ``generate`` here)."""
+    spec = importlib.util.spec_from_file_location("datasets_generate",
+                                                  ROOT / "datasets" / "generate.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.RIG_WORLD
 
 
 def _row(claim: str, text: str, evidence: str, figure: dict | None) -> str:

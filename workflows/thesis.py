@@ -8,7 +8,7 @@ had no hand in that friction, so the torque is a check against independent numbe
 temperatures are not independent (the ``rig`` preset's boundary conditions were chosen to
 reproduce Case 1) and are labelled so.
 
-The thesis' words become limits by one stated convention (:data:`WORDS`), fixed before the
+The thesis' words become limits by one stated convention (``WORDS``), fixed before the
 comparison was run: "about X" is X within 10 % (a torque) or 5 K (a temperature, which the
 thesis rounds to 10 K); "almost X" is below X by at most that; "over X" is above X.
 """
@@ -104,7 +104,7 @@ def table_a2_friction() -> xr.Dataset:
 
 
 def limits(row: dict) -> tuple[float, float]:
-    """The thesis' words as an interval [unit of the row] (:data:`WORDS`).
+    """The thesis' words as an interval [unit of the row] (``WORDS``).
 
     Parameters
     ----------
