@@ -96,6 +96,8 @@ def test_the_same_constant_written_two_ways_is_the_same_ingest(bare, tmp_path):
     again = store.ingest("pin_on_disc", bare, material="m", fluid="f", units=units,
                          constants={"temperature": "23 degC"})
     assert first.status == "ingested" and again.status == "unchanged"
+    before = snapshot(store.root)
     with pytest.raises(InputError, match="different metadata"):
         store.ingest("pin_on_disc", bare, material="m", fluid="f", units=units,
                      constants={"temperature": "24 degC"})
+    assert snapshot(store.root) == before

@@ -104,3 +104,29 @@ def test_a_refused_daq_file_leaves_the_store_byte_identical(tmp_path, cli, data)
                        "--fluid", "f")
     assert code == 2 and "bad.mf4" in err
     assert snapshot(store.root) == before
+
+
+def test_mdf_dropouts_flagged_on_a_slower_channel_stay_dropouts(tmp_path):
+    """A ``valid`` flag logged at half the rate: on the fastest channel's times a sample is
+    valid only where both neighbouring flag samples were, and a NaN anywhere is a dropout."""
+    from asammdf import MDF, Signal
+
+    slow = T[::2]
+    flag = np.ones(slow.size)
+    flag[20] = 0                                          # 4.0 s
+    torque = np.full(T.size, 45.0)
+    torque[70] = np.nan                                   # 7.0 s, unflagged by the rig
+    path = tmp_path / "rig.mf4"
+    mdf = MDF(version="4.10")
+    mdf.append([Signal(SLIP_RPM, T, name="Slip", unit="rpm"),
+                Signal(np.full(T.size, 10.3), T, name="Clamp", unit="kN"),
+                Signal(torque, T, name="Torque", unit="N m")])
+    mdf.append([Signal(77 + 1.3 * slow, slow, name="TC1", unit="degC"),
+                Signal(flag, slow, name="valid", unit="1")])
+    mdf.save(str(path), overwrite=True)
+    mdf.close()
+    ds = wcdata.read("rig_trace", path, attrs=ATTRS,
+                     mapping={"axial_force": "Clamp", "temperature": "TC1"})
+    dropped = np.flatnonzero(ds["valid"].values == 0)
+    assert dropped.tolist() == [39, 40, 41, 70]
+    assert np.isfinite(wcdata.valid_samples(ds)["torque"].values).all()

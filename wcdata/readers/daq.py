@@ -44,6 +44,23 @@ def _quiet_library(name: str):
         logger.setLevel(level)
 
 
+def _flag_dropouts(channels: dict[str, tuple[np.ndarray, str]], kind: Kind,
+                   mapping: dict) -> None:
+    """On a common time base the kind's flag (``valid``) is 1 only where both neighbouring
+    samples were valid and no channel is NaN (interpolation spreads a dropout to its
+    neighbours); changed in place."""
+    if kind.flag is None:
+        return
+    names = {*kind.variable(kind.flag).aliases, str(mapping.get(kind.flag, "")).lower()}
+    flags = [n for n in channels if n.rsplit("/", 1)[-1].lower() in names]
+    if not flags:
+        return
+    lost = np.any([np.isnan(v) for n, (v, _) in channels.items() if n not in flags], axis=0)
+    for name in flags:
+        values, unit = channels[name]
+        channels[name] = (np.where(lost, 0.0, np.floor(values)), unit)
+
+
 def _channels_to_dataset(path: Path, kind: Kind, given: dict, mapping: dict,
                          channels: dict[str, tuple[np.ndarray, str]], time: np.ndarray | None,
                          metadata: dict[str, str], reader: str) -> xr.Dataset:
@@ -206,5 +223,6 @@ def read_mdf(path: Path, kind: Kind, given: dict, mapping: dict) -> xr.Dataset:
         raise InputError("the channels share no stretch of time", file=file)
     channels = {s.name: (np.interp(base, s.timestamps, s.samples.astype(float)),
                          str(s.unit or "")) for s in signals}
+    _flag_dropouts(channels, kind, mapping)
     return _channels_to_dataset(path, kind, given, mapping, channels, base - base[0], metadata,
                                 "mdf")
