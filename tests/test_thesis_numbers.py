@@ -23,11 +23,15 @@ TABLES = ("table_A2_parameter_matrix", "table_A1_inputs", "table_E1_inputs", "ta
 
 # (preset, id) where our model misses the thesis' words, with the reason
 MISSES = {
-    ("paper_a", "a_case1_torque_25kN"): "paper_a's discs heat far past 90 degC without the rig's "
-                                        "axial path, and Table A.2's friction falls with it",
-    ("paper_a", "a_case1_tmax_10kN"): "paper_a (half-thickness discs, no axial loss) runs hot",
-    ("paper_a", "a_case1_temperature_25kN"): "paper_a runs hot (no axial heat path)",
-    ("rig", "a_case1_temperature_25kN"): "the rig preset's thermocouple passes 110 degC",
+    ("paper_a", "a_case1_torque_25kN"): "thesis: 'over 110 Nm'; ours 106.8 N m: paper_a's discs "
+                                        "heat far past 90 degC without the rig's axial path, "
+                                        "and Table A.2's friction falls with it",
+    ("paper_a", "a_case1_tmax_10kN"): "thesis: about 90 degC in the warmest parts (85..95); ours "
+                                      "114.5 degC: paper_a (half discs, no axial loss) runs hot",
+    ("paper_a", "a_case1_temperature_25kN"): "thesis: almost 110 degC (105..110); ours 163.2 "
+                                             "degC: paper_a runs hot (no axial heat path)",
+    ("rig", "a_case1_temperature_25kN"): "thesis: almost 110 degC (105..110); ours 112.2 degC at "
+                                         "the rig preset's thermocouple",
 }
 
 
