@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..schema import KINDS
 from ..units import convert
 from .text import normalize_name, parse_table
 
@@ -45,7 +46,8 @@ def read_duty_table(path: str | Path) -> dict[str, np.ndarray]:
     file = str(path)
     table = parse_table(path)
     by_name = {normalize_name(c.name): c for c in table.columns}
-    flag = by_name.get("valid")
+    trace = KINDS["rig_trace"]    # a rig trace's own export read as a duty: the same flag
+    flag = next((by_name[a] for a in trace.variable(trace.flag).aliases if a in by_name), None)
     keep = np.ones(len(table.lines), dtype=bool) if flag is None else \
         ~flag.blank & (np.asarray(flag.values, dtype=float) != 0)
     values = {}
