@@ -70,6 +70,9 @@ class Context:
         The lining's flow factors, when given.
     contact_area : float
         Area the axial force presses on [m2] (the net contact area of one interface).
+    step : Step or None
+        The step being taken, set by the core before each step's hooks run (the ``sensor``
+        hook, which has no step argument, reads its drivers here); None before the first.
     """
 
     model: str
@@ -78,6 +81,7 @@ class Context:
     friction: MuFunc
     flow_factors: FlowFactors | None
     contact_area: float          # area the axial force presses on [m2]
+    step: Step | None = None
 
     @property
     def fluid(self) -> Fluid:
@@ -128,6 +132,14 @@ class Step:
     rim_temperature : float
         Reference temperature of the outer rim [degC]: the sump's, or the start temperature
         without a sump.
+    sliding_distance : float
+        Distance slid at the area-weighted mean radius from the start to the end of the step
+        [m].
+    energy : float
+        Heat generated on this interface from the start to the start of the step [J].
+    temperature_rate : float
+        Rate of change of the area-weighted mean contact temperature over the previous step
+        [K s-1] (0 in the first step).
     """
 
     index: int                   # 1 for the first step
@@ -143,6 +155,9 @@ class Step:
     film_temperature: np.ndarray        # extrapolated film temperature [degC]
     pressure: float = np.nan     # contact pressure [Pa], once the film's load is known
     rim_temperature: float = np.nan   # reference temperature of the outer rim [degC]
+    sliding_distance: float = 0.0      # m, at the mean radius
+    energy: float = 0.0                # J generated before this step
+    temperature_rate: float = 0.0      # K s-1 of the mean contact temperature
 
     @property
     def v(self) -> np.ndarray:
@@ -632,6 +647,8 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
     r_area = model.radius * model.area
     no_sink = np.zeros(model.n)
     C_T0 = float(model.C.sum()) * T0
+    slid = float(weights @ model.radius) * np.concatenate(
+        ([0.0], np.cumsum(0.5 * (slip_t[1:] + slip_t[:-1]) * np.diff(times))))
 
     for s in range(1, nsteps + 1):
         t = times[s]
@@ -643,7 +660,10 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
             film_est = contact_est
         st = Step(s, float(t), dt, float(slip_t[s]), float(force_t[s]), float(separator_t[s]),
                   model.radius, model.area, weights, contact_est, film_est,
-                  rim_temperature=T_sump)
+                  rim_temperature=T_sump, sliding_distance=float(slid[s]),
+                  energy=e_gen * model.copies,
+                  temperature_rate=float(weights @ (contact - contact_prev)) / dt)
+        ctx.step = st
         film = eff.film(st)
         st.pressure = (max(st.force - film.load, 0.0) if film else st.force) / model.contact_area
         v = st.v

@@ -31,10 +31,9 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass, field
-from itertools import product
+from itertools import combinations, product
 from pathlib import Path
 
-import lmfit
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
@@ -50,13 +49,15 @@ from simulate.run import MODELS
 from wcdata.errors import InputError
 from wcdata.schema import valid_samples
 
+from .gap_fit import IDENTIFIED, SubspaceFit, correlation, joint_covariance, subspace_fit
+
 METRIC = ("g_k = sqrt(((rms dM/ptp M)^2 + (rms dT/ptp T)^2)/2); gap = sqrt(mean_k g_k^2)")
 TORQUE_OFFSET = 0.02     # of the trace's torque range
 TEMPERATURE_BIAS = 0.5   # K
 TIME_SHIFT = 0.2         # s
 DETECTABLE = 3.0         # x noise floor
 BIC_MIN = 10.0
-HOLDOUT_MIN = 0.10       # relative hold-out improvement
+HOLDOUT_MIN = 0.0        # each fold's held-out gap must fall below the baseline's
 UNEXPLAINED = 2.0        # x noise floor
 
 
@@ -195,7 +196,8 @@ class Model:
     def with_effect(self, name: str, params: dict) -> Model:
         """A copy with the effect ``name`` added, or its parameters replaced.
 
-        The copy starts with an empty simulation cache; this model is unchanged.
+        The copy shares the simulation cache (keyed by the effects and their parameters);
+        this model is unchanged.
 
         Parameters
         ----------
@@ -210,7 +212,27 @@ class Model:
             The new model.
         """
         return Model(self.cfg, {**self.effects, name: params}, self.mu, self.step,
-                     self.defaults, model=self.model)
+                     self.defaults, self.cache, model=self.model)
+
+    def with_defaults(self, name: str, params: dict) -> Model:
+        """A copy whose parameter defaults of effect ``name`` include ``params`` (a
+        discrepancy term's driver scale, say).
+
+        Parameters
+        ----------
+        name : str
+            The effect's name.
+        params : dict
+            Parameter name -> default value.
+
+        Returns
+        -------
+        workflows.gap.Model
+            The new model (same effects, the same simulation cache).
+        """
+        defaults = {**self.defaults, name: {**self.defaults.get(name, {}), **params}}
+        return Model(self.cfg, dict(self.effects), self.mu, self.step, defaults, self.cache,
+                     model=self.model)
 
     def run(self, trace: Trace) -> tuple[np.ndarray, np.ndarray]:
         """Simulated torque and thermocouple temperature for the trace's duty.
@@ -401,12 +423,90 @@ def _params_for(model: Model, name: str, values: dict) -> dict:
     return {**defaults, **model.defaults.get(name, {}), **values}
 
 
+def _specs(model: Model, names: list[str], fitted: dict | None = None) -> list[tuple]:
+    """(effect, parameter, lower, upper, start) of every parameter fitted, in order: the
+    value in the model when it is inside the bounds, else the default when it is (or 10 % into
+    the bounds)."""
+    out = []
+    for name in names:
+        chosen = (fitted or {}).get(name) or fitted_params(name)
+        for pname in chosen:
+            p = get(name).param(pname)
+            now = model.effects.get(name, {}).get(pname)
+            # off a bound: an effect may be invisible at it (a lag shorter than the step)
+            start = float(now) if now is not None and p.lower < now < p.upper \
+                else _start_value(p)
+            out.append((name, pname, float(p.lower), float(p.upper), start))
+    return out
+
+
+def _with_values(model: Model, specs: list[tuple], theta) -> Model:
+    values: dict[str, dict] = {}
+    for (name, pname, *_), v in zip(specs, theta, strict=True):
+        values.setdefault(name, {})[pname] = float(v)
+    for name, vals in values.items():
+        model = model.with_effect(name, _params_for(model, name, {
+            **model.effects.get(name, {}), **vals}))
+    return model
+
+
+def fit_effects(model: Model, names: list[str], traces: list[Trace], *,
+                fitted: dict | None = None, n_eff: float | None = None,
+                noise: float | None = None, max_nfev: int = 40) -> tuple[Model, SubspaceFit]:
+    """Fit the parameters of the effects ``names`` together on ``traces`` (nuisances fitted
+    per trace at every evaluation), over the combinations the data identify
+    (:func:`workflows.gap_fit.subspace_fit`).
+
+    Parameters
+    ----------
+    model : workflows.gap.Model
+        The model; effects of ``names`` it lacks are added.
+    names : list of str
+        The effects whose parameters are fitted.
+    traces : list of workflows.gap.Trace
+        The traces to fit on.
+    fitted : dict, optional
+        Effect -> the parameters to fit, where not the effect's ``fitted_params``.
+    n_eff : float, optional
+        The residuals' effective sample size (default: from the model's residuals).
+    noise : float, optional
+        The noise floor (default: :func:`noise_floor` of the model's residuals), against
+        which identifiability is judged.
+    max_nfev : int, optional
+        Largest number of evaluations of the fit.
+
+    Returns
+    -------
+    model : workflows.gap.Model
+        The model with the fitted values.
+    fit : workflows.gap_fit.SubspaceFit
+        Values, covariance, residual and the directions not identified; parameters are named
+        ``effect.parameter``.
+    """
+    for name in names:
+        if name not in model.effects:
+            model = model.with_effect(name, _params_for(model, name, {}))
+    specs = _specs(model, names, fitted)
+    if n_eff is None or noise is None:
+        parts = gap_of(model, traces)[1]
+        n_eff = _effective_n(parts)[0] if n_eff is None else n_eff
+        noise = noise_floor(parts, traces)[0] if noise is None else noise
+
+    def residual(theta):
+        return _residual_vector(gap_of(_with_values(model, specs, theta), traces)[1], traces)
+
+    fit = subspace_fit(residual, [f"{s[0]}.{s[1]}" for s in specs], np.array([s[4] for s in specs]),
+                       np.array([s[2] for s in specs]), np.array([s[3] for s in specs]),
+                       n_eff=n_eff, noise=noise, max_nfev=max_nfev)
+    return _with_values(model, specs, fit.values), fit
+
+
 def fit_candidate(model: Model, name: str, traces: list[Trace]) -> tuple[dict, float]:
     """Fit the candidate's parameters on ``traces``; returns them and the gap reached.
 
-    A bounded least-squares fit (lmfit, at most 40 evaluations) of the parameters the effect
-    declares fitted, from their defaults (or 10 % into their bounds); an effect with none is
-    just added.
+    A bounded least-squares fit (lmfit) of the parameter combinations of the effect's fitted
+    parameters that the traces identify (:func:`fit_effects`), from their defaults (or 10 %
+    into their bounds); an effect with none is just added.
 
     Parameters
     ----------
@@ -424,23 +524,132 @@ def fit_candidate(model: Model, name: str, traces: list[Trace]) -> tuple[dict, f
     gap : float
         The gap of the model with the candidate at those values [-].
     """
-    fitted = fitted_params(name)
-    if not fitted:
+    if not fitted_params(name):
         return {}, gap_of(model.with_effect(name, _params_for(model, name, {})), traces)[0]
-    params = lmfit.Parameters()
-    for pname in fitted:
-        p = get(name).param(pname)
-        params.add(pname, value=_start_value(p), min=p.lower, max=p.upper)
+    _, fit = fit_effects(model, [name], traces)
+    return ({k.split(".", 1)[1]: float(v) for k, v in zip(fit.names, fit.values, strict=True)},
+            fit.gap)
 
-    def residual(pars):
-        values = {k: pars[k].value for k in fitted}
-        trial = model.with_effect(name, _params_for(model, name, values))
-        return _residual_vector(gap_of(trial, traces)[1], traces)
 
-    result = lmfit.minimize(residual, params, method="least_squares", x_scale="jac",
-                            max_nfev=40)
-    values = {k: float(result.params[k].value) for k in fitted}
-    return values, float(np.sqrt(np.sum(result.residual**2)))
+def nuisance_jacobian(model: Model, traces: list[Trace], parts: list) -> tuple[list, np.ndarray]:
+    """The residual vector's derivatives with respect to every trace's nuisances.
+
+    Parameters
+    ----------
+    model : workflows.gap.Model
+        The model at the fitted values.
+    traces : list of workflows.gap.Trace
+        The traces.
+    parts : list of tuple
+        The model's :func:`gap_of` parts (their nuisances).
+
+    Returns
+    -------
+    names : list of str
+        ``nuisance.<trace>.time_shift``, ``.torque_offset`` and ``.temperature_bias``.
+    jacobian : numpy.ndarray
+        One column per name, rows as :func:`workflows.gap.gap_of`'s residual vector.
+    """
+    k = len(traces)
+    sizes = [2 * tr.time.size for tr in traces]
+    rows = int(np.sum(sizes))
+    names, cols = [], []
+    at = 0
+    for tr, (_, _, nuis) in zip(traces, parts, strict=True):
+        n = tr.time.size
+        scale = np.sqrt(2 * n * k)
+        t, M, T = model.run(tr)
+        shifted = tr.time - nuis["time_shift"]
+        dMdt = np.interp(shifted, t, np.gradient(M, t))
+        dTdt = np.interp(shifted, t, np.gradient(T, t))
+        for what, chunk in (("time_shift", np.concatenate([-dMdt / tr.ptp_torque,
+                                                           -dTdt / tr.ptp_temperature])),
+                            ("torque_offset", np.concatenate([np.full(n, 1 / tr.ptp_torque),
+                                                              np.zeros(n)])),
+                            ("temperature_bias", np.concatenate([
+                                np.zeros(n), np.full(n, 1 / tr.ptp_temperature)]))):
+            col = np.zeros(rows)
+            col[at:at + 2 * n] = chunk / scale
+            names.append(f"nuisance.{tr.id}.{what}")
+            cols.append(col)
+        at += 2 * n
+    return names, np.column_stack(cols)
+
+
+NUISANCE_BOUNDS = {"time_shift": TIME_SHIFT, "temperature_bias": TEMPERATURE_BIAS}
+ABSORBS = 0.9   # |correlation| of a nuisance with a physical parameter that is reported
+
+
+def joint_refit(model: Model, names: list[str], traces: list[Trace], *,
+                fitted: dict | None = None, n_eff: float, noise: float) -> tuple[Model, dict]:
+    """Refit every accepted effect's parameters together, and report their standard errors and
+    correlations, the nuisances' included.
+
+    The covariance is that of the physical parameters and every trace's nuisances fitted
+    together (:func:`workflows.gap_fit.joint_covariance`); a nuisance at its bound, or
+    correlated beyond ``ABSORBS`` with a physical parameter, is reported in ``warnings`` (it
+    may be standing in for physics).
+
+    Parameters
+    ----------
+    model : workflows.gap.Model
+        The model with the accepted effects.
+    names : list of str
+        The accepted effects (in the order accepted).
+    traces : list of workflows.gap.Trace
+        The traces.
+    fitted : dict, optional
+        Effect -> the parameters to fit, where not the effect's ``fitted_params``.
+    n_eff : float
+        The residuals' effective sample size.
+    noise : float
+        The noise floor (identifiability is judged against it).
+
+    Returns
+    -------
+    model : workflows.gap.Model
+        The refitted model.
+    info : dict
+        ``parameters`` (``effect.parameter`` -> ``{"value", "stderr"}``), ``covariance``
+        (``names`` and ``matrix``: physical parameters then nuisances), ``correlations``
+        (pairs beyond 0.5), ``not_identifiable`` (directions, as combinations) and
+        ``warnings``.
+    """
+    fitted_names = [n for n in names if (fitted or {}).get(n) or fitted_params(n)]
+    if not fitted_names:
+        return model, {"parameters": {}, "covariance": {"names": [], "matrix": []},
+                       "correlations": [], "not_identifiable": [], "warnings": []}
+    model, fit = fit_effects(model, fitted_names, traces, fitted=fitted, n_eff=n_eff,
+                             noise=noise)
+    parts = gap_of(model, traces)[1]
+    nuis_names, J_nuis = nuisance_jacobian(model, traces, parts)
+    cov = joint_covariance(fit.jacobian, J_nuis, fit.sigma2)
+    p = len(fit.names)
+    # the physical block: from the identified subspace (zero along what is not identified)
+    cov[:p, :p] = fit.covariance
+    all_names = fit.names + nuis_names
+    corr = correlation(cov)
+    pairs, warnings_ = [], []
+    for i in range(len(all_names)):
+        for j in range(i + 1, len(all_names)):
+            if i < p and abs(corr[i, j]) > 0.5:
+                pairs.append({"a": all_names[i], "b": all_names[j],
+                              "correlation": float(corr[i, j])})
+                if j >= p and abs(corr[i, j]) > ABSORBS:
+                    warnings_.append(f"{all_names[j]} correlates with {all_names[i]} "
+                                     f"(r = {corr[i, j]:+.2f}): the nuisance may absorb it")
+    for tr, (_, _, nuis) in zip(traces, parts, strict=True):
+        for what, bound in NUISANCE_BOUNDS.items():
+            if abs(nuis[what]) >= 0.99 * bound:
+                warnings_.append(f"nuisance.{tr.id}.{what} is at its bound ({nuis[what]:+g}): "
+                                 "it may be standing in for an effect")
+    info = {"parameters": {n: {"value": float(v), "stderr": float(e)} for n, v, e in zip(
+                fit.names, fit.values, np.sqrt(np.clip(np.diag(cov)[:p], 0, None)),
+                strict=True)},
+            "covariance": {"names": all_names, "matrix": cov.tolist()},
+            "correlations": pairs, "not_identifiable": fit.not_identifiable,
+            "warnings": warnings_}
+    return model, info
 
 
 def signature(model: Model, name: str, traces: list[Trace]) -> float:
@@ -474,6 +683,61 @@ def signature(model: Model, name: str, traces: list[Trace]) -> float:
             g.append(trace_gap(np.interp(tr.time, t, M2 - M), np.interp(tr.time, t, T2 - T), tr))
         best = max(best, float(np.sqrt(np.mean(np.square(g)))))
     return best
+
+
+PAIR_BUDGET = 6   # candidate pairs tried when no single candidate is accepted
+
+
+def _effect_values(info: dict, name: str, what: str = "value") -> dict:
+    prefix = f"{name}."
+    return {k[len(prefix):]: v[what] for k, v in info.get("parameters", {}).items()
+            if k.startswith(prefix)}
+
+
+def _score(model: Model, names: list[str], traces: list[Trace], folds: list, n_eff: float,
+           gap_now: float, noise: float, fitted: dict | None = None) -> dict | None:
+    """Fit ``names`` together and score them: BIC gain on n_eff and the hold-out of each fold
+    (None when none of their parameter combinations is identified)."""
+    trial, fit = fit_effects(model, names, traces, fitted=fitted, n_eff=n_eff, noise=noise)
+    k = len(fit.names) - len(fit.not_identifiable)
+    if fit.names and k == 0:
+        return None
+    gap_c = fit.gap if fit.names else gap_of(trial, traces)[0]
+    d_bic = n_eff * np.log(gap_now**2 / max(gap_c**2, 1e-300)) - max(k, 1) * np.log(n_eff)
+    holds = []
+    for train, test in (folds, folds[::-1]):
+        held, _ = fit_effects(model, names, train, fitted=fitted, noise=noise)
+        holds.append(float(1 - gap_of(held, test)[0] / gap_of(model, test)[0]))
+    return {"names": list(names), "model": trial, "fit": fit, "gap": gap_c,
+            "delta_bic": float(d_bic), "holdout": holds,
+            "values": {n: round(float(v), 6) for n, v in zip(fit.names, fit.values,
+                                                             strict=True)}}
+
+
+def _passes(trial: dict) -> bool:
+    return trial["delta_bic"] > BIC_MIN and min(trial["holdout"]) > HOLDOUT_MIN
+
+
+def _pairs(model: Model, scored: list[dict], traces: list[Trace], folds: list, n_eff: float,
+           gap_now: float, noise: float, report: dict, progress) -> list[dict]:
+    """Pairs of the scored candidates, the largest single gains first, within
+    ``PAIR_BUDGET``; those that pass."""
+    gain = {t["names"][0]: gap_now - t["gap"] for t in scored}
+    pairs = sorted(combinations(gain, 2), key=lambda ab: -(gain[ab[0]] + gain[ab[1]]))
+    passing = []
+    for a, b in pairs[:PAIR_BUDGET]:
+        trial = _score(model, [a, b], traces, folds, n_eff, gap_now, noise)
+        if trial is None:
+            continue
+        report["pairs_tried"].append({"effects": [a, b], "gap": trial["gap"],
+                                      "delta_bic": trial["delta_bic"],
+                                      "holdout_improvement": trial["holdout"]})
+        progress(f"  pair {a} + {b}: gap {gap_now:.4f} -> {trial['gap']:.4f}, dBIC "
+                 f"{trial['delta_bic']:.1f}, hold-out improvement "
+                 f"{100 * min(trial['holdout']):.0f} / {100 * max(trial['holdout']):.0f} %")
+        if _passes(trial):
+            passing.append(trial)
+    return passing
 
 
 def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
@@ -545,18 +809,23 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
     floor, sigmas = noise_floor(parts, traces)
     report = {"metric": METRIC, "gap_initial": gap0, "gap_final": gap0, "noise_floor": floor,
               "added": [], "not_identifiable": [], "rejected": [], "steps": [],
+              "discovered": [], "parameters": {}, "covariance": {"names": [], "matrix": []},
+              "correlations": [], "nuisance_warnings": [], "not_identifiable_combinations": [],
+              "pairs_tried": [],
               "preset": cfg.name, "model": model.model, "baseline_effects": sorted(effects),
               "where": _where(parts, traces, sigmas),
               "nuisances": {tr.id: p[2] for tr, p in zip(traces, parts, strict=True)},
               "noise_sigma": {tr.id: s for tr, s in zip(traces, sigmas, strict=True)},
               "thresholds": {"detectable": DETECTABLE, "bic": BIC_MIN,
-                             "holdout": HOLDOUT_MIN, "unexplained": UNEXPLAINED}}
+                             "holdout": HOLDOUT_MIN, "unexplained": UNEXPLAINED,
+                             "pair_budget": PAIR_BUDGET, "identified": IDENTIFIED}}
     folds = [traces[0::2], traces[1::2]]
     gap_now = gap0
+    accepted: list[str] = []
+    fitted: dict[str, tuple] = {}
+    info: dict = {}
     while pool:
         n_eff, rho = _effective_n(parts)
-        n_total = sum(p[0].size + p[1].size for p in parts)
-        rss_base = gap_now**2
         scored = []
         for name in list(pool):
             sig = signature(model, name, traces)
@@ -566,42 +835,75 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
                 report["not_identifiable"].append(name)
                 pool.remove(name)
                 continue
-            values, gap_c = fit_candidate(model, name, traces)
-            k = len(fitted_params(name)) or 1
-            d_bic = (n_eff * np.log(rss_base / max(gap_c**2, 1e-300))
-                     - k * np.log(max(n_eff, 2.0)))
-            hold_base, hold_cand = [], []
-            for train, test in (folds, folds[::-1]):
-                v_train, _ = fit_candidate(model, name, train)
-                hold_base.append(gap_of(model, test)[0])
-                hold_cand.append(gap_of(model.with_effect(name, _params_for(model, name, v_train)),
-                                        test)[0])
-            hold = 1 - np.mean(hold_cand) / np.mean(hold_base)
-            progress(f"  {name}: signature {sig:.4f}, fitted {values}, gap {gap_now:.4f} -> "
-                     f"{gap_c:.4f}, dBIC {d_bic:.1f} (n_eff {n_eff:.0f} of {n_total}, rho "
-                     f"{rho:.2f}), hold-out improvement {100 * hold:.0f} %")
-            scored.append((name, values, gap_c, d_bic, hold, sig))
-        passing = [s for s in scored if s[3] > BIC_MIN and s[4] >= HOLDOUT_MIN]
-        for s in scored:
-            if s not in passing and s[0] not in report["rejected"]:
-                report["rejected"].append(s[0])
+            trial = _score(model, [name], traces, folds, n_eff, gap_now, floor)
+            if trial is None:
+                progress(f"  {name}: no combination of its parameters is identified")
+                report["not_identifiable"].append(name)
+                pool.remove(name)
+                continue
+            trial["signature"] = sig
+            progress(f"  {name}: signature {sig:.4f}, fitted {trial['values']}, gap "
+                     f"{gap_now:.4f} -> {trial['gap']:.4f}, dBIC {trial['delta_bic']:.1f} "
+                     f"(n_eff {n_eff:.0f}, rho {rho:.2f}), hold-out improvement "
+                     f"{100 * min(trial['holdout']):.0f} / {100 * max(trial['holdout']):.0f} %")
+            scored.append(trial)
+        passing = [t for t in scored if _passes(t)]
+        if not passing and gap_now > UNEXPLAINED * floor and len(scored) >= 2:
+            passing = _pairs(model, scored, traces, folds, n_eff, gap_now, floor, report,
+                             progress)
+        for t in scored:
+            if t not in passing and t["names"][0] not in report["rejected"]:
+                report["rejected"].append(t["names"][0])
         if not passing:
             break
-        name, values, gap_c, d_bic, hold, sig = max(passing, key=lambda s: s[3])
-        report["rejected"] = [r for r in report["rejected"] if r != name]
+        best = max(passing, key=lambda t: t["delta_bic"])
+        report["rejected"] = [r for r in report["rejected"] if r not in best["names"]]
         before_parts = parts
-        model = model.with_effect(name, _params_for(model, name, values))
+        accepted += best["names"]
+        model, info = joint_refit(best["model"], accepted, traces, fitted=fitted, n_eff=n_eff,
+                                  noise=floor)
         gap_after, parts = gap_of(model, traces)
-        report["steps"].append({"effect": name, "gap_before": gap_now, "gap_after": gap_after,
-                                "where": _where(before_parts, traces, sigmas),
-                                "parameters": values, "delta_bic": d_bic,
-                                "holdout_improvement": hold, "signature": sig})
-        report["added"].append(name)
-        pool.remove(name)
-        progress(f"added {name} {values}: gap {gap_now:.4f} -> {gap_after:.4f}")
+        for name in best["names"]:
+            report["steps"].append({
+                "effect": name, "gap_before": gap_now, "gap_after": gap_after,
+                "where": _where(before_parts, traces, sigmas),
+                "parameters": _effect_values(info, name), "stderr": _effect_values(
+                    info, name, "stderr"), "delta_bic": best["delta_bic"],
+                "holdout_improvement": float(np.mean(best["holdout"])),
+                "signature": best.get("signature"),
+                **({"pair": best["names"]} if len(best["names"]) > 1 else {})})
+            report["added"].append(name)
+            pool.remove(name)
+        progress(f"added {' + '.join(best['names'])} "
+                 f"{ {k: v['value'] for k, v in info['parameters'].items()} }: gap "
+                 f"{gap_now:.4f} -> {gap_after:.4f} (joint refit)")
         gap_now = gap_after
+    if gap_now > UNEXPLAINED * floor:
+        # discover builds on this module's Model and fits (imported here: it imports gap)
+        from .discover import discover
+
+        model, found, terms = discover(model, traces, floor, progress=progress)
+        if found:
+            fitted.update(terms)
+            accepted += [f["effect"] for f in found]
+            model, info = joint_refit(model, accepted, traces, fitted=fitted,
+                                      n_eff=_effective_n(parts)[0], noise=floor)
+            gap_now, parts = gap_of(model, traces)
+        report["discovered"] = found
+    if info:
+        report.update({"parameters": info["parameters"], "covariance": info["covariance"],
+                       "correlations": info["correlations"],
+                       "nuisance_warnings": info["warnings"],
+                       "not_identifiable_combinations": info["not_identifiable"]})
     report["gap_final"] = gap_now
     report["unexplained"] = bool(gap_now > UNEXPLAINED * floor)
+    report["nuisances"] = {tr.id: p[2] for tr, p in zip(traces, parts, strict=True)}
+    # the band's discrepancy is estimated on one fold and scored on the other (predict
+    # imports this module's Model)
+    from .predict import calibrate_band
+
+    report["band"], report["band_coverage"] = calibrate_band(
+        model, traces, noise_floor(parts, traces)[1], folds, report)
     report["_model"] = model
     report["_traces"] = traces
     return report

@@ -1,0 +1,393 @@
+"""Effects the library does not have: generic discrepancy terms, found by sparse selection.
+
+When no library effect closes the gap to twice the noise floor, :func:`discover` fits the
+generic terms of ``simulate.effects.discrepancy`` (a friction multiplier, an interface heat
+flux, a face heat loss, a radial redistribution of the contact pressure, a sensor term), each
+``c1 xi + c2 xi^2`` of one normalised driver:
+
+1. **Dictionary.** For every channel and driver, the residual's sensitivity to ``c1`` and
+   ``c2`` (one simulation per coefficient and trace, at a small probe value), with every
+   trace's nuisances (torque offset, thermocouple bias, time shift) projected out, so that a
+   nuisance cannot stand in for a term nor a term for a nuisance.
+2. **Sparse selection.** Per term, the subset of ``{xi, xi^2}`` with the lowest BIC on the
+   effective sample size (linearised); the terms ranked by it.
+3. **Ambiguity.** A term of the same channel within ``BIC_MIN`` of the best is not told apart
+   by these traces: the driver is reported as ``"A|B"``, with the duty (of a small menu) that
+   decorrelates the two drivers most.
+4. **Refit and test.** The best term is fitted (lmfit, bounded, :func:`workflows.gap.fit_effects`)
+   and accepted as the library's effects are: BIC gain above ``BIC_MIN`` and a lower held-out
+   gap on both folds of whole traces. Up to ``TRIES`` terms are tried in BIC order, and up to
+   ``TERMS`` accepted while the gap stays above twice the floor.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from itertools import combinations
+
+import numpy as np
+
+from simulate.config import ClutchConfig
+from simulate.duty import DutyCycle, for_trace, from_trace
+from simulate.effects.discrepancy import (
+    CHANNELS,
+    DRIVERS,
+    SPEC,
+    discrepancy_effect,
+    name_of,
+    pressure_shape,
+    term,
+)
+from simulate.run import MODELS
+
+from . import gap as g
+
+PROBE = {"friction": 0.01, "interface_heat": 2e3, "boundary_heat": 100.0,
+         "pressure_distribution": 0.05, "sensor": 0.1}
+TERMS = 2
+TRIES = 3
+# how a driver is quoted: (unit, per how many of the driver's units)
+QUOTE = {"slip_speed": ("rad/s", 1.0), "interface_temperature": ("K", 1.0),
+         "temperature_rate": ("K/s", 1.0), "pressure": ("MPa", 1e6),
+         "sliding_distance": ("km", 1e3), "dissipated_energy": ("kJ", 1e3),
+         "time": ("s", 1.0), "constant": ("", 1.0)}
+
+
+def mean_radius(cfg: ClutchConfig) -> float:
+    """The area-weighted mean radius of the annulus [m]: ``2/3 (ro^3 - ri^3) / (ro^2 - ri^2)``.
+
+    Parameters
+    ----------
+    cfg : simulate.config.ClutchConfig
+        The clutch.
+
+    Returns
+    -------
+    float
+    """
+    return 2 / 3 * (cfg.r_out**3 - cfg.r_in**3) / (cfg.r_out**2 - cfg.r_in**2)
+
+
+def driver_series(result, cfg: ClutchConfig) -> dict[str, np.ndarray]:
+    """Every driver of the discrepancy terms over a simulation's times (as the steps see them).
+
+    Parameters
+    ----------
+    result : simulate.core.Result
+        A simulation.
+    cfg : simulate.config.ClutchConfig
+        Its clutch (for the mean radius and the net area).
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        Driver -> values on ``result.time``, in the driver's units.
+    """
+    s, t = result.series, result.time
+    slip = s["slip_speed"]
+    T = s["interface_temperature_mean"]
+    return {"slip_speed": slip, "interface_temperature": T - T[0],
+            "temperature_rate": np.gradient(T, t),
+            "pressure": s["axial_force"] / cfg.net_area,
+            "sliding_distance": mean_radius(cfg) * np.concatenate(
+                ([0.0], np.cumsum(0.5 * (slip[1:] + slip[:-1]) * np.diff(t)))),
+            "dissipated_energy": s["energy_generated"] / cfg.interfaces,
+            "time": t - t[0], "constant": np.ones(t.size)}
+
+
+def _simulate(model: g.Model, cfg: ClutchConfig, duty: DutyCycle):
+    return MODELS[model.model](cfg.with_effects(model.effects), duty, model.mu, dt=model.step)
+
+
+def _groups() -> list[tuple[str, str]]:
+    return [(c, d) for c in CHANNELS for d in SPEC[c][2]]
+
+
+def _fixed_residual(model: g.Model, traces: list, parts: list) -> np.ndarray:
+    """The residual vector with the nuisances held at ``parts``' values."""
+    k = len(traces)
+    out = []
+    for tr, (_, _, nuis) in zip(traces, parts, strict=True):
+        t, M, T = model.run(tr)
+        shifted = tr.time - nuis["time_shift"]
+        dM = np.interp(shifted, t, M) - tr.torque + nuis["torque_offset"]
+        dT = np.interp(shifted, t, T) - tr.temperature + nuis["temperature_bias"]
+        scale = np.sqrt(2 * tr.time.size * k)
+        out += [dM / tr.ptp_torque / scale, dT / tr.ptp_temperature / scale]
+    return np.concatenate(out)
+
+
+def scales(model: g.Model, traces: list) -> dict[str, float]:
+    """Each driver's largest magnitude on the traces' baseline simulations (its ``scale``).
+
+    Parameters
+    ----------
+    model : workflows.gap.Model
+        The baseline model.
+    traces : list of workflows.gap.Trace
+        The traces.
+
+    Returns
+    -------
+    dict of str to float
+        Driver -> scale, in its units (the radius: 1).
+    """
+    peak: dict[str, float] = {}
+    for tr in traces:
+        cfg = for_trace(model.cfg, tr.dataset)
+        for k, x in driver_series(_simulate(model, cfg, from_trace(tr.dataset)), cfg).items():
+            peak[k] = max(peak.get(k, 0.0), float(np.max(np.abs(x))))
+    return {k: v if v > 0 else 1.0 for k, v in peak.items()} | {"radius": 1.0}
+
+
+def rank_terms(model: g.Model, traces: list, parts: list, n_eff: float,
+               scale: dict[str, float]) -> list[dict]:
+    """Every term of the dictionary, ranked by its linearised BIC (module docstring, steps 1-2).
+
+    Parameters
+    ----------
+    model : workflows.gap.Model
+        The model the terms would join.
+    traces : list of workflows.gap.Trace
+        The traces.
+    parts : list of tuple
+        The model's :func:`workflows.gap.gap_of` parts (their nuisances).
+    n_eff : float
+        The residuals' effective sample size.
+    scale : dict of str to float
+        The drivers' scales (:func:`scales`).
+
+    Returns
+    -------
+    list of dict
+        Per term, best first: ``channel``, ``driver``, ``fitted`` (the coefficients chosen),
+        ``start`` (their linearised values), ``delta_bic`` (positive: better than without).
+    """
+    r0 = _fixed_residual(model, traces, parts)
+    _, N = g.nuisance_jacobian(model, traces, parts)
+    Q, _ = np.linalg.qr(N)
+
+    def project(x):
+        return x - Q @ (Q.T @ x)
+
+    b = project(r0)
+    rss0 = float(b @ b)
+    ranked = []
+    for channel, driver in _groups():
+        name = name_of(channel, driver)
+        discrepancy_effect(channel, driver)
+        base = model.with_defaults(name, {"scale": scale[driver]})
+        coefs = ("c1",) if driver == "constant" else ("c1", "c2")
+        cols = []
+        for c in coefs:
+            probe = base.with_effect(name, g._params_for(base, name, {c: PROBE[channel]}))
+            cols.append(project(_fixed_residual(probe, traces, parts) - r0) / PROBE[channel])
+        J = np.column_stack(cols)
+        best = None
+        for size in range(1, len(coefs) + 1):
+            for subset in combinations(range(len(coefs)), size):
+                A = J[:, subset]
+                x, *_ = np.linalg.lstsq(A, -b, rcond=None)
+                rss = float(np.sum((b + A @ x) ** 2))
+                d_bic = n_eff * np.log(rss0 / max(rss, 1e-300)) - size * np.log(n_eff)
+                if best is None or d_bic > best["delta_bic"]:
+                    best = {"channel": channel, "driver": driver,
+                            "fitted": tuple(coefs[i] for i in subset),
+                            "start": {coefs[i]: float(v) for i, v in zip(subset, x,
+                                                                         strict=True)},
+                            "delta_bic": float(d_bic)}
+        ranked.append(best)
+    return sorted(ranked, key=lambda r: -r["delta_bic"])
+
+
+def separating_duty(model: g.Model, traces: list, a: str, b: str) -> dict:
+    """The duty of a small menu that, added to the traces, decorrelates drivers ``a`` and ``b``
+    most.
+
+    The menu varies the first trace's duty: a cool-down dwell after it (time runs on, sliding
+    distance and energy stand still), twice the slip at half the force (the same power over
+    twice the distance), and twice the force (twice the energy over the same distance).
+
+    Parameters
+    ----------
+    model : workflows.gap.Model
+        The baseline model (it simulates each duty).
+    traces : list of workflows.gap.Trace
+        The traces the two drivers were found collinear on.
+    a, b : str
+        The two drivers.
+
+    Returns
+    -------
+    dict
+        ``duty`` (its description), ``correlation`` (of the two drivers, the traces and that
+        duty pooled) and ``correlation_now`` (on the traces alone).
+    """
+    cfg = for_trace(model.cfg, traces[0].dataset)
+    duty = from_trace(traces[0].dataset)
+
+    def pooled(extra):
+        xa, xb = [], []
+        for tr in traces:
+            c = for_trace(model.cfg, tr.dataset)
+            d = driver_series(_simulate(model, c, from_trace(tr.dataset)), c)
+            xa.append(d[a])
+            xb.append(d[b])
+        if extra is not None:
+            d = driver_series(_simulate(model, cfg, extra), cfg)
+            xa.append(d[a])
+            xb.append(d[b])
+        return abs(float(np.corrcoef(np.concatenate(xa), np.concatenate(xb))[0, 1]))
+
+    t, slip, force = duty.time, duty.slip_speed, duty.axial_force
+    dwell_t = np.concatenate([t, t[-1] + 1e-3 + np.linspace(0, 2 * t[-1], 20)])
+    menu = {
+        f"{duty.name} followed by a {2 * t[-1]:.0f} s cool-down dwell (no slip, no force)":
+            DutyCycle(dwell_t, np.concatenate([slip, np.zeros(20)]),
+                      np.concatenate([force, np.zeros(20)]), duty.start_temperature, "dwell"),
+        f"{duty.name} at twice the slip and half the force":
+            DutyCycle(t, 2 * slip, 0.5 * force, duty.start_temperature, "slip x2"),
+        f"{duty.name} at twice the force":
+            DutyCycle(t, slip, 2 * force, duty.start_temperature, "force x2"),
+    }
+    scores = {k: pooled(v) for k, v in menu.items()}
+    best = min(scores, key=scores.get)
+    return {"duty": best, "correlation": scores[best], "correlation_now": pooled(None)}
+
+
+def describe(channel: str, driver: str, values: dict, x_max: float, cfg: ClutchConfig) -> str:
+    """The discovered term in words and numbers.
+
+    Parameters
+    ----------
+    channel, driver : str
+        The term's channel and driver (``"A|B"`` allowed: the first is quoted).
+    values : dict
+        ``c1``, ``c2`` and ``scale``.
+    x_max : float
+        The driver's largest magnitude on the traces, in its units.
+    cfg : simulate.config.ClutchConfig
+        The clutch (radii of a pressure distribution).
+
+    Returns
+    -------
+    str
+        E.g. ``"a friction term falling 2.1 % per km of sliding distance"``.
+    """
+    first = driver.split("|")[0]
+    c1, c2, scale = values.get("c1", 0.0), values.get("c2", 0.0), values.get("scale", 1.0)
+    if channel == "pressure_distribution":
+        r = np.linspace(cfg.r_in, cfg.r_out, 41)
+        s = pressure_shape(r, r / r.sum(), c1, c2)
+        return (f"the contact pressure redistributed over the radius at the same force: "
+                f"p/p_mean {s[0]:.2f} at the inner and {s[-1]:.2f} at the outer radius")
+    unit, per = QUOTE[first]
+    words = DRIVERS[first][1]
+    end = float(term(x_max / scale, c1, c2))
+    if first == "constant":
+        amount = {"friction": f"a friction factor {100 * end:+.1f} %",
+                  "interface_heat": f"an interface heat flux of {end / 1e3:+.1f} kW/m2",
+                  "boundary_heat": f"a face heat loss of {end:.0f} W/m2K"}[channel]
+        return amount
+    linear = c2 == 0.0
+    slope = c1 / scale * per
+    where = f"at {x_max / per:.3g} {unit} of {words}"
+    if channel == "friction":
+        return (f"a friction term {'rising' if slope > 0 else 'falling'} {abs(100 * slope):.2g} "
+                f"% per {unit} of {words}" if linear else
+                f"a friction term of {100 * end:+.2g} % {where} (quadratic)")
+    if channel == "interface_heat":
+        return f"an interface heat flux of {end / 1e3:+.3g} kW/m2 {where}"
+    if channel == "boundary_heat":
+        return f"a face heat loss of {end:.3g} W/m2K x (T - T_start) {where}"
+    return f"a thermocouple reading {end:+.3g} K off {where}"
+
+
+def discover(model: g.Model, traces: list, floor: float, *, progress: Callable = print
+             ) -> tuple[g.Model, list[dict], dict]:
+    """Fit the discrepancy terms the traces call for (module docstring).
+
+    Parameters
+    ----------
+    model : workflows.gap.Model
+        The model after the library's effects.
+    traces : list of workflows.gap.Trace
+        The traces.
+    floor : float
+        The noise floor [-].
+    progress : callable, optional
+        Called with a line per term tried.
+
+    Returns
+    -------
+    model : workflows.gap.Model
+        The model with the accepted terms.
+    discovered : list of dict
+        Per term accepted: ``channel``, ``driver`` (``"A|B"`` when ambiguous), ``effect``,
+        ``description``, ``gap_before``, ``gap_after``, ``parameters``, ``stderr``,
+        ``delta_bic``, ``holdout_improvement``, ``alternatives`` and, when ambiguous,
+        ``separating_duty``; also ``x_max`` (the driver's largest magnitude).
+    fitted : dict
+        Effect -> the coefficients fitted (for later joint refits).
+    """
+    found, fitted = [], {}
+    folds = [traces[0::2], traces[1::2]]
+    scale = scales(model, traces)
+    gap_now, parts = g.gap_of(model, traces)
+    while len(found) < TERMS and gap_now > g.UNEXPLAINED * floor:
+        n_eff, _ = g._effective_n(parts)
+        ranked = rank_terms(model, traces, parts, n_eff, scale)
+        accepted = None
+        for cand in ranked[:TRIES]:
+            if cand["delta_bic"] <= g.BIC_MIN:
+                break
+            name = name_of(cand["channel"], cand["driver"])
+            base = model.with_defaults(name, {"scale": scale[cand["driver"]]})
+            start = base.with_effect(name, g._params_for(base, name, cand["start"]))
+            sub = {name: cand["fitted"]}
+            trial, fit = g.fit_effects(start, [name], traces, fitted=sub, n_eff=n_eff,
+                                       noise=floor)
+            k = len(fit.names) - len(fit.not_identifiable)
+            d_bic = n_eff * np.log(gap_now**2 / max(fit.gap**2, 1e-300)) - k * np.log(n_eff)
+            holds = []
+            for train, test in (folds, folds[::-1]):
+                held, _ = g.fit_effects(start, [name], train, fitted=sub, noise=floor)
+                holds.append(1 - g.gap_of(held, test)[0] / g.gap_of(model, test)[0])
+            progress(f"  discrepancy {cand['channel']} ~ {cand['driver']}: gap {gap_now:.4f} "
+                     f"-> {fit.gap:.4f}, dBIC {d_bic:.1f}, hold-out improvement "
+                     f"{100 * min(holds):.0f} / {100 * max(holds):.0f} %")
+            if d_bic > g.BIC_MIN and min(holds) > g.HOLDOUT_MIN:
+                accepted = (cand, name, trial, fit, d_bic, holds)
+                break
+        if accepted is None:
+            break
+        cand, name, trial, fit, d_bic, holds = accepted
+        driver = cand["driver"]
+        close = [r for r in ranked if r is not cand and r["channel"] == cand["channel"]
+                 and cand["delta_bic"] - r["delta_bic"] < g.BIC_MIN and r["driver"] != "constant"]
+        entry = {"channel": cand["channel"], "driver": driver, "effect": name}
+        if close and driver != "constant":
+            other = close[0]["driver"]
+            entry["driver"] = f"{driver}|{other}"
+            entry["separating_duty"] = separating_duty(model, traces, driver, other)
+        values = {**{c: 0.0 for c in ("c1", "c2")},
+                  **{n.split(".", 1)[1]: float(v) for n, v in zip(fit.names, fit.values,
+                                                                  strict=True)},
+                  "scale": scale[driver]}
+        gap_after, parts = g.gap_of(trial, traces)
+        entry.update({
+            "description": describe(cand["channel"], entry["driver"], values, scale[driver],
+                                    model.cfg) + f"; gap {gap_now:.3g} -> {gap_after:.3g}",
+            "gap_before": gap_now, "gap_after": gap_after, "parameters": values,
+            "stderr": {n.split(".", 1)[1]: float(e) for n, e in zip(fit.names, fit.stderr,
+                                                                    strict=True)},
+            "delta_bic": float(d_bic), "holdout_improvement": float(np.mean(holds)),
+            "x_max": scale[driver],
+            "alternatives": [{"channel": r["channel"], "driver": r["driver"],
+                              "delta_bic": r["delta_bic"]} for r in ranked[:5]
+                             if r is not cand]})
+        progress(f"discovered: {entry['description']}")
+        found.append(entry)
+        fitted[name] = cand["fitted"]
+        model, gap_now = trial, gap_after
+    return model, found, fitted

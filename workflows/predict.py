@@ -1,0 +1,251 @@
+"""Predictive bands from a gap result: every source of error a new trace will see.
+
+At each time the band is ``centre +- z sqrt(var_param + sigma_noise^2 + sigma_disc^2)``:
+
+* ``centre``: the model with the gap workflow's fitted effects and terms;
+* ``var_param``: the spread of simulations with parameter sets drawn from the joint covariance
+  of the fitted effect parameters (``parameters``/``covariance`` of the gap result) and, for a
+  fitted friction dataset, from the friction fit's covariance (``simulate.band``);
+* ``sigma_noise``: the measurement noise the workflow estimated (first differences);
+* ``sigma_disc^2 = a + b x^2``: the model discrepancy, ``x`` the simulated torque or the
+  thermocouple's rise above the start temperature, fitted (non-negative least squares) to the
+  squared residuals less the other two, *without* the per-trace nuisances (a new trace's
+  offset, bias and time shift are not known in advance).
+
+``band_coverage`` is measured honestly: the discrepancy is fitted on one fold of whole traces
+and the coverage counted on the other, both ways, pooled.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import nnls
+from scipy.stats import norm
+
+from simulate.band import sample_friction
+from simulate.effects import get
+from simulate.friction_eval import Friction
+
+from .gap import Model
+
+LEVEL = 0.95
+SAMPLES = 16
+SEED = 0
+
+
+def physical(report: dict) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """The fitted effect parameters of a gap result, their values and covariance.
+
+    Parameters
+    ----------
+    report : dict
+        A gap result (``parameters`` and ``covariance``).
+
+    Returns
+    -------
+    names : list of str
+        ``effect.parameter`` names (nuisances left out).
+    values : numpy.ndarray
+        Their fitted values.
+    covariance : numpy.ndarray
+        Their covariance block.
+    """
+    cov = report.get("covariance") or {"names": [], "matrix": []}
+    idx = [i for i, n in enumerate(cov["names"]) if not n.startswith("nuisance.")]
+    names = [cov["names"][i] for i in idx]
+    matrix = np.asarray(cov["matrix"], float).reshape(len(cov["names"]), -1)
+    values = np.array([report["parameters"][n]["value"] for n in names])
+    return names, values, matrix[np.ix_(idx, idx)] if idx else np.zeros((0, 0))
+
+
+def draw_effects(effects: dict, report: dict, rng: np.random.Generator) -> dict:
+    """The effects with their fitted parameters drawn from the gap result's covariance,
+    clipped to each parameter's bounds.
+
+    Parameters
+    ----------
+    effects : dict
+        Effect -> parameters (the fitted model's).
+    report : dict
+        The gap result.
+    rng : numpy.random.Generator
+        The random generator.
+
+    Returns
+    -------
+    dict
+        A copy of ``effects`` with the drawn values.
+    """
+    names, values, cov = physical(report)
+    out = {k: dict(v) for k, v in effects.items()}
+    if not names:
+        return out
+    drawn = rng.multivariate_normal(values, cov, method="eigh")
+    for name, x in zip(names, drawn, strict=True):
+        effect, pname = name.split(".", 1)
+        p = get(effect).param(pname)
+        out[effect][pname] = float(np.clip(x, p.lower, p.upper))
+    return out
+
+
+def spread(simulate, effects: dict, report: dict, mu, samples: int = SAMPLES,
+           seed: int = SEED) -> tuple[np.ndarray, np.ndarray]:
+    """The variance of torque and thermocouple temperature over parameter draws.
+
+    Parameters
+    ----------
+    simulate : callable
+        ``simulate(effects, mu) -> (t, M, T)`` on fixed times.
+    effects : dict
+        The fitted effects.
+    report : dict
+        The gap result (the effect parameters' covariance).
+    mu : object
+        The friction; a :class:`simulate.friction_eval.Friction` is drawn from its fit.
+    samples : int, optional
+        Number of draws.
+    seed : int, optional
+        Seed of the draws.
+
+    Returns
+    -------
+    var_M, var_T : numpy.ndarray
+        Variances [N2 m2], [K2] on the simulation's times.
+    """
+    rng = np.random.default_rng(seed)
+    M, T = [], []
+    for _ in range(samples):
+        m = Friction(sample_friction(mu.ds, rng)) if isinstance(mu, Friction) else mu
+        _, Mi, Ti = simulate(draw_effects(effects, report, rng), m)
+        M.append(Mi)
+        T.append(Ti)
+    return np.var(M, axis=0, ddof=1), np.var(T, axis=0, ddof=1)
+
+
+def fit_discrepancy(r2: np.ndarray, x: np.ndarray) -> tuple[float, float]:
+    """``(a, b)`` >= 0 of ``sigma_disc^2 = a + b x^2`` fitted to excess squared residuals.
+
+    Parameters
+    ----------
+    r2 : numpy.ndarray
+        Squared residuals less the noise and parameter variances.
+    x : numpy.ndarray
+        The simulated torque [N m] or thermocouple rise [K] at the same samples.
+
+    Returns
+    -------
+    tuple of float
+        ``a`` [unit^2] and ``b`` [1].
+    """
+    A = np.column_stack([np.ones(x.size), x**2])
+    (a, b), _ = nnls(A, r2)
+    return float(a), float(b)
+
+
+def _noise(sigmas: list[dict]) -> dict[str, float]:
+    return {q: float(np.sqrt(np.mean([s[q] ** 2 for s in sigmas])))
+            for q in ("torque", "temperature")}
+
+
+def _pieces(model, traces, report, noise) -> list[dict]:
+    out = []
+    for tr in traces:
+        def sim(effects, mu, tr=tr):
+            m = Model(model.cfg, effects, mu, model.step, model.defaults, model=model.model)
+            return m.run(tr)
+        t, M, T = model.run(tr)
+        vM, vT = spread(sim, model.effects, report, model.mu)
+        Mc, Tc = np.interp(tr.time, t, M), np.interp(tr.time, t, T)
+        out.append({"rM": Mc - tr.torque, "rT": Tc - tr.temperature, "xM": Mc,
+                    "xT": Tc - Tc[0], "vM": np.interp(tr.time, t, vM) + noise["torque"] ** 2,
+                    "vT": np.interp(tr.time, t, vT) + noise["temperature"] ** 2})
+    return out
+
+
+def _fit(pieces: list[dict]) -> dict:
+    cat = {k: np.concatenate([p[k] for p in pieces]) for k in pieces[0]}
+    return {"torque": fit_discrepancy(cat["rM"] ** 2 - cat["vM"], cat["xM"]),
+            "temperature": fit_discrepancy(cat["rT"] ** 2 - cat["vT"], cat["xT"])}
+
+
+def _inside(pieces: list[dict], disc: dict, level: float) -> tuple[int, int]:
+    z = norm.ppf(0.5 + level / 2)
+    inside = total = 0
+    for p in pieces:
+        for r, x, v, q in ((p["rM"], p["xM"], p["vM"], "torque"),
+                           (p["rT"], p["xT"], p["vT"], "temperature")):
+            a, b = disc[q]
+            inside += int(np.sum(np.abs(r) <= z * np.sqrt(v + a + b * x**2)))
+            total += r.size
+    return inside, total
+
+
+def calibrate_band(model: Model, traces: list, sigmas: list[dict], folds: list, report: dict,
+                   level: float = LEVEL) -> tuple[dict, float]:
+    """The band's discrepancy model from all traces, and its coverage measured across folds.
+
+    Parameters
+    ----------
+    model : workflows.gap.Model
+        The fitted model.
+    traces : list of workflows.gap.Trace
+        The traces.
+    sigmas : list of dict
+        Per trace, the noise sigmas of the fitted model's residuals (``torque`` [N m],
+        ``temperature`` [K]; :func:`workflows.gap.noise_floor`).
+    folds : list of list
+        Two folds of whole traces.
+    report : dict
+        The gap result so far (``parameters``, ``covariance``).
+    level : float, optional
+        The band's probability.
+
+    Returns
+    -------
+    band : dict
+        ``level``, ``noise`` (sigma per quantity), ``discrepancy`` (``[a, b]`` per quantity,
+        fitted on all traces) and ``samples``.
+    coverage : float
+        Fraction of the samples of one fold inside the band whose discrepancy was fitted on
+        the other fold, both ways pooled.
+    """
+    noise = _noise(sigmas)
+    pieces = dict(zip([tr.id for tr in traces], _pieces(model, traces, report, noise),
+                      strict=True))
+    counts = [0, 0]
+    for fit_on, score_on in (folds, folds[::-1]):
+        disc = _fit([pieces[tr.id] for tr in fit_on])
+        i, n = _inside([pieces[tr.id] for tr in score_on], disc, level)
+        counts[0] += i
+        counts[1] += n
+    band = {"level": level, "noise": noise, "discrepancy": _fit(list(pieces.values())),
+            "samples": SAMPLES, "form": "sigma_disc^2 = a + b x^2; x = torque [N m] or "
+            "thermocouple rise [K]"}
+    return band, counts[0] / max(counts[1], 1)
+
+
+def band_edges(M: np.ndarray, T: np.ndarray, var_M: np.ndarray, var_T: np.ndarray,
+               band: dict) -> dict[str, np.ndarray]:
+    """The band's edges around a prediction.
+
+    Parameters
+    ----------
+    M, T : numpy.ndarray
+        Predicted torque [N m] and thermocouple temperature [degC].
+    var_M, var_T : numpy.ndarray
+        Their variance over parameter draws (:func:`spread`).
+    band : dict
+        The gap result's ``band``.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        ``torque_band_low``/``_high`` [N m], ``temperature_band_low``/``_high`` [degC].
+    """
+    z = norm.ppf(0.5 + band["level"] / 2)
+    out = {}
+    for q, centre, var, x in (("torque", M, var_M, M), ("temperature", T, var_T, T - T[0])):
+        a, b = band["discrepancy"][q]
+        half = z * np.sqrt(var + band["noise"][q] ** 2 + a + b * x**2)
+        out[f"{q}_band_low"], out[f"{q}_band_high"] = centre - half, centre + half
+    return out
