@@ -457,9 +457,12 @@ def paper_e_duty(force: float, start_temperature: float):
 
 
 def rig_readings(rng, duty, material: str, fluid: str, preset: str = "rig",
-                 effects: dict | None = None, lag: float | None = None) -> dict:
+                 effects: dict | None = None, lag: float | None = None,
+                 true_depth: float | None = None, noise: float = 1.0) -> dict:
     """A rig trace from the model: ``preset`` (with ``effects`` instead of its own when
-    given) and the friction truth, through the thermocouple lag and with sensor noise."""
+    given) and the friction truth, through the thermocouple lag and with sensor noise (the
+    rig's, times ``noise``, the temperature's resolution included). With ``true_depth`` [m]
+    the thermocouple sits that deep while the trace states the preset's depth."""
     from simulate.config import preset as clutch
     from simulate.thermal_axisym import simulate
 
@@ -469,17 +472,20 @@ def rig_readings(rng, duty, material: str, fluid: str, preset: str = "rig",
     if tau > 0:
         chosen["thermocouple_lag"] = {"tau": tau}
     cfg = cfg.with_effects(chosen)
+    stated = cfg
+    if true_depth is not None:
+        cfg = cfg.with_thermocouple(cfg.thermocouple_radius, true_depth)
     result = simulate(cfg, duty, lambda v, T, p: friction_truth(v, T, p, fluid, material),
                       dt=1.0 / RIG["rate"])
     n = result.time.size
     s = result.series
-    temp = s["temperature"] + rng.normal(0, RIG["temperature_noise"], n)
+    temp = s["temperature"] + rng.normal(0, noise * RIG["temperature_noise"], n)
     return {"time": result.time, "slip_speed": s["slip_speed"],
-            "axial_force": s["axial_force"] + rng.normal(0, RIG["force_noise"], n),
-            "torque": s["torque"] + rng.normal(0, RIG["torque_noise"], n),
-            "temperature": _quantize(temp, RIG["temperature_resolution"]),
-            "thermocouple_radius": cfg.thermocouple_radius,
-            "thermocouple_depth": cfg.thermocouple_depth, "interfaces": cfg.interfaces,
+            "axial_force": s["axial_force"] + rng.normal(0, noise * RIG["force_noise"], n),
+            "torque": s["torque"] + rng.normal(0, noise * RIG["torque_noise"], n),
+            "temperature": _quantize(temp, noise * RIG["temperature_resolution"]),
+            "thermocouple_radius": stated.thermocouple_radius,
+            "thermocouple_depth": stated.thermocouple_depth, "interfaces": cfg.interfaces,
             "effects": sorted(chosen)}
 
 

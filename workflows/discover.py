@@ -1,6 +1,6 @@
 """Effects the library does not have: generic discrepancy terms, found by sparse selection.
 
-When no library effect closes the gap to twice the noise floor, :func:`discover` fits the
+When the gap is above twice the noise floor, :func:`propose` fits the
 generic terms of ``simulate.effects.discrepancy`` (a friction multiplier, an interface heat
 flux, a face heat loss, a radial redistribution of the contact pressure, a sensor term), each
 ``c1 xi + c2 xi^2`` of one normalised driver:
@@ -15,9 +15,11 @@ flux, a face heat loss, a radial redistribution of the contact pressure, a senso
    by these traces: the driver is reported as ``"A|B"``, with the duty (of a small menu) that
    decorrelates the two drivers most.
 4. **Refit and test.** The best term is fitted (lmfit, bounded, :func:`workflows.gap.fit_effects`)
-   and accepted as the library's effects are: BIC gain above ``BIC_MIN`` and a lower held-out
-   gap on both folds of whole traces. Up to ``TRIES`` terms are tried in BIC order, and up to
-   ``TERMS`` accepted while the gap stays above twice the floor.
+   and tested as the library's effects are: BIC gain above ``BIC_MIN`` and a lower held-out
+   gap on both folds of whole traces. Up to ``TRIES`` terms are tried in BIC order. The
+   workflow (``workflows.gap.close_the_gap``) lets a term compete with the best library
+   candidate in every round while the gap is above twice the floor, preferring the named
+   effect unless the term's BIC gain is larger by ``BIC_MIN``; at most ``TERMS`` terms.
 """
 
 from __future__ import annotations
@@ -42,14 +44,14 @@ from simulate.run import MODELS
 
 from . import gap as g
 
-PROBE = {"friction": 0.01, "interface_heat": 2e3, "boundary_heat": 100.0,
+PROBE = {"friction": 0.01, "interface_heat": 100.0, "boundary_heat": 100.0,
          "pressure_distribution": 0.05, "sensor": 0.1}
 TERMS = 2
 TRIES = 3
 # how a driver is quoted: (unit, per how many of the driver's units)
 QUOTE = {"slip_speed": ("rad/s", 1.0), "interface_temperature": ("K", 1.0),
          "temperature_rate": ("K/s", 1.0), "pressure": ("MPa", 1e6),
-         "sliding_distance": ("km", 1e3), "dissipated_energy": ("kJ", 1e3),
+         "sliding_distance": ("m", 1.0), "dissipated_energy": ("kJ", 1e3),
          "time": ("s", 1.0), "constant": ("", 1.0)}
 
 
@@ -286,7 +288,7 @@ def describe(channel: str, driver: str, values: dict, x_max: float, cfg: ClutchC
     end = float(term(x_max / scale, c1, c2))
     if first == "constant":
         amount = {"friction": f"a friction factor {100 * end:+.1f} %",
-                  "interface_heat": f"an interface heat flux of {end / 1e3:+.1f} kW/m2",
+                  "interface_heat": f"an interface heat loss of {end:.0f} W/m2K",
                   "boundary_heat": f"a face heat loss of {end:.0f} W/m2K"}[channel]
         return amount
     linear = c2 == 0.0
@@ -297,97 +299,94 @@ def describe(channel: str, driver: str, values: dict, x_max: float, cfg: ClutchC
                 f"% per {unit} of {words}" if linear else
                 f"a friction term of {100 * end:+.2g} % {where} (quadratic)")
     if channel == "interface_heat":
-        return f"an interface heat flux of {end / 1e3:+.3g} kW/m2 {where}"
+        return f"an interface heat loss of {end:.3g} W/m2K x (T - T_start) {where}"
     if channel == "boundary_heat":
         return f"a face heat loss of {end:.3g} W/m2K x (T - T_start) {where}"
     return f"a thermocouple reading {end:+.3g} K off {where}"
 
 
-def discover(model: g.Model, traces: list, floor: float, *, progress: Callable = print
-             ) -> tuple[g.Model, list[dict], dict]:
-    """Fit the discrepancy terms the traces call for (module docstring).
+def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float], *,
+            beat: float = -np.inf, progress: Callable = print) -> dict | None:
+    """The best discrepancy term that passes the workflow's tests, if any (module docstring,
+    steps 1-4).
 
     Parameters
     ----------
     model : workflows.gap.Model
-        The model after the library's effects.
+        The model the term would join.
     traces : list of workflows.gap.Trace
         The traces.
     floor : float
         The noise floor [-].
+    scale : dict of str to float
+        The drivers' scales (:func:`scales`).
+    beat : float, optional
+        The BIC gain of the best library candidate: a term must exceed it by ``BIC_MIN``
+        (a named physical effect is preferred to a generic term that fits as well).
     progress : callable, optional
-        Called with a line per term tried.
+        Called with a line per term fitted.
 
     Returns
     -------
-    model : workflows.gap.Model
-        The model with the accepted terms.
-    discovered : list of dict
-        Per term accepted: ``channel``, ``driver`` (``"A|B"`` when ambiguous), ``effect``,
-        ``description``, ``gap_before``, ``gap_after``, ``parameters``, ``stderr``,
-        ``delta_bic``, ``holdout_improvement``, ``alternatives`` and, when ambiguous,
-        ``separating_duty``; also ``x_max`` (the driver's largest magnitude).
-    fitted : dict
-        Effect -> the coefficients fitted (for later joint refits).
+    dict or None
+        ``names`` (the term's effect), ``model`` (with the term fitted), ``fit``,
+        ``delta_bic``, ``holdout``, ``fitted`` (effect -> coefficients) and ``entry`` (the
+        ``discovered`` record: ``channel``, ``driver`` (``"A|B"`` when ambiguous),
+        ``effect``, ``description``, ``gap_before``, ``gap_after``, ``parameters``,
+        ``stderr``, ``delta_bic``, ``holdout_improvement``, ``x_max``, ``alternatives`` and,
+        when ambiguous, ``separating_duty``).
     """
-    found, fitted = [], {}
     folds = [traces[0::2], traces[1::2]]
-    scale = scales(model, traces)
     gap_now, parts = g.gap_of(model, traces)
-    while len(found) < TERMS and gap_now > g.UNEXPLAINED * floor:
-        n_eff, _ = g._effective_n(parts)
-        ranked = rank_terms(model, traces, parts, n_eff, scale)
-        accepted = None
-        for cand in ranked[:TRIES]:
-            if cand["delta_bic"] <= g.BIC_MIN:
-                break
-            name = name_of(cand["channel"], cand["driver"])
-            base = model.with_defaults(name, {"scale": scale[cand["driver"]]})
-            start = base.with_effect(name, g._params_for(base, name, cand["start"]))
-            sub = {name: cand["fitted"]}
-            trial, fit = g.fit_effects(start, [name], traces, fitted=sub, n_eff=n_eff,
-                                       noise=floor)
-            k = len(fit.names) - len(fit.not_identifiable)
-            d_bic = n_eff * np.log(gap_now**2 / max(fit.gap**2, 1e-300)) - k * np.log(n_eff)
-            holds = []
-            for train, test in (folds, folds[::-1]):
-                held, _ = g.fit_effects(start, [name], train, fitted=sub, noise=floor)
-                holds.append(1 - g.gap_of(held, test)[0] / g.gap_of(model, test)[0])
-            progress(f"  discrepancy {cand['channel']} ~ {cand['driver']}: gap {gap_now:.4f} "
-                     f"-> {fit.gap:.4f}, dBIC {d_bic:.1f}, hold-out improvement "
-                     f"{100 * min(holds):.0f} / {100 * max(holds):.0f} %")
-            if d_bic > g.BIC_MIN and min(holds) > g.HOLDOUT_MIN:
-                accepted = (cand, name, trial, fit, d_bic, holds)
-                break
-        if accepted is None:
-            break
-        cand, name, trial, fit, d_bic, holds = accepted
-        driver = cand["driver"]
-        close = [r for r in ranked if r is not cand and r["channel"] == cand["channel"]
-                 and cand["delta_bic"] - r["delta_bic"] < g.BIC_MIN and r["driver"] != "constant"]
-        entry = {"channel": cand["channel"], "driver": driver, "effect": name}
-        if close and driver != "constant":
-            other = close[0]["driver"]
-            entry["driver"] = f"{driver}|{other}"
-            entry["separating_duty"] = separating_duty(model, traces, driver, other)
-        values = {**{c: 0.0 for c in ("c1", "c2")},
-                  **{n.split(".", 1)[1]: float(v) for n, v in zip(fit.names, fit.values,
-                                                                  strict=True)},
-                  "scale": scale[driver]}
-        gap_after, parts = g.gap_of(trial, traces)
-        entry.update({
-            "description": describe(cand["channel"], entry["driver"], values, scale[driver],
-                                    model.cfg) + f"; gap {gap_now:.3g} -> {gap_after:.3g}",
-            "gap_before": gap_now, "gap_after": gap_after, "parameters": values,
-            "stderr": {n.split(".", 1)[1]: float(e) for n, e in zip(fit.names, fit.stderr,
-                                                                    strict=True)},
-            "delta_bic": float(d_bic), "holdout_improvement": float(np.mean(holds)),
-            "x_max": scale[driver],
-            "alternatives": [{"channel": r["channel"], "driver": r["driver"],
-                              "delta_bic": r["delta_bic"]} for r in ranked[:5]
-                             if r is not cand]})
-        progress(f"discovered: {entry['description']}")
-        found.append(entry)
-        fitted[name] = cand["fitted"]
-        model, gap_now = trial, gap_after
-    return model, found, fitted
+    n_eff, _ = g._effective_n(parts)
+    ranked = rank_terms(model, traces, parts, n_eff, scale)
+    for cand in ranked[:TRIES]:
+        if cand["delta_bic"] <= max(g.BIC_MIN, beat + g.BIC_MIN):
+            return None
+        name = name_of(cand["channel"], cand["driver"])
+        base = model.with_defaults(name, {"scale": scale[cand["driver"]]})
+        start = base.with_effect(name, g._params_for(base, name, cand["start"]))
+        sub = {name: cand["fitted"]}
+        trial, fit = g.fit_effects(start, [name], traces, fitted=sub, n_eff=n_eff, noise=floor)
+        k = len(fit.names) - len(fit.not_identifiable)
+        d_bic = n_eff * np.log(gap_now**2 / max(fit.gap**2, 1e-300)) - k * np.log(n_eff)
+        holds = []
+        for train, test in (folds, folds[::-1]):
+            held, _ = g.fit_effects(start, [name], train, fitted=sub, noise=floor)
+            holds.append(float(1 - g.gap_of(held, test)[0] / g.gap_of(model, test)[0]))
+        progress(f"  discrepancy {cand['channel']} ~ {cand['driver']}: gap {gap_now:.4f} "
+                 f"-> {fit.gap:.4f}, dBIC {d_bic:.1f}, hold-out improvement "
+                 f"{100 * min(holds):.0f} / {100 * max(holds):.0f} %")
+        if d_bic > max(g.BIC_MIN, beat + g.BIC_MIN) and min(holds) > g.HOLDOUT_MIN:
+            entry = _entry(model, traces, ranked, cand, trial, fit, scale, gap_now)
+            entry.update({"delta_bic": float(d_bic), "holdout_improvement": float(np.mean(holds))})
+            return {"names": [name], "model": trial, "fit": fit, "delta_bic": float(d_bic),
+                    "holdout": holds, "fitted": sub, "entry": entry}
+    return None
+
+
+def _entry(model, traces, ranked, cand, trial, fit, scale, gap_now) -> dict:
+    driver = cand["driver"]
+    entry = {"channel": cand["channel"], "driver": driver,
+             "effect": name_of(cand["channel"], driver)}
+    close = [r for r in ranked if r is not cand and r["channel"] == cand["channel"]
+             and cand["delta_bic"] - r["delta_bic"] < g.BIC_MIN and r["driver"] != "constant"]
+    if close and driver not in ("constant", "radius"):
+        other = close[0]["driver"]
+        entry["driver"] = f"{driver}|{other}"
+        entry["separating_duty"] = separating_duty(model, traces, driver, other)
+    values = {"c1": 0.0, "c2": 0.0,
+              **{n.split(".", 1)[1]: float(v) for n, v in zip(fit.names, fit.values,
+                                                              strict=True)},
+              "scale": scale[driver]}
+    gap_after = g.gap_of(trial, traces)[0]
+    entry.update({
+        "description": describe(cand["channel"], entry["driver"], values, scale[driver],
+                                model.cfg) + f"; gap {gap_now:.3g} -> {gap_after:.3g}",
+        "gap_before": gap_now, "gap_after": gap_after, "parameters": values,
+        "stderr": {n.split(".", 1)[1]: float(e) for n, e in zip(fit.names, fit.stderr,
+                                                                strict=True)},
+        "x_max": scale[driver],
+        "alternatives": [{"channel": r["channel"], "driver": r["driver"],
+                          "delta_bic": r["delta_bic"]} for r in ranked[:5] if r is not cand]})
+    return entry

@@ -5,8 +5,8 @@ Method (each step documented on the documentation's "Closing the gap" page):
 1. **Gap and noise floor.** Per trace,
    ``g_k = sqrt(((rms dM / ptp M)^2 + (rms dT / ptp T)^2) / 2)`` with ``dM``, ``dT`` simulated
    minus measured torque and thermocouple temperature; the gap is ``sqrt(mean g_k^2)``. The
-   noise floor is the same formula with the measurement noise estimated from first
-   differences of the residual: ``sigma = std(diff r) / sqrt(2)`` (a residual that is smooth
+   noise floor is the same formula with the measurement noise estimated from second
+   differences of the residual: ``sigma^2 = mean((diff2 r)^2) / 6`` (a residual that is smooth
    model error plus white noise leaves only the noise in its differences).
 2. **Nuisances first.** Each trace gets a torque zero offset (``|.| <= 2 %`` of its range), a
    thermocouple bias (``|.| <= 0.5 K``) and a time shift (``|.| <= 0.2 s``), fitted in closed
@@ -337,9 +337,12 @@ def gap_of(model: Model, traces: list[Trace]) -> tuple[float, list]:
 
 
 def noise_floor(parts: list, traces: list[Trace]) -> tuple[float, list[dict]]:
-    """The gap formula applied to the noise estimated from first differences.
+    """The gap formula applied to the noise estimated from second differences.
 
-    Per trace and quantity, ``sigma = std(diff r) / sqrt(2)`` of the residual ``r``.
+    Per trace and quantity, ``sigma^2 = mean((r[i+1] - 2 r[i] + r[i-1])^2) / 6`` of the
+    residual ``r`` (white noise of variance sigma^2 gives second differences of variance
+    6 sigma^2; a smooth model error, which leaks into first differences as ``dt r'``, leaks
+    into second ones only as ``dt^2 r''``).
 
     Parameters
     ----------
@@ -357,8 +360,8 @@ def noise_floor(parts: list, traces: list[Trace]) -> tuple[float, list[dict]]:
     """
     g, sigmas = [], []
     for (dM, dT, _), tr in zip(parts, traces, strict=True):
-        sM = float(np.std(np.diff(dM)) / np.sqrt(2))
-        sT = float(np.std(np.diff(dT)) / np.sqrt(2))
+        sM = float(np.sqrt(np.mean(np.diff(dM, 2) ** 2) / 6))
+        sT = float(np.sqrt(np.mean(np.diff(dT, 2) ** 2) / 6))
         sigmas.append({"torque": sM, "temperature": sT})
         g.append(np.sqrt(((sM / tr.ptp_torque) ** 2 + (sT / tr.ptp_temperature) ** 2) / 2))
     return float(np.sqrt(np.mean(np.square(g)))), sigmas
@@ -686,6 +689,7 @@ def signature(model: Model, name: str, traces: list[Trace]) -> float:
 
 
 PAIR_BUDGET = 6   # candidate pairs tried when no single candidate is accepted
+TERM_PREFIX = "discrepancy_"
 
 
 def _effect_values(info: dict, name: str, what: str = "value") -> dict:
@@ -796,7 +800,9 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
     defaults = {} if hasattr(mu, "reference_pressure") else {"load_dependent_friction": {
         "p_ref": float(np.median([np.median(tr.dataset["axial_force"].values) / cfg.net_area
                                   for tr in traces]))}}
-    pool = [c for c in (candidates or [e for e in EFFECTS if e not in effects])
+    # the default: every registered effect but the generic terms, which discovery fits
+    pool = [c for c in (candidates or [e for e in EFFECTS if e not in effects
+                                       and not e.startswith(TERM_PREFIX)])
             if c not in effects]
     for c in pool:
         if c not in EFFECTS:
@@ -804,6 +810,9 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
                 get(c)
             except InputError as err:
                 raise CalibrationError(f"candidate: {err}") from None
+    # discover builds on this module's Model and fits (imported here: it imports this module)
+    from .discover import TERMS, propose, scales
+
     model = Model(cfg, effects, mu, step, defaults=defaults, model=model)
     gap0, parts = gap_of(model, traces)
     floor, sigmas = noise_floor(parts, traces)
@@ -824,7 +833,8 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
     accepted: list[str] = []
     fitted: dict[str, tuple] = {}
     info: dict = {}
-    while pool:
+    scale = None
+    while True:
         n_eff, rho = _effective_n(parts)
         scored = []
         for name in list(pool):
@@ -851,19 +861,32 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
         if not passing and gap_now > UNEXPLAINED * floor and len(scored) >= 2:
             passing = _pairs(model, scored, traces, folds, n_eff, gap_now, floor, report,
                              progress)
+        best = max(passing, key=lambda t: t["delta_bic"]) if passing else None
+        term = None
+        if gap_now > UNEXPLAINED * floor and len(report["discovered"]) < TERMS:
+            if scale is None:
+                scale = scales(model, traces)
+            term = propose(model, traces, floor, scale, progress=progress,
+                           beat=best["delta_bic"] if best else -np.inf)
         for t in scored:
-            if t not in passing and t["names"][0] not in report["rejected"]:
+            if t is not best and t["names"][0] not in report["rejected"]:
                 report["rejected"].append(t["names"][0])
-        if not passing:
+        if term is not None:
+            best = term
+            fitted.update(term["fitted"])
+            report["discovered"].append(term["entry"])
+            progress(f"discovered: {term['entry']['description']}")
+        if best is None:
             break
-        best = max(passing, key=lambda t: t["delta_bic"])
         report["rejected"] = [r for r in report["rejected"] if r not in best["names"]]
         before_parts = parts
         accepted += best["names"]
         model, info = joint_refit(best["model"], accepted, traces, fitted=fitted, n_eff=n_eff,
                                   noise=floor)
         gap_after, parts = gap_of(model, traces)
-        for name in best["names"]:
+        if term is not None:
+            term["entry"]["gap_after_refit"] = gap_after
+        for name in best["names"] if term is None else []:
             report["steps"].append({
                 "effect": name, "gap_before": gap_now, "gap_after": gap_after,
                 "where": _where(before_parts, traces, sigmas),
@@ -878,18 +901,6 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
                  f"{ {k: v['value'] for k, v in info['parameters'].items()} }: gap "
                  f"{gap_now:.4f} -> {gap_after:.4f} (joint refit)")
         gap_now = gap_after
-    if gap_now > UNEXPLAINED * floor:
-        # discover builds on this module's Model and fits (imported here: it imports gap)
-        from .discover import discover
-
-        model, found, terms = discover(model, traces, floor, progress=progress)
-        if found:
-            fitted.update(terms)
-            accepted += [f["effect"] for f in found]
-            model, info = joint_refit(model, accepted, traces, fitted=fitted,
-                                      n_eff=_effective_n(parts)[0], noise=floor)
-            gap_now, parts = gap_of(model, traces)
-        report["discovered"] = found
     if info:
         report.update({"parameters": info["parameters"], "covariance": info["covariance"],
                        "correlations": info["correlations"],

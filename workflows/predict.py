@@ -1,16 +1,19 @@
 """Predictive bands from a gap result: every source of error a new trace will see.
 
-At each time the band is ``centre +- z sqrt(var_param + sigma_noise^2 + sigma_disc^2)``:
+At each time the band is ``centre +- k sqrt(var_param + sigma_noise^2 + sigma_disc^2)``:
 
 * ``centre``: the model with the gap workflow's fitted effects and terms;
 * ``var_param``: the spread of simulations with parameter sets drawn from the joint covariance
   of the fitted effect parameters (``parameters``/``covariance`` of the gap result) and, for a
   fitted friction dataset, from the friction fit's covariance (``simulate.band``);
-* ``sigma_noise``: the measurement noise the workflow estimated (first differences);
+* ``sigma_noise``: the measurement noise the workflow estimated (second differences of the fitted
+  model's residuals);
 * ``sigma_disc^2 = a + b x^2``: the model discrepancy, ``x`` the simulated torque or the
   thermocouple's rise above the start temperature, fitted (non-negative least squares) to the
   squared residuals less the other two, *without* the per-trace nuisances (a new trace's
-  offset, bias and time shift are not known in advance).
+  offset, bias and time shift are not known in advance);
+* ``k``: the multiplier that holds the band's level of the fitting traces' standardised
+  residuals (split-conformal: their own tails, not a normal distribution's).
 
 ``band_coverage`` is measured honestly: the discrepancy is fitted on one fold of whole traces
 and the coverage counted on the other, both ways, pooled.
@@ -20,7 +23,6 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.optimize import nnls
-from scipy.stats import norm
 
 from simulate.band import sample_friction
 from simulate.effects import get
@@ -53,9 +55,11 @@ def physical(report: dict) -> tuple[list[str], np.ndarray, np.ndarray]:
     cov = report.get("covariance") or {"names": [], "matrix": []}
     idx = [i for i, n in enumerate(cov["names"]) if not n.startswith("nuisance.")]
     names = [cov["names"][i] for i in idx]
-    matrix = np.asarray(cov["matrix"], float).reshape(len(cov["names"]), -1)
+    if not idx:
+        return [], np.zeros(0), np.zeros((0, 0))
+    matrix = np.asarray(cov["matrix"], float)
     values = np.array([report["parameters"][n]["value"] for n in names])
-    return names, values, matrix[np.ix_(idx, idx)] if idx else np.zeros((0, 0))
+    return names, values, matrix[np.ix_(idx, idx)]
 
 
 def draw_effects(effects: dict, report: dict, rng: np.random.Generator) -> dict:
@@ -162,20 +166,28 @@ def _pieces(model, traces, report, noise) -> list[dict]:
     return out
 
 
-def _fit(pieces: list[dict]) -> dict:
-    cat = {k: np.concatenate([p[k] for p in pieces]) for k in pieces[0]}
-    return {"torque": fit_discrepancy(cat["rM"] ** 2 - cat["vM"], cat["xM"]),
-            "temperature": fit_discrepancy(cat["rT"] ** 2 - cat["vT"], cat["xT"])}
+def _fit(pieces: list[dict], level: float) -> dict:
+    """Per quantity ``[a, b, k]``: the discrepancy's ``a + b x^2`` and the multiplier ``k`` of
+    the standard deviation that holds ``level`` of these samples (split-conformal: the
+    residuals' own tails, not a normal's)."""
+    cat = {key: np.concatenate([p[key] for p in pieces]) for key in pieces[0]}
+    out = {}
+    for q, r, x, v in (("torque", cat["rM"], cat["xM"], cat["vM"]),
+                       ("temperature", cat["rT"], cat["xT"], cat["vT"])):
+        a, b = fit_discrepancy(r**2 - v, x)
+        z = np.abs(r) / np.sqrt(v + a + b * x**2)
+        rank = min(int(np.ceil((z.size + 1) * level)), z.size) - 1
+        out[q] = [a, b, float(np.sort(z)[rank])]
+    return out
 
 
-def _inside(pieces: list[dict], disc: dict, level: float) -> tuple[int, int]:
-    z = norm.ppf(0.5 + level / 2)
+def _inside(pieces: list[dict], disc: dict) -> tuple[int, int]:
     inside = total = 0
     for p in pieces:
         for r, x, v, q in ((p["rM"], p["xM"], p["vM"], "torque"),
                            (p["rT"], p["xT"], p["vT"], "temperature")):
-            a, b = disc[q]
-            inside += int(np.sum(np.abs(r) <= z * np.sqrt(v + a + b * x**2)))
+            a, b, k = disc[q]
+            inside += int(np.sum(np.abs(r) <= k * np.sqrt(v + a + b * x**2)))
             total += r.size
     return inside, total
 
@@ -203,8 +215,8 @@ def calibrate_band(model: Model, traces: list, sigmas: list[dict], folds: list, 
     Returns
     -------
     band : dict
-        ``level``, ``noise`` (sigma per quantity), ``discrepancy`` (``[a, b]`` per quantity,
-        fitted on all traces) and ``samples``.
+        ``level``, ``noise`` (sigma per quantity), ``discrepancy`` (``[a, b, k]`` per
+        quantity, fitted on all traces), ``samples`` and ``form``.
     coverage : float
         Fraction of the samples of one fold inside the band whose discrepancy was fitted on
         the other fold, both ways pooled.
@@ -214,13 +226,14 @@ def calibrate_band(model: Model, traces: list, sigmas: list[dict], folds: list, 
                       strict=True))
     counts = [0, 0]
     for fit_on, score_on in (folds, folds[::-1]):
-        disc = _fit([pieces[tr.id] for tr in fit_on])
-        i, n = _inside([pieces[tr.id] for tr in score_on], disc, level)
+        disc = _fit([pieces[tr.id] for tr in fit_on], level)
+        i, n = _inside([pieces[tr.id] for tr in score_on], disc)
         counts[0] += i
         counts[1] += n
-    band = {"level": level, "noise": noise, "discrepancy": _fit(list(pieces.values())),
-            "samples": SAMPLES, "form": "sigma_disc^2 = a + b x^2; x = torque [N m] or "
-            "thermocouple rise [K]"}
+    band = {"level": level, "noise": noise,
+            "discrepancy": _fit(list(pieces.values()), level), "samples": SAMPLES,
+            "form": "half width = k sqrt(var_param + sigma_noise^2 + a + b x^2); "
+                    "discrepancy = [a, b, k]; x = torque [N m] or thermocouple rise [K]"}
     return band, counts[0] / max(counts[1], 1)
 
 
@@ -242,10 +255,9 @@ def band_edges(M: np.ndarray, T: np.ndarray, var_M: np.ndarray, var_T: np.ndarra
     dict of str to numpy.ndarray
         ``torque_band_low``/``_high`` [N m], ``temperature_band_low``/``_high`` [degC].
     """
-    z = norm.ppf(0.5 + band["level"] / 2)
     out = {}
     for q, centre, var, x in (("torque", M, var_M, M), ("temperature", T, var_T, T - T[0])):
-        a, b = band["discrepancy"][q]
-        half = z * np.sqrt(var + band["noise"][q] ** 2 + a + b * x**2)
+        a, b, k = band["discrepancy"][q]
+        half = k * np.sqrt(var + band["noise"][q] ** 2 + a + b * x**2)
         out[f"{q}_band_low"], out[f"{q}_band_high"] = centre - half, centre + half
     return out

@@ -7,7 +7,10 @@ workflow: the driver's largest magnitude on the traces it was found on), acting 
 ``friction``
     The boundary friction times ``1 + f`` [1].
 ``interface_heat``
-    ``f`` [W m-2] on the contact area, added at the interface (split as the friction heat is).
+    A loss ``f (T - T_start)`` [W m-2 K-1 x K] at every interface element, ``T`` its contact
+    temperature (oil through the contact, say; split between the solids as the friction heat
+    is). An interface heat *source* without torque would break the energy balance of the
+    friction work: extra heat comes through the ``friction`` channel.
 ``boundary_heat``
     A loss ``f (T_mean - T_start)`` [W m-2 K-1 x K] over the contact area, leaving through the
     axial faces; ``T_mean`` the mean contact temperature.
@@ -52,7 +55,7 @@ DRIVERS: dict[str, tuple[str, str, Callable]] = {
 # channel -> (units of f, bound of |c1|, |c2|, the drivers it takes)
 SPEC = {
     "friction": ("1", 0.5, tuple(DRIVERS)),
-    "interface_heat": ("W m-2", 5e5, tuple(DRIVERS)),
+    "interface_heat": ("W m-2 K-1", 2e4, tuple(DRIVERS)),
     "boundary_heat": ("W m-2 K-1", 2e4, tuple(DRIVERS)),
     "pressure_distribution": ("1", 3.0, ("radius",)),
     # a constant reading offset is the thermocouple-bias nuisance, not physics
@@ -132,7 +135,8 @@ def _hooks(channel: str, driver: str) -> dict[str, Callable]:
     if channel == "friction":
         return {"friction": lambda params, ctx, step, mu: mu * (1 + f(params, ctx, step))}
     if channel == "interface_heat":
-        return {"interface_heat": lambda params, ctx, step: f(params, ctx, step) * step.area}
+        return {"interface_heat": lambda params, ctx, step: -f(params, ctx, step) * step.area
+                * (step.interface_temperature - ctx.start_temperature)}
     if channel == "boundary_heat":
         return {"boundary_heat": lambda params, ctx, step: {"faces": float(
             f(params, ctx, step) * step.area.sum()
