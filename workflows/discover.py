@@ -2,18 +2,20 @@
 
 When the gap is above twice the noise floor, :func:`propose` fits the
 generic terms of ``simulate.effects.discrepancy`` (a friction multiplier, an interface heat
-flux, a face heat loss, a radial redistribution of the contact pressure, a sensor term), each
-``c1 xi + c2 xi^2`` of one normalised driver:
+loss, a face heat loss, a radial redistribution of the contact pressure, a sensor term), each
+a sum of ``xi_d`` and ``xi_d^2`` over normalised drivers ``d``:
 
-1. **Dictionary.** For every channel and driver, the residual's sensitivity to ``c1`` and
-   ``c2`` (one simulation per coefficient and trace, at a small probe value), with every
-   trace's nuisances (torque offset, thermocouple bias, time shift) projected out, so that a
-   nuisance cannot stand in for a term nor a term for a nuisance.
-2. **Sparse selection.** Per term, the subset of ``{xi, xi^2}`` with the lowest BIC on the
-   effective sample size (linearised); the terms ranked by it.
-3. **Ambiguity.** A term of the same channel within ``BIC_MIN`` of the best is not told apart
-   by these traces: the driver is reported as ``"A|B"``, with the duty (of a small menu) that
-   decorrelates the two drivers most.
+1. **Dictionary.** For every channel, the residual's sensitivity to each coefficient (one
+   simulation per coefficient and trace, at a small probe value), with every trace's nuisances
+   (torque offset, thermocouple bias, time shift) projected out, so that a nuisance cannot
+   stand in for a term nor a term for a nuisance.
+2. **Sparse selection.** Per channel, the subset of at most ``SPARSITY`` coefficients with the
+   highest BIC gain on the effective sample size (linearised, exhaustive); the channels ranked
+   by it.
+3. **Ambiguity.** The best subset of the same channel on other drivers within ``BIC_MIN`` of
+   the best is not told apart by these traces: the driver is reported as ``"A|B"``, with the
+   duty (of a small menu) that decorrelates the two drivers most. Another channel within
+   ``BIC_MIN`` is reported as ``ambiguous_channel``.
 4. **Refit and test.** The best term is fitted (lmfit, bounded, :func:`workflows.gap.fit_effects`)
    and tested as the library's effects are: BIC gain above ``BIC_MIN`` and a lower held-out
    gap on both folds of whole traces. Up to ``TRIES`` terms are tried in BIC order. The
@@ -30,11 +32,11 @@ from itertools import combinations
 import numpy as np
 
 from simulate.config import ClutchConfig
-from simulate.duty import DutyCycle, for_trace, from_trace
+from simulate.duty import DutyCycle, for_trace
 from simulate.effects.discrepancy import (
     CHANNELS,
     DRIVERS,
-    SPEC,
+    coefficients,
     discrepancy_effect,
     name_of,
     pressure_shape,
@@ -48,6 +50,7 @@ PROBE = {"friction": 0.01, "interface_heat": 100.0, "boundary_heat": 100.0,
          "pressure_distribution": 0.05, "sensor": 0.1}
 TERMS = 2
 TRIES = 3
+SPARSITY = 2
 # how a driver is quoted: (unit, per how many of the driver's units)
 QUOTE = {"slip_speed": ("rad/s", 1.0), "interface_temperature": ("K", 1.0),
          "temperature_rate": ("K/s", 1.0), "pressure": ("MPa", 1e6),
@@ -101,10 +104,6 @@ def _simulate(model: g.Model, cfg: ClutchConfig, duty: DutyCycle):
     return MODELS[model.model](cfg.with_effects(model.effects), duty, model.mu, dt=model.step)
 
 
-def _groups() -> list[tuple[str, str]]:
-    return [(c, d) for c in CHANNELS for d in SPEC[c][2]]
-
-
 def _fixed_residual(model: g.Model, traces: list, parts: list) -> np.ndarray:
     """The residual vector with the nuisances held at ``parts``' values."""
     k = len(traces)
@@ -137,14 +136,15 @@ def scales(model: g.Model, traces: list) -> dict[str, float]:
     peak: dict[str, float] = {}
     for tr in traces:
         cfg = for_trace(model.cfg, tr.dataset)
-        for k, x in driver_series(_simulate(model, cfg, from_trace(tr.dataset)), cfg).items():
+        for k, x in driver_series(_simulate(model, cfg, tr.duty), cfg).items():
             peak[k] = max(peak.get(k, 0.0), float(np.max(np.abs(x))))
     return {k: v if v > 0 else 1.0 for k, v in peak.items()} | {"radius": 1.0}
 
 
 def rank_terms(model: g.Model, traces: list, parts: list, n_eff: float,
                scale: dict[str, float]) -> list[dict]:
-    """Every term of the dictionary, ranked by its linearised BIC (module docstring, steps 1-2).
+    """Every channel's sparse term, ranked by its linearised BIC gain (module docstring,
+    steps 1-2), and the other subsets each was chosen over.
 
     Parameters
     ----------
@@ -162,8 +162,10 @@ def rank_terms(model: g.Model, traces: list, parts: list, n_eff: float,
     Returns
     -------
     list of dict
-        Per term, best first: ``channel``, ``driver``, ``fitted`` (the coefficients chosen),
-        ``start`` (their linearised values), ``delta_bic`` (positive: better than without).
+        Per channel, best first: ``channel``, ``fitted`` (the coefficients chosen),
+        ``drivers`` (theirs, in order), ``start`` (their linearised values), ``delta_bic``
+        (positive: better than without) and ``subsets`` (every subset tried, best first:
+        ``fitted``, ``drivers``, ``delta_bic``).
     """
     r0 = _fixed_residual(model, traces, parts)
     _, N = g.nuisance_jacobian(model, traces, parts)
@@ -175,30 +177,31 @@ def rank_terms(model: g.Model, traces: list, parts: list, n_eff: float,
     b = project(r0)
     rss0 = float(b @ b)
     ranked = []
-    for channel, driver in _groups():
-        name = name_of(channel, driver)
-        discrepancy_effect(channel, driver)
-        base = model.with_defaults(name, {"scale": scale[driver]})
-        coefs = ("c1",) if driver == "constant" else ("c1", "c2")
+    for channel in CHANNELS:
+        name = name_of(channel)
+        effect = discrepancy_effect(channel)
+        base = model.with_defaults(name, {p.name: scale[p.name[:-len("_scale")]]
+                                          for p in effect.params if p.name.endswith("_scale")})
+        coefs = coefficients(channel)
         cols = []
-        for c in coefs:
-            probe = base.with_effect(name, g._params_for(base, name, {c: PROBE[channel]}))
+        for pname, _, _ in coefs:
+            probe = base.with_effect(name, g._params_for(base, name, {pname: PROBE[channel]}))
             cols.append(project(_fixed_residual(probe, traces, parts) - r0) / PROBE[channel])
         J = np.column_stack(cols)
-        best = None
-        for size in range(1, len(coefs) + 1):
+        subsets = []
+        for size in range(1, SPARSITY + 1):
             for subset in combinations(range(len(coefs)), size):
                 A = J[:, subset]
                 x, *_ = np.linalg.lstsq(A, -b, rcond=None)
                 rss = float(np.sum((b + A @ x) ** 2))
-                d_bic = n_eff * np.log(rss0 / max(rss, 1e-300)) - size * np.log(n_eff)
-                if best is None or d_bic > best["delta_bic"]:
-                    best = {"channel": channel, "driver": driver,
-                            "fitted": tuple(coefs[i] for i in subset),
-                            "start": {coefs[i]: float(v) for i, v in zip(subset, x,
-                                                                         strict=True)},
-                            "delta_bic": float(d_bic)}
-        ranked.append(best)
+                subsets.append({
+                    "fitted": tuple(coefs[i][0] for i in subset),
+                    "drivers": tuple(dict.fromkeys(coefs[i][1] for i in subset)),
+                    "start": {coefs[i][0]: float(v) for i, v in zip(subset, x, strict=True)},
+                    "delta_bic": float(n_eff * np.log(rss0 / max(rss, 1e-300))
+                                       - size * np.log(n_eff))})
+        subsets.sort(key=lambda t: -t["delta_bic"])
+        ranked.append({"channel": channel, **subsets[0], "subsets": subsets})
     return sorted(ranked, key=lambda r: -r["delta_bic"])
 
 
@@ -206,9 +209,10 @@ def separating_duty(model: g.Model, traces: list, a: str, b: str) -> dict:
     """The duty of a small menu that, added to the traces, decorrelates drivers ``a`` and ``b``
     most.
 
-    The menu varies the first trace's duty: a cool-down dwell after it (time runs on, sliding
-    distance and energy stand still), twice the slip at half the force (the same power over
-    twice the distance), and twice the force (twice the energy over the same distance).
+    The menu varies the first trace's duty: a cool-down dwell after it (no slip, a holding
+    load of 2 % of the force: time runs on, sliding distance and energy stand still), twice
+    the slip at half the force (the same power over twice the distance), and twice the force
+    (twice the energy over the same distance).
 
     Parameters
     ----------
@@ -226,13 +230,13 @@ def separating_duty(model: g.Model, traces: list, a: str, b: str) -> dict:
         duty pooled) and ``correlation_now`` (on the traces alone).
     """
     cfg = for_trace(model.cfg, traces[0].dataset)
-    duty = from_trace(traces[0].dataset)
+    duty = traces[0].duty
 
     def pooled(extra):
         xa, xb = [], []
         for tr in traces:
             c = for_trace(model.cfg, tr.dataset)
-            d = driver_series(_simulate(model, c, from_trace(tr.dataset)), c)
+            d = driver_series(_simulate(model, c, tr.duty), c)
             xa.append(d[a])
             xb.append(d[b])
         if extra is not None:
@@ -244,9 +248,10 @@ def separating_duty(model: g.Model, traces: list, a: str, b: str) -> dict:
     t, slip, force = duty.time, duty.slip_speed, duty.axial_force
     dwell_t = np.concatenate([t, t[-1] + 1e-3 + np.linspace(0, 2 * t[-1], 20)])
     menu = {
-        f"{duty.name} followed by a {2 * t[-1]:.0f} s cool-down dwell (no slip, no force)":
+        f"{duty.name} followed by a {2 * t[-1]:.0f} s cool-down dwell (no slip, 2 % force)":
             DutyCycle(dwell_t, np.concatenate([slip, np.zeros(20)]),
-                      np.concatenate([force, np.zeros(20)]), duty.start_temperature, "dwell"),
+                      np.concatenate([force, np.full(20, 0.02 * force[-1])]),
+                      duty.start_temperature, "dwell"),
         f"{duty.name} at twice the slip and half the force":
             DutyCycle(t, 2 * slip, 0.5 * force, duty.start_temperature, "slip x2"),
         f"{duty.name} at twice the force":
@@ -257,17 +262,16 @@ def separating_duty(model: g.Model, traces: list, a: str, b: str) -> dict:
     return {"duty": best, "correlation": scores[best], "correlation_now": pooled(None)}
 
 
-def describe(channel: str, driver: str, values: dict, x_max: float, cfg: ClutchConfig) -> str:
+def describe(channel: str, values: dict, cfg: ClutchConfig) -> str:
     """The discovered term in words and numbers.
 
     Parameters
     ----------
-    channel, driver : str
-        The term's channel and driver (``"A|B"`` allowed: the first is quoted).
+    channel : str
+        The term's channel.
     values : dict
-        ``c1``, ``c2`` and ``scale``.
-    x_max : float
-        The driver's largest magnitude on the traces, in its units.
+        Its parameters: the coefficients (``<driver>_<power>``) and scales
+        (``<driver>_scale``); zero coefficients are left out.
     cfg : simulate.config.ClutchConfig
         The clutch (radii of a pressure distribution).
 
@@ -276,33 +280,44 @@ def describe(channel: str, driver: str, values: dict, x_max: float, cfg: ClutchC
     str
         E.g. ``"a friction term falling 2.1 % per km of sliding distance"``.
     """
-    first = driver.split("|")[0]
-    c1, c2, scale = values.get("c1", 0.0), values.get("c2", 0.0), values.get("scale", 1.0)
     if channel == "pressure_distribution":
         r = np.linspace(cfg.r_in, cfg.r_out, 41)
-        s = pressure_shape(r, r / r.sum(), c1, c2)
+        s = pressure_shape(r, r / r.sum(), values.get("radius_1", 0.0),
+                           values.get("radius_2", 0.0))
         return (f"the contact pressure redistributed over the radius at the same force: "
                 f"p/p_mean {s[0]:.2f} at the inner and {s[-1]:.2f} at the outer radius")
-    unit, per = QUOTE[first]
-    words = DRIVERS[first][1]
-    end = float(term(x_max / scale, c1, c2))
-    if first == "constant":
-        amount = {"friction": f"a friction factor {100 * end:+.1f} %",
-                  "interface_heat": f"an interface heat loss of {end:.0f} W/m2K",
-                  "boundary_heat": f"a face heat loss of {end:.0f} W/m2K"}[channel]
-        return amount
-    linear = c2 == 0.0
-    slope = c1 / scale * per
-    where = f"at {x_max / per:.3g} {unit} of {words}"
-    if channel == "friction":
-        return (f"a friction term {'rising' if slope > 0 else 'falling'} {abs(100 * slope):.2g} "
-                f"% per {unit} of {words}" if linear else
-                f"a friction term of {100 * end:+.2g} % {where} (quadratic)")
-    if channel == "interface_heat":
-        return f"an interface heat loss of {end:.3g} W/m2K x (T - T_start) {where}"
-    if channel == "boundary_heat":
-        return f"a face heat loss of {end:.3g} W/m2K x (T - T_start) {where}"
-    return f"a thermocouple reading {end:+.3g} K off {where}"
+    parts = []
+    for driver in dict.fromkeys(d for p, d, _ in coefficients(channel) if values.get(p)):
+        c1, c2 = values.get(f"{driver}_1", 0.0), values.get(f"{driver}_2", 0.0)
+        x_max = values.get(f"{driver}_scale", 1.0)
+        end = float(term(1.0, c1, c2))
+        unit, per = QUOTE[driver]
+        words = DRIVERS[driver][1]
+        where = f"at {x_max / per:.3g} {unit} of {words}"
+        slope = c1 / x_max * per
+        if driver == "constant":
+            parts.append({"friction": f"a friction factor {100 * end:+.2g} %",
+                          "interface_heat": f"an interface heat loss of {end:.3g} W/m2K",
+                          "boundary_heat": f"a face heat loss of {end:.3g} W/m2K",
+                          "sensor": f"a reading offset of {end:+.3g} K"}[channel])
+        elif channel == "friction" and c2 == 0.0:
+            parts.append(f"a friction term {'rising' if slope > 0 else 'falling'} "
+                         f"{abs(100 * slope):.2g} % per {unit} of {words}")
+        elif channel == "friction":
+            parts.append(f"a friction term of {100 * end:+.2g} % {where}"
+                         + (" (quadratic)" if c1 == 0.0 else " (curved)"))
+        elif channel == "interface_heat":
+            parts.append(f"an interface heat loss of {end:.3g} W/m2K x (T - T_start) {where}")
+        elif channel == "boundary_heat":
+            parts.append(f"a face heat loss of {end:.3g} W/m2K x (T - T_start) {where}")
+        else:
+            parts.append(f"a thermocouple reading {end:+.3g} K off {where}")
+    return " plus ".join(parts) or "no term"
+
+
+def _scales(channel: str, scale: dict[str, float]) -> dict[str, float]:
+    return {p.name: scale[p.name[:-len("_scale")]] for p in discrepancy_effect(channel).params
+            if p.name.endswith("_scale")}
 
 
 def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float], *,
@@ -331,20 +346,22 @@ def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float],
     dict or None
         ``names`` (the term's effect), ``model`` (with the term fitted), ``fit``,
         ``delta_bic``, ``holdout``, ``fitted`` (effect -> coefficients) and ``entry`` (the
-        ``discovered`` record: ``channel``, ``driver`` (``"A|B"`` when ambiguous),
-        ``effect``, ``description``, ``gap_before``, ``gap_after``, ``parameters``,
-        ``stderr``, ``delta_bic``, ``holdout_improvement``, ``x_max``, ``alternatives`` and,
-        when ambiguous, ``separating_duty``).
+        ``discovered`` record: ``channel``, ``driver`` (``"A|B"`` when ambiguous, ``"A+B"``
+        for a term of two drivers), ``effect``, ``description``, ``gap_before``,
+        ``gap_after``, ``parameters``, ``stderr``, ``delta_bic``, ``holdout_improvement``,
+        ``alternatives`` and, when ambiguous, ``separating_duty`` or ``ambiguous_channel``).
     """
     folds = [traces[0::2], traces[1::2]]
     gap_now, parts = g.gap_of(model, traces)
     n_eff, _ = g._effective_n(parts)
-    ranked = rank_terms(model, traces, parts, n_eff, scale)
+    ranked = [r for r in rank_terms(model, traces, parts, n_eff, scale)
+              if name_of(r["channel"]) not in model.effects]
+    need = max(g.BIC_MIN, beat + g.BIC_MIN)
     for cand in ranked[:TRIES]:
-        if cand["delta_bic"] <= max(g.BIC_MIN, beat + g.BIC_MIN):
+        if cand["delta_bic"] <= need:
             return None
-        name = name_of(cand["channel"], cand["driver"])
-        base = model.with_defaults(name, {"scale": scale[cand["driver"]]})
+        name = name_of(cand["channel"])
+        base = model.with_defaults(name, _scales(cand["channel"], scale))
         start = base.with_effect(name, g._params_for(base, name, cand["start"]))
         sub = {name: cand["fitted"]}
         trial, fit = g.fit_effects(start, [name], traces, fitted=sub, n_eff=n_eff, noise=floor)
@@ -354,39 +371,47 @@ def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float],
         for train, test in (folds, folds[::-1]):
             held, _ = g.fit_effects(start, [name], train, fitted=sub, noise=floor)
             holds.append(float(1 - g.gap_of(held, test)[0] / g.gap_of(model, test)[0]))
-        progress(f"  discrepancy {cand['channel']} ~ {cand['driver']}: gap {gap_now:.4f} "
-                 f"-> {fit.gap:.4f}, dBIC {d_bic:.1f}, hold-out improvement "
+        progress(f"  discrepancy {cand['channel']} ~ {' + '.join(cand['fitted'])}: gap "
+                 f"{gap_now:.4f} -> {fit.gap:.4f}, dBIC {d_bic:.1f}, hold-out improvement "
                  f"{100 * min(holds):.0f} / {100 * max(holds):.0f} %")
-        if d_bic > max(g.BIC_MIN, beat + g.BIC_MIN) and min(holds) > g.HOLDOUT_MIN:
-            entry = _entry(model, traces, ranked, cand, trial, fit, scale, gap_now)
-            entry.update({"delta_bic": float(d_bic), "holdout_improvement": float(np.mean(holds))})
+        if d_bic > need and min(holds) > g.HOLDOUT_MIN:
+            entry = _entry(model, traces, ranked, cand, trial, fit, gap_now)
+            entry.update({"delta_bic": float(d_bic),
+                          "holdout_improvement": float(np.mean(holds))})
             return {"names": [name], "model": trial, "fit": fit, "delta_bic": float(d_bic),
                     "holdout": holds, "fitted": sub, "entry": entry}
     return None
 
 
-def _entry(model, traces, ranked, cand, trial, fit, scale, gap_now) -> dict:
-    driver = cand["driver"]
-    entry = {"channel": cand["channel"], "driver": driver,
-             "effect": name_of(cand["channel"], driver)}
-    close = [r for r in ranked if r is not cand and r["channel"] == cand["channel"]
-             and cand["delta_bic"] - r["delta_bic"] < g.BIC_MIN and r["driver"] != "constant"]
-    if close and driver not in ("constant", "radius"):
-        other = close[0]["driver"]
-        entry["driver"] = f"{driver}|{other}"
-        entry["separating_duty"] = separating_duty(model, traces, driver, other)
-    values = {"c1": 0.0, "c2": 0.0,
-              **{n.split(".", 1)[1]: float(v) for n, v in zip(fit.names, fit.values,
-                                                              strict=True)},
-              "scale": scale[driver]}
+def _entry(model, traces, ranked, cand, trial, fit, gap_now) -> dict:
+    drivers = cand["drivers"]
+    entry = {"channel": cand["channel"], "driver": "+".join(drivers),
+             "effect": name_of(cand["channel"])}
+    # a rival explains it with other drivers, not with more or fewer of the same
+    rival = next((t for t in cand["subsets"][1:] if not set(t["drivers"]) <= set(drivers)
+                  and not set(drivers) <= set(t["drivers"])), None)
+    if rival is not None and cand["delta_bic"] - rival["delta_bic"] < g.BIC_MIN:
+        entry["driver"] = f"{entry['driver']}|{'+'.join(rival['drivers'])}"
+        one = sorted(set(drivers) - set(rival["drivers"]) - {"constant"})
+        other = sorted(set(rival["drivers"]) - set(drivers) - {"constant"})
+        if one and other:
+            entry["separating_duty"] = separating_duty(model, traces, one[0], other[0])
+    others = [r for r in ranked if r is not cand and cand["delta_bic"] - r["delta_bic"]
+              < g.BIC_MIN]
+    if others:
+        entry["ambiguous_channel"] = others[0]["channel"]
+    values = {**trial.effects[name_of(cand["channel"])]}
+    values = {k: float(v) for k, v in values.items()
+              if k.endswith("_scale") or k in cand["fitted"]}
     gap_after = g.gap_of(trial, traces)[0]
     entry.update({
-        "description": describe(cand["channel"], entry["driver"], values, scale[driver],
-                                model.cfg) + f"; gap {gap_now:.3g} -> {gap_after:.3g}",
+        "description": describe(cand["channel"], values, model.cfg)
+        + f"; gap {gap_now:.3g} -> {gap_after:.3g}",
         "gap_before": gap_now, "gap_after": gap_after, "parameters": values,
         "stderr": {n.split(".", 1)[1]: float(e) for n, e in zip(fit.names, fit.stderr,
                                                                 strict=True)},
-        "x_max": scale[driver],
-        "alternatives": [{"channel": r["channel"], "driver": r["driver"],
-                          "delta_bic": r["delta_bic"]} for r in ranked[:5] if r is not cand]})
+        "alternatives": [{"channel": r["channel"], "fitted": list(r["fitted"]),
+                          "delta_bic": r["delta_bic"]} for r in ranked if r is not cand]
+        + [{"channel": cand["channel"], "fitted": list(t["fitted"]),
+            "delta_bic": t["delta_bic"]} for t in cand["subsets"][1:4]]})
     return entry

@@ -42,7 +42,7 @@ from calibration.errors import CalibrationError
 from calibration.friction import fit_load_exponent, fit_surface, flooded_samples
 from calibration.run import pressure_levels
 from simulate.config import ClutchConfig
-from simulate.duty import for_trace, from_trace
+from simulate.duty import DutyCycle, for_trace, from_trace
 from simulate.effects import EFFECTS, get
 from simulate.friction_eval import FrictionRangeWarning, friction_surface
 from simulate.run import MODELS
@@ -59,6 +59,7 @@ DETECTABLE = 3.0         # x noise floor
 BIC_MIN = 10.0
 HOLDOUT_MIN = 0.0        # each fold's held-out gap must fall below the baseline's
 UNEXPLAINED = 2.0        # x noise floor
+START_SAMPLES = 5        # readings whose median starts the simulations (0.4 s at 10 Hz)
 
 
 def fitted_params(name: str) -> tuple[str, ...]:
@@ -120,6 +121,17 @@ class Trace:
     temperature: np.ndarray
     slip: np.ndarray
     dataset: xr.Dataset
+
+    @property
+    def start_temperature(self) -> float:
+        """The temperature the simulations start from [degC]: the median of the first
+        ``START_SAMPLES`` readings (one reading carries its noise into the whole trace)."""
+        return float(np.median(self.temperature[:START_SAMPLES]))
+
+    @property
+    def duty(self) -> DutyCycle:
+        """The trace's duty, started at :attr:`start_temperature`."""
+        return from_trace(self.dataset, start_temperature=self.start_temperature)
 
     @property
     def ptp_torque(self) -> float:
@@ -260,7 +272,7 @@ class Model:
             cfg = for_trace(self.cfg, trace.dataset).with_effects(self.effects)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", FrictionRangeWarning)
-                r = MODELS[self.model](cfg, from_trace(trace.dataset), self.mu, dt=self.step)
+                r = MODELS[self.model](cfg, trace.duty, self.mu, dt=self.step)
             self.cache[key] = (r.time, r.series["torque"], r.series["temperature"])
         t, M, T = self.cache[key]
         return t, M, T

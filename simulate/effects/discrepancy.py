@@ -1,8 +1,10 @@
-"""Generic discrepancy terms: a smooth function of one driver in one physical channel.
+"""Generic discrepancy terms: a smooth function of the drivers in one physical channel.
 
-The gap workflow fits these when no library effect closes a gap (``workflows.discover``). A term
-is ``f(xi) = c1 xi + c2 xi^2`` of the normalised driver ``xi = x / scale`` (``scale`` fixed by the
-workflow: the driver's largest magnitude on the traces it was found on), acting in one channel:
+The gap workflow fits these when no library effect closes a gap (``workflows.discover``). The
+term of a channel is ``f = sum_d (c_d1 xi_d + c_d2 xi_d^2)`` over the drivers ``d``, each
+normalised ``xi_d = x_d / scale_d`` (``scale_d`` fixed by the workflow: the driver's largest
+magnitude on the traces it was found on); the workflow fits a sparse few of the coefficients and
+leaves the others zero. It acts in one channel:
 
 ``friction``
     The boundary friction times ``1 + f`` [1].
@@ -16,16 +18,17 @@ workflow: the driver's largest magnitude on the traces it was found on), acting 
     axial faces; ``T_mean`` the mean contact temperature.
 ``pressure_distribution``
     The contact pressure redistributed over the radius at the same axial force:
-    ``s(r) = 1 + c1 eta + c2 (eta^2 - <eta^2>)``, ``eta = (r - r_mean) / (r_out - r_in)``,
-    clipped at zero and normalised to the area mean 1; it multiplies the friction (the fitted
-    friction is evaluated at the mean pressure: its load dependence is second order here).
+    ``s(r) = 1 + c1 eta + c2 (eta^2 - <eta^2>)``, ``eta = (r - r_mean) / (r_out - r_in)``
+    (``radius_1``, ``radius_2``), clipped at zero and normalised to the area mean 1; it
+    multiplies the friction (the fitted friction is evaluated at the mean pressure: its load
+    dependence is second order here).
 ``sensor``
     ``f`` [K] added to the thermocouple's reading.
 
 The drivers, all scalars per step: ``slip_speed`` [rad s-1], ``interface_temperature`` (the mean
 contact temperature's rise above the start [K]), ``temperature_rate`` [K s-1], ``pressure``
 [Pa], ``sliding_distance`` [m, at the mean radius], ``dissipated_energy`` [J, generated on the
-interface], ``time`` [s from the start] and ``constant`` (``xi = 1``).
+interface], ``time`` [s from the start] and ``constant`` (``xi = 1``, one coefficient).
 """
 
 from __future__ import annotations
@@ -105,32 +108,74 @@ def pressure_shape(radius: np.ndarray, weights: np.ndarray, c1: float, c2: float
     return s / max(float(weights @ s), 1e-12)
 
 
-def name_of(channel: str, driver: str) -> str:
-    """The registry name of a discrepancy term: ``discrepancy_<channel>_<driver>``.
+def coefficients(channel: str) -> list[tuple[str, str, int]]:
+    """Every coefficient of a channel's term: (parameter name, driver, power).
 
     Parameters
     ----------
     channel : str
         One of ``CHANNELS``.
-    driver : str
-        One of the channel's drivers (``radius`` for the pressure distribution).
+
+    Returns
+    -------
+    list of tuple
+        ``("<driver>_<power>", driver, power)``, power 1 or 2 (``constant``: 1 only).
+    """
+    return [(f"{d}_{k}", d, k) for d in SPEC[channel][2] for k in ((1,) if d == "constant"
+                                                                  else (1, 2))]
+
+
+def name_of(channel: str) -> str:
+    """The registry name of a channel's discrepancy term: ``discrepancy_<channel>``.
+
+    Parameters
+    ----------
+    channel : str
+        One of ``CHANNELS``.
 
     Returns
     -------
     str
     """
-    return f"discrepancy_{channel}_{driver}"
+    return f"discrepancy_{channel}"
 
 
-def _hooks(channel: str, driver: str) -> dict[str, Callable]:
+def evaluate(params: dict, ctx, step, channel: str) -> float:
+    """The term ``f`` of a channel at a step (the coefficients that are not zero).
+
+    Parameters
+    ----------
+    params : dict
+        The effect's parameter values (coefficients and scales).
+    ctx : simulate.core.Context
+        The simulation.
+    step : simulate.core.Step
+        The step being taken.
+    channel : str
+        One of ``CHANNELS`` but ``pressure_distribution``.
+
+    Returns
+    -------
+    float
+        The term, in the channel's units.
+    """
+    total = 0.0
+    for pname, driver, power in coefficients(channel):
+        c = params[pname]
+        if c:
+            total += c * (DRIVERS[driver][2](step, ctx) / params[f"{driver}_scale"]) ** power
+    return total
+
+
+def _hooks(channel: str) -> dict[str, Callable]:
     if channel == "pressure_distribution":
         def friction(params, ctx, step, mu):
-            return mu * pressure_shape(step.radius, step.weights, params["c1"], params["c2"])
+            return mu * pressure_shape(step.radius, step.weights, params["radius_1"],
+                                       params["radius_2"])
         return {"friction": friction}
-    value = DRIVERS[driver][2]
 
     def f(params, ctx, step):
-        return term(value(step, ctx) / params["scale"], params["c1"], params["c2"])
+        return evaluate(params, ctx, step, channel)
 
     if channel == "friction":
         return {"friction": lambda params, ctx, step, mu: mu * (1 + f(params, ctx, step))}
@@ -146,37 +191,35 @@ def _hooks(channel: str, driver: str) -> dict[str, Callable]:
 
 
 @cache
-def discrepancy_effect(channel: str, driver: str) -> Effect:
-    """The discrepancy term of ``channel`` and ``driver`` as an effect (registered in this
-    process on first use, so that simulations and the gap workflow can switch it on by name).
+def discrepancy_effect(channel: str) -> Effect:
+    """The discrepancy term of ``channel`` as an effect (registered in this process on first
+    use, so that simulations and the gap workflow can switch it on by name).
 
     Parameters
     ----------
     channel : str
         One of ``CHANNELS``.
-    driver : str
-        One of the channel's drivers in ``SPEC``.
 
     Returns
     -------
     simulate.effects.base.Effect
-        Parameters ``c1``, ``c2`` (fitted) and ``scale`` (the driver's scale, in its units).
+        Parameters ``<driver>_1``, ``<driver>_2`` (the coefficients, default 0, fitted) and
+        ``<driver>_scale`` (the drivers' scales, in their units, fixed).
 
     Raises
     ------
     ValueError
-        An unknown channel, or a driver the channel does not take.
+        An unknown channel.
     """
     from .registry import register  # the registry imports the effect modules
 
-    if channel not in SPEC or driver not in SPEC[channel][2]:
-        raise ValueError(f"no discrepancy term of channel {channel!r} and driver {driver!r}")
-    units, bound, _ = SPEC[channel]
-    x_units = "m" if driver == "radius" else DRIVERS[driver][0]
-    params = (Param("c1", 0.0, units, -bound, bound, "linear coefficient"),
-              Param("c2", 0.0, units, -bound, bound, "quadratic coefficient"),
-              Param("scale", 1.0, x_units, 1e-12, 1e15, "the driver's scale"))
-    words = "radius" if driver == "radius" else DRIVERS[driver][1]
-    return register(Effect(name_of(channel, driver), f"discrepancy term: {channel} against "
-                           f"{words}", params, "no term", hooks=_hooks(channel, driver),
-                           fitted=("c1", "c2")))
+    if channel not in SPEC:
+        raise ValueError(f"no discrepancy channel {channel!r}; channels: {', '.join(SPEC)}")
+    units, bound, drivers = SPEC[channel]
+    params = [Param(pname, 0.0, units, -bound, bound, f"power {power} of the {driver} term")
+              for pname, driver, power in coefficients(channel)]
+    params += [Param(f"{d}_scale", 1.0, "m" if d == "radius" else DRIVERS[d][0], 1e-12, 1e15,
+                     f"scale of the {d} driver") for d in drivers]
+    return register(Effect(name_of(channel), f"discrepancy term in the {channel} channel",
+                           tuple(params), "no term", hooks=_hooks(channel),
+                           fitted=tuple(p for p, _, _ in coefficients(channel))))
