@@ -126,6 +126,31 @@ def write_netcdf_atomic(ds: xr.Dataset, dst: str | Path) -> str:
     return digest
 
 
+def write_text_atomic(text: str, dst: str | Path) -> None:
+    """Write ``text`` to ``dst`` through a temporary file in the same folder (a failed write
+    leaves ``dst`` as it was).
+
+    Parameters
+    ----------
+    text : str
+        The contents (UTF-8).
+    dst : str or Path
+        The target file; its folder must exist.
+    """
+    dst = Path(dst)
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=dst.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, dst)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    _fsync_dir(dst.parent)
+
+
 def open_dataset(path: str | Path, kind: str | tuple[str, ...], *,
                  option: str | None = None) -> xr.Dataset:
     """A stored or fitted dataset file, checked to be of ``kind``; its sha256 in

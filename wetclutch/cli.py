@@ -25,7 +25,7 @@ from wcdata.deprecation import moved_names
 from wcdata.readers import formats
 from wcdata.readers.profile import load_profile, register_profile
 from wcdata.schema import KINDS
-from wcdata.store import Store, write_netcdf_atomic
+from wcdata.store import Store, write_netcdf_atomic, write_text_atomic
 from wcdata.units import convert, split_quantity
 from workflows.progress import progress, ticker
 
@@ -269,7 +269,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     args : argparse.Namespace
         The parsed command line: ``model``, ``preset``, ``friction``, ``duty``, ``store``,
         ``trace``, ``force`` [N], ``start_temperature`` [degC], ``effects``, ``fields`` [s],
-        ``band``, ``flow_factors``, ``plot``, ``out`` and ``quiet``.
+        ``band``, ``gap``, ``flow_factors``, ``plot``, ``out`` and ``quiet``.
 
     Returns
     -------
@@ -279,7 +279,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     Raises
     ------
     wcdata.errors.InputError
-        No duty, or ``--trace`` without ``--store``.
+        No duty, ``--trace`` without ``--store``, or ``--gap`` without ``--band``, with
+        ``--effects`` or ``--flow-factors``, or from another model, preset or friction.
     """
     # start-up time: the solvers (scipy.sparse) load only for this command
     from simulate import config as clutch
@@ -292,6 +293,22 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if args.effects is not None:
         cfg = cfg.with_effects(parse_effects(args.effects))
     friction = open_dataset(args.friction, FRICTION_KINDS, option="--friction")
+    gap = None
+    if args.gap:
+        # lmfit and the gap workflow load only for a band from a gap result
+        from workflows.predict import effects_of, load_gap
+
+        if not args.band:
+            raise InputError("--gap gives a band's model discrepancy: use it with --band N")
+        if args.effects is not None:
+            raise InputError("--effects and --gap both set the effects: the gap result's are "
+                             "the model it fitted; give one")
+        if args.flow_factors:
+            raise InputError("--gap with --flow-factors: the gap workflow fits its effects "
+                             "without flow factors; give one")
+        gap = load_gap(args.gap, model=args.model, preset=cfg.name,
+                       friction_sha256=friction.attrs.get("sha256", ""))
+        cfg = cfg.with_effects(effects_of(gap))
     measured = None
     if args.trace:
         if not args.store:
@@ -310,7 +327,14 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     with warnings.catch_warnings():  # range warnings are summarised below, once each
         warnings.simplefilter("ignore", FrictionRangeWarning)
         ds = run(cfg, duty, friction, field_times=fields, progress=advance,
-                 band_samples=args.band, flow_factors=flow_factors, model=args.model)
+                 band_samples=0 if gap else args.band, flow_factors=flow_factors,
+                 model=args.model)
+        if gap:
+            from workflows.predict import band_variables
+
+            ds = ds.assign(band_variables(ds, cfg, duty, friction, gap, samples=args.band,
+                                          model=args.model, source=args.gap))
+            ds.attrs["band_samples"] = args.band
     advance.finish()
     write_netcdf_atomic(ds, args.out)
     for w in json.loads(ds.attrs["warnings"]):
@@ -347,8 +371,11 @@ def cmd_gap(args: argparse.Namespace) -> int:
     # start-up time: lmfit and the solvers load only for this command
     from simulate import config as clutch
     from simulate.effects import parse_effects
+    from workflows.emit import check_target, emit_all
     from workflows.gap import close_the_gap, plot_gap, report_json
 
+    if args.emit_effect:
+        check_target(args.emit_effect)
     if args.trace and not args.store:
         raise InputError("--trace needs --store")
     if args.store and not args.trace:
@@ -363,12 +390,20 @@ def cmd_gap(args: argparse.Namespace) -> int:
     friction = open_dataset(args.friction, FRICTION_KINDS, option="--friction")
     report = close_the_gap(clutch.preset(args.preset), traces, Friction(friction),
                            baseline=baseline, candidates=candidates, model=args.model,
-                           progress=(lambda _: None) if args.quiet else print)
-    Path(args.json).write_text(json.dumps(report_json(report), indent=2))
+                           progress=(lambda _: None) if args.quiet else print,
+                           friction_sha256=friction.attrs.get("sha256"))
+    write_text_atomic(json.dumps(report_json(report), indent=2), args.json)
     print(output.gap(report, args.json))
     if args.plot:
         plot_gap(report, args.plot)
         print(f"wrote {args.plot}")
+    if args.emit_effect:
+        if report["discovered"]:
+            for where in emit_all(report["discovered"], args.emit_effect, {
+                    k: report[k] for k in ("model", "preset", "friction_sha256", "traces")}):
+                print(f"wrote the effect package {where} (pip install {where})")
+        else:
+            print("nothing discovered: no effect package written")
     return 0
 
 
@@ -609,6 +644,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--band", type=int, nargs="?", const=30, default=0, metavar="N",
                    help="95 %% band of torque and temperature from N friction parameter sets "
                         "drawn from the fit's covariance (default N: 30)")
+    p.add_argument("--gap", metavar="GAP.json", help="with --band: the predictive band of a gap "
+                   "result (its effects, their covariance, noise and model discrepancy)")
     p.add_argument("--flow-factors", metavar="FLOW.nc", help="the lining's flow factors "
                    "(calibrate flow-factors): hydrodynamic_torque from the homogenized "
                    "Reynolds film and the force balance instead of a fixed h_film (switches the "
@@ -633,6 +670,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "(default: every library effect not in the baseline)")
     p.add_argument("--json", required=True, metavar="OUT.json")
     p.add_argument("--plot", metavar="OUT.png")
+    p.add_argument("--emit-effect", metavar="DIR", help="write a discovered term as an "
+                   "installable effect package into DIR (new or empty)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_gap)
 

@@ -354,9 +354,12 @@ def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float],
     folds = [traces[0::2], traces[1::2]]
     gap_now, parts = g.gap_of(model, traces)
     n_eff, _ = g._effective_n(parts)
+    need = max(g.BIC_MIN, beat + g.BIC_MIN)
+    # no term fits below the noise: if even that would not gain enough, fit none
+    if n_eff * np.log(gap_now**2 / floor**2) - np.log(n_eff) <= need:
+        return None
     ranked = [r for r in rank_terms(model, traces, parts, n_eff, scale)
               if name_of(r["channel"]) not in model.effects]
-    need = max(g.BIC_MIN, beat + g.BIC_MIN)
     for cand in ranked[:TRIES]:
         if cand["delta_bic"] <= need:
             return None

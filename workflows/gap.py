@@ -759,7 +759,8 @@ def _pairs(model: Model, scored: list[dict], traces: list[Trace], folds: list, n
 def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
                   baseline: dict[str, dict] | None = None,
                   candidates: list[str] | None = None, step: float = 0.2,
-                  progress=print, model: str = "axisym") -> dict:
+                  progress=print, model: str = "axisym",
+                  friction_sha256: str | None = None) -> dict:
     """Run the workflow with the thermal ``model`` (``axisym`` or ``sector3d``); returns the
     JSON-ready report (the gap contract, plus details).
 
@@ -785,17 +786,27 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
         ``print``).
     model : str, optional
         The thermal model: ``axisym`` (paper A) or ``sector3d`` (paper E).
+    friction_sha256 : str, optional
+        The sha256 of the friction dataset's file, recorded so that a later step (``simulate
+        --band N --gap GAP.json``) can check it uses the same friction.
 
     Returns
     -------
     dict
         ``metric``, ``gap_initial``, ``gap_final``, ``noise_floor``, ``added``,
         ``not_identifiable``, ``rejected``, ``steps`` (per effect added: the gaps before and
-        after, parameters, BIC gain, hold-out improvement and signature) and ``unexplained``;
-        the details ``preset``, ``model``, ``baseline_effects``, ``where``, ``nuisances``,
-        ``noise_sigma`` and ``thresholds``; and, for :func:`workflows.gap.plot_gap`, the final
-        model and the traces in ``_model`` and ``_traces`` (:func:`workflows.gap.report_json`
-        drops them).
+        after, the jointly refitted parameters and their standard errors, BIC gain, hold-out
+        improvement and signature), ``discovered`` (the discrepancy terms,
+        :func:`workflows.discover.propose`) and ``unexplained``; the joint refit's
+        ``parameters`` (``effect.parameter`` -> ``{"value", "stderr"}``), ``covariance``
+        (``names``, ``matrix``, nuisances included), ``correlations``,
+        ``nuisance_warnings`` and ``not_identifiable_combinations``; ``band`` and
+        ``band_coverage`` (:func:`workflows.predict.calibrate_band`); ``effects`` (the
+        final model's), ``friction_sha256`` and ``traces``; the details ``preset``,
+        ``model``, ``baseline_effects``, ``where``, ``nuisances``, ``noise_sigma``,
+        ``pairs_tried`` and ``thresholds``; and, for :func:`workflows.gap.plot_gap`, the
+        final model and the traces in ``_model`` and ``_traces``
+        (:func:`workflows.gap.report_json` drops them).
 
     Raises
     ------
@@ -920,6 +931,9 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
                        "not_identifiable_combinations": info["not_identifiable"]})
     report["gap_final"] = gap_now
     report["unexplained"] = bool(gap_now > UNEXPLAINED * floor)
+    report["effects"] = {k: dict(v) for k, v in model.effects.items()}
+    report["friction_sha256"] = friction_sha256
+    report["traces"] = [tr.id for tr in traces]
     report["nuisances"] = {tr.id: p[2] for tr, p in zip(traces, parts, strict=True)}
     # the band's discrepancy is estimated on one fold and scored on the other (predict
     # imports this module's Model)

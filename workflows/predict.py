@@ -21,12 +21,20 @@ and the coverage counted on the other, both ways, pooled.
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 from scipy.optimize import nnls
 
 from simulate.band import sample_friction
+from simulate.config import ClutchConfig
+from simulate.duty import DutyCycle
 from simulate.effects import get
+from simulate.effects.discrepancy import discrepancy_effect
 from simulate.friction_eval import Friction
+from simulate.run import MODELS
+from wcdata.errors import InputError
 
 from .gap import Model
 
@@ -261,3 +269,139 @@ def band_edges(M: np.ndarray, T: np.ndarray, var_M: np.ndarray, var_T: np.ndarra
         half = k * np.sqrt(var + band["noise"][q] ** 2 + a + b * x**2)
         out[f"{q}_band_low"], out[f"{q}_band_high"] = centre - half, centre + half
     return out
+
+
+def effects_of(report: dict) -> dict:
+    """The fitted model's effects of a gap result (its discrepancy terms registered).
+
+    Parameters
+    ----------
+    report : dict
+        A gap result with ``effects``.
+
+    Returns
+    -------
+    dict
+        Effect -> parameters.
+    """
+    for name in report["effects"]:
+        if name.startswith("discrepancy_"):
+            discrepancy_effect(name[len("discrepancy_"):])
+    return {k: dict(v) for k, v in report["effects"].items()}
+
+
+def load_gap(path: str | Path, *, model: str, preset: str, friction_sha256: str) -> dict:
+    """A gap result (``wetclutch gap --json``) checked against the simulation it is to serve.
+
+    Parameters
+    ----------
+    path : str or Path
+        The gap JSON.
+    model, preset : str
+        The simulation's thermal model and preset.
+    friction_sha256 : str
+        The sha256 of the simulation's friction file.
+
+    Returns
+    -------
+    dict
+        The gap result.
+
+    Raises
+    ------
+    InputError
+        Naming the file: not readable JSON, lacking what a band needs (``band``,
+        ``effects``, ``parameters``, ``covariance``), or from another model, preset or
+        friction dataset.
+    """
+    try:
+        report = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as err:
+        raise InputError(f"cannot read the gap result: {err}", file=str(path)) from None
+    missing = [k for k in ("band", "effects", "parameters", "covariance", "model", "preset",
+                           "friction_sha256") if k not in report]
+    if missing:
+        raise InputError(f"the gap result lacks {', '.join(missing)} (written by an older "
+                         "wetclutch gap? run it again)", file=str(path))
+    for what, mine, theirs in (("model", model, report["model"]),
+                               ("preset", preset, report["preset"]),
+                               ("friction dataset (sha256)", friction_sha256,
+                                report["friction_sha256"])):
+        if mine != theirs:
+            raise InputError(f"the gap result is for another {what}: {theirs!r}, this "
+                             f"simulation has {mine!r}", file=str(path))
+    return report
+
+
+def predictive_band(cfg: ClutchConfig, duty: DutyCycle, mu: Friction, report: dict, *,
+                    samples: int, model: str = "axisym", seed: int = SEED
+                    ) -> dict[str, np.ndarray]:
+    """The predictive band of a duty from a gap result (module docstring).
+
+    Parameters
+    ----------
+    cfg : simulate.config.ClutchConfig
+        The clutch, with the gap result's effects (:func:`effects_of`).
+    duty : simulate.duty.DutyCycle
+        The duty.
+    mu : simulate.friction_eval.Friction
+        The fitted friction (drawn from its covariance).
+    report : dict
+        The gap result.
+    samples : int
+        Number of parameter draws.
+    model : str, optional
+        The thermal model.
+    seed : int, optional
+        Seed of the draws.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        The band's edges on the simulation's times (:func:`band_edges`).
+    """
+    def sim(effects, m):
+        r = MODELS[model](cfg.with_effects(effects), duty, m)
+        return r.time, r.series["torque"], r.series["temperature"]
+
+    _, M, T = sim(cfg.effects, mu)
+    var_M, var_T = spread(sim, cfg.effects, report, mu, samples, seed)
+    return band_edges(M, T, var_M, var_T, report["band"])
+
+
+def band_variables(ds, cfg: ClutchConfig, duty: DutyCycle, friction, report: dict, *,
+                   samples: int, model: str = "axisym", source: str = "") -> dict:
+    """The predictive band of a gap result as variables of a ``simulation`` dataset.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The simulation (its ``torque`` and ``temperature`` give the units).
+    cfg : simulate.config.ClutchConfig
+        The clutch with the gap result's effects.
+    duty : simulate.duty.DutyCycle
+        The duty simulated.
+    friction : xarray.Dataset
+        The fitted friction dataset.
+    report : dict
+        The gap result.
+    samples : int
+        Number of parameter draws.
+    model : str, optional
+        The thermal model.
+    source : str, optional
+        The gap result's file, for the variables' ``source`` attribute.
+
+    Returns
+    -------
+    dict
+        Name -> ``("time", values, attrs)`` for ``torque_band_low`` ... ``temperature_band_high``.
+    """
+    edges = predictive_band(cfg, duty, Friction(friction), report, samples=samples, model=model)
+    level = round(100 * report["band"]["level"])
+    return {name: ("time", values, {
+        "units": ds[name.split("_band")[0]].attrs["units"],
+        "long_name": f"{name.split('_band')[0]}, {name.split('_')[-1]} edge of the {level} % "
+                     "predictive band (parameters, noise and model discrepancy of a gap "
+                     "result)", "source": str(source)})
+        for name, values in edges.items()}
