@@ -1,12 +1,28 @@
-"""Benchmark: identification rate and run time of the gap workflow on hidden effects.
+"""Benchmark: what the gap workflow identifies, what it claims on null data, how far it closes
+the gap, how well its bands cover, and how long it takes.
 
-Run: ``python benchmarks/bench_gap.py [SEEDS]`` (default 3). For every library effect and seed,
-traces are made by the rig model with that effect (datasets/generate.py ``rig_readings``: sensor
-noise and 0.3 s thermocouple lag; 1.0 s when the lag is what is hidden), the workflow runs on the
-model without it, and the outcome is scored: an effect whose true contribution exceeds 3x the
-noise floor must be named first, one below the floor must not be added.
+Run: ``python benchmarks/bench_gap.py [--seeds N] [--null N] [--sector]`` (defaults 2, 20;
+``--sector`` adds traces made by the sector model). Writes ``benchmarks/bench_gap.json``.
+
+Traces (datasets/hidden.py): Case 1 and Case 2 at several forces and start temperatures and a
+dwell with cool-down, by the axisymmetric rig model (a consistency check: our generator), or
+with ``--sector`` by the sector model with grooves (the workflow still simulates with the
+axisymmetric model). Hidden in them, at three sizes each and several seeds:
+
+* every library effect (the workflow's baseline lacks it): scored when its contribution is at
+  least 3x the floor (must be added first) or below 1x (must not be added);
+* the five out-of-library effects of datasets/hidden.py (candidates: the library only): scored
+  when at least 5x the floor (the first thing added must be a discrepancy term of the right
+  channel, its driver the right one or an "A|B" naming it);
+* nothing (null data, ``--null`` seeds): nothing may be added or discovered.
+
+The floor is the gap formula on the generator's known noise. Bands: the share of held-out
+samples (other duties, other seeds) inside the nominal 95 % band, pooled.
 """
 
+import argparse
+import json
+import re
 import sys
 import time
 from pathlib import Path
@@ -15,67 +31,161 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "datasets"))
+import hidden  # noqa: E402
+
 import generate  # noqa: E402
 from simulate.config import preset  # noqa: E402
-from simulate.duty import case1, case2  # noqa: E402
-from workflows.gap import Model, close_the_gap, prepare, trace_gap  # noqa: E402
+from simulate.duty import case1, case2, for_trace  # noqa: E402
+from simulate.effects.registry import BUILTIN  # noqa: E402
+from simulate.thermal_axisym import simulate  # noqa: E402
+from workflows.gap import close_the_gap, prepare  # noqa: E402
+from workflows.predict import effects_of, predictive_band  # noqa: E402
 
-DUTIES = (case1(10300, 77), case2(15000, 85), case1(25300, 77), case2(25300, 75))
+LIBRARY = [e.name for e in BUILTIN]
 RIG = preset("rig").effects
-P_REF = float(np.median([d.axial_force[0] for d in DUTIES])) / preset("rig").net_area
-HIDDEN = {"axial_heat_loss": RIG["axial_heat_loss"], "interface_cooling_flow": {"e": 0.5},
-          "sump_heating": {"V_sump": 1e-4}, "temperature_dependent_friction": {},
-          "load_dependent_friction": {"n": 0.15, "p_ref": P_REF},
-          "hydrodynamic_torque": {"h_film": 1e-5}, "thermocouple_lag": {"tau": 1.0}}
+LAG = generate.RIG["thermocouple_lag"]
+BASELINE = {**RIG, "thermocouple_lag": {"tau": LAG}}
+P_REF = 15000.0 / preset("rig").net_area
+IN_LIBRARY = {  # effect -> its hidden parameters at three sizes
+    "axial_heat_loss": [{"alpha_z": a} for a in (500.0, 1250.0, 2500.0)],
+    "interface_cooling_flow": [{"e": e} for e in (0.1, 0.25, 0.5)],
+    "sump_heating": [{"V_sump": v} for v in (4e-4, 2e-4, 1e-4)],
+    "temperature_dependent_friction": [{}],
+    "load_dependent_friction": [{"n": n, "p_ref": P_REF} for n in (0.03, 0.08, 0.15)],
+    "hydrodynamic_torque": [{"h_film": h} for h in (1e-5, 3e-6, 1e-6)],
+    "thermocouple_lag": [{"tau": t} for t in (0.5, 1.0, 2.0)],
+}
+OUT_OF_LIBRARY = {  # scenario -> ((size, noise) at three sizes)
+    "friction_drift": [(0.15, 1.0), (0.3, 1.0), (0.45, 1.0)],
+    "coning": [(0.8, 1.0), (1.6, 1.0), (2.4, 1.0)],
+    "oil_cooling": [(2000.0, 1.0), (4000.0, 1.0), (6000.0, 1.0)],
+    "windage": [(2500.0, 1.0), (5000.0, 1.0), (7500.0, 1.0)],
+    "deep_thermocouple": [(0.8e-3, 0.25), (1.1e-3, 0.25), (1.4e-3, 0.25)],
+}
+HELD_OUT = (case1(15000, 80), case2(10300, 80))
 
 
 def mu(v, T, p):
     return generate.friction_truth(v, T, p, "lsc_fluid", "bronze_normal")
 
 
-def scenario(hidden, seed):
-    lag = 1.0 if hidden == "thermocouple_lag" else generate.RIG["thermocouple_lag"]
-    base = {k: v for k, v in RIG.items() if k != hidden}
-    truth = {**base, hidden: HIDDEN[hidden]} if hidden != "thermocouple_lag" else dict(base)
-    rng = np.random.default_rng(seed)
-    traces = [generate.rig_dataset(generate.rig_readings(rng, d, "bronze_normal", "lsc_fluid",
-                                            effects=truth, lag=lag)) for d in DUTIES]
-    if hidden != "thermocouple_lag":
-        base = {**base, "thermocouple_lag": {"tau": lag}}
-        truth = {**truth, "thermocouple_lag": {"tau": lag}}
+def floor_of(traces, noise):
+    sT = np.hypot(generate.RIG["temperature_noise"],
+                  generate.RIG["temperature_resolution"] / np.sqrt(12))
+    return float(np.sqrt(np.mean([((noise * generate.RIG["torque_noise"] / t.ptp_torque) ** 2
+                                   + (noise * sT / t.ptp_temperature) ** 2) / 2
+                                  for t in prepare(traces)])))
+
+
+def coverage(report, traces):
+    inside = total = 0
+    for ds in traces:
+        tr = prepare([ds])[0]
+        cfg = for_trace(preset("rig"), ds).with_effects(effects_of(report))
+        edges = predictive_band(cfg, tr.duty, mu, report, samples=8)
+        t = simulate(cfg, tr.duty, mu).time
+        for q, measured in (("torque", tr.torque), ("temperature", tr.temperature)):
+            lo = np.interp(tr.time, t, edges[f"{q}_band_low"])
+            hi = np.interp(tr.time, t, edges[f"{q}_band_high"])
+            inside += int(np.sum((measured >= lo) & (measured <= hi)))
+            total += measured.size
+    return inside, total
+
+
+def one(truth, baseline, scenario, size, noise, seed, model, candidates=None):
+    """Run the workflow on one trace set; returns the report, the floor and the time."""
+    if scenario is None and truth is not None:   # an in-library effect hidden
+        traces = hidden.traces(None, 0.0, seed, truth, model=model)
     else:
-        truth = {**truth, "thermocouple_lag": {"tau": lag}}
+        traces = hidden.traces(scenario, size, seed, RIG, noise=noise, model=model)
     t0 = time.perf_counter()
-    report = close_the_gap(preset("rig"), traces, mu, baseline=base, progress=lambda _: None)
-    elapsed = time.perf_counter() - t0
-    g = []
-    for tr in prepare(traces):
-        t, M1, T1 = Model(preset("rig"), truth, mu).run(tr)
-        _, M0, T0 = Model(preset("rig"), base, mu).run(tr)
-        g.append(trace_gap(np.interp(tr.time, t, M1 - M0), np.interp(tr.time, t, T1 - T0), tr))
-    contribution = float(np.sqrt(np.mean(np.square(g)))) / report["noise_floor"]
-    if contribution > 3:
-        correct = bool(report["added"]) and report["added"][0] == hidden
-    elif contribution < 1:
-        correct = hidden not in report["added"]
-    else:
-        correct = None  # between 1x and 3x: either outcome is defensible
-    return contribution, report["added"], correct, elapsed
+    report = close_the_gap(preset("rig"), traces, mu, baseline=baseline,
+                           candidates=candidates, progress=lambda _: None)
+    return report, floor_of(traces, noise), time.perf_counter() - t0
 
 
 def main():
-    seeds = int(sys.argv[1]) if len(sys.argv) > 1 else 3
-    scored, times = [], []
-    for hidden in HIDDEN:
-        for seed in range(seeds):
-            c, added, ok, dt = scenario(hidden, seed)
-            times.append(dt)
-            if ok is not None:
-                scored.append(ok)
-            print(f"{hidden:32s} seed {seed}: contribution {c:5.1f}x floor, added {added}, "
-                  f"{'ok' if ok else 'WRONG' if ok is not None else 'not scored'}, {dt:.1f} s")
-    print(f"identification rate {sum(scored)}/{len(scored)} = {np.mean(scored):.0%}; "
-          f"run time {np.mean(times):.1f} s per scenario (4 traces), {sum(times):.0f} s total")
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--null", type=int, default=20)
+    ap.add_argument("--sector", action="store_true", help="also sector-model traces")
+    args = ap.parse_args()
+    rows, band = [], np.zeros(2, int)
+    models = ["axisym"] + (["sector3d"] if args.sector else [])
+
+    def record(kind, name, size, seed, model, report, floor, dt):
+        first = report["discovered"][0] if report["discovered"] else None
+        row = {"kind": kind, "hidden": name, "size": size, "seed": seed, "model": model,
+               "contribution": float(np.sqrt(max(report["gap_initial"] ** 2 - floor**2, 0))
+                                     / floor),
+               "added": report["added"], "discovered": [(d["channel"], d["driver"])
+                                                        for d in report["discovered"]],
+               "gap_final_over_floor": report["gap_final"] / floor, "seconds": dt,
+               "band_coverage_folds": report["band_coverage"]}
+        if kind == "in_library":
+            row["scored"] = row["contribution"] >= 3 or row["contribution"] < 1
+            row["right"] = (report["added"][:1] == [name] and not (
+                report["discovered"] and not report["added"])) if row["contribution"] >= 3 \
+                else name not in report["added"]
+        elif kind == "out_of_library":
+            row["scored"] = row["contribution"] >= 5
+            row["right"] = bool(not report["added"] and first
+                                and first["channel"] == hidden.CHANNEL[name]
+                                and hidden.DRIVER[name] in re.split(r"[|+]", first["driver"]))
+        else:
+            row["scored"] = True
+            row["right"] = not report["added"] and not report["discovered"]
+        rows.append(row)
+        print(f"{kind:15s} {name:30s} size {size!s:>10} seed {seed} {model}: "
+              f"{row['contribution']:5.1f}x, added {row['added']}, discovered "
+              f"{row['discovered']}, gap {row['gap_final_over_floor']:.2f}x floor, "
+              f"{'ok' if row['right'] else 'WRONG'}{'' if row['scored'] else ' (not scored)'}"
+              f", {dt:.0f} s", flush=True)
+
+    for model in models:
+        for name, sizes in IN_LIBRARY.items():
+            for params in sizes:
+                for seed in range(args.seeds):
+                    base = {k: v for k, v in BASELINE.items() if k != name}
+                    truth = {**{k: v for k, v in RIG.items() if k != name}, name: params}
+                    if name == "thermocouple_lag":   # the lag hidden: the traces carry it
+                        truth = {**truth, "thermocouple_lag": params}
+                    report, floor, dt = one(truth, base, None, 0, 1.0, seed, model)
+                    record("in_library", name, params, seed, model, report, floor, dt)
+        for name, sizes in OUT_OF_LIBRARY.items():
+            for size, noise in sizes:
+                for seed in range(args.seeds):
+                    report, floor, dt = one(None, BASELINE, name, size, noise, seed, model,
+                                            LIBRARY)
+                    record("out_of_library", name, size, seed, model, report, floor, dt)
+                    if model == "axisym":
+                        band += coverage(report, hidden.traces(
+                            name, size, 100 + seed, RIG, duty_set=HELD_OUT, noise=noise))
+    for seed in range(args.null):
+        report, floor, dt = one(None, BASELINE, None, 0.0, 1.0, seed, "axisym", LIBRARY)
+        record("null", "nothing", 0, seed, "axisym", report, floor, dt)
+        band += coverage(report, hidden.traces(None, 0.0, 200 + seed, RIG, duty_set=HELD_OUT))
+    four = hidden.traces("friction_drift", 0.3, 0, RIG, duty_set=hidden.duties()[:4])
+    t0 = time.perf_counter()
+    close_the_gap(preset("rig"), four, mu, baseline=BASELINE, progress=lambda _: None)
+    runtime = time.perf_counter() - t0
+    summary = {}
+    for kind in ("in_library", "out_of_library", "null"):
+        for model in models:
+            scored = [r for r in rows if r["kind"] == kind and r["model"] == model
+                      and r["scored"]]
+            if scored:
+                summary[f"{kind}/{model}"] = {
+                    "right": sum(r["right"] for r in scored), "scored": len(scored),
+                    "gap_final_over_floor_median": float(np.median(
+                        [r["gap_final_over_floor"] for r in scored]))}
+    summary["band_coverage_held_out"] = band[0] / band[1]
+    summary["band_samples_held_out"] = int(band[1])
+    summary["runtime_4_traces_s"] = runtime
+    for key, value in summary.items():
+        print(f"{key}: {value}")
+    (ROOT / "benchmarks" / "bench_gap.json").write_text(json.dumps(
+        {"summary": summary, "rows": rows}, indent=1, default=str))
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ those terms or of a library effect:
     a constant alpha_z); channel ``boundary_heat``, driver ``slip_speed``.
 ``deep_thermocouple``
     The thermocouple sits ``size`` m below the interface while the trace states the preset's
-    depth; channel ``sensor``.
+    depth; channel ``sensor``, driver ``temperature_rate`` (a deeper junction lags).
 
 The effects are registered in the calling process only (``hidden_<name>``); the workflow is
 given the built-in library as its candidates, so it cannot pick them.
@@ -40,7 +40,7 @@ CHANNEL = {"friction_drift": "friction", "coning": "pressure_distribution",
            "oil_cooling": "interface_heat", "windage": "boundary_heat",
            "deep_thermocouple": "sensor"}
 DRIVER = {"friction_drift": "sliding_distance", "coning": "radius",
-          "oil_cooling": "interface_temperature", "windage": "slip_speed",
+          "oil_cooling": "slip_speed", "windage": "slip_speed",
           "deep_thermocouple": "temperature_rate"}
 S_DRIFT = 10.0       # m
 SLIP_REF = 10.0      # rad/s
@@ -110,7 +110,7 @@ def duties():
 
 
 def traces(scenario: str | None, size: float, seed: int, baseline: dict,
-           duty_set=None, noise: float = 1.0) -> list:
+           duty_set=None, noise: float = 1.0, model: str = "axisym") -> list:
     """Rig traces of ``baseline`` (effects) with ``scenario`` hidden at ``size`` (None: the
     baseline alone, noise only), seeded.
 
@@ -124,11 +124,14 @@ def traces(scenario: str | None, size: float, seed: int, baseline: dict,
     seed : int
         Seed of the sensor noise.
     baseline : dict
-        The effects the traces are made with besides the hidden one.
+        The effects the traces are made with besides the hidden one (a ``thermocouple_lag``
+        among them sets the lag; else the generator's 0.3 s).
     duty_set : sequence of DutyCycle, optional
         Default :func:`duties`.
     noise : float, optional
         The rig's sensor noise times this (``generate.rig_readings``).
+    model : str, optional
+        The thermal model that makes the traces: ``axisym`` or ``sector3d``.
 
     Returns
     -------
@@ -137,10 +140,12 @@ def traces(scenario: str | None, size: float, seed: int, baseline: dict,
     """
     rng = np.random.default_rng(seed)
     effects, depth = dict(baseline), None
+    lag = effects.pop("thermocouple_lag", {}).get("tau")
     if scenario == "deep_thermocouple":
         depth = size
     elif scenario is not None:
         effects[hidden_effect(scenario)] = {"size": size}
     return [generate.rig_dataset(generate.rig_readings(
-        rng, d, "bronze_normal", "lsc_fluid", effects=effects, true_depth=depth, noise=noise))
+        rng, d, "bronze_normal", "lsc_fluid", effects=effects, lag=lag, true_depth=depth,
+        noise=noise, model=model))
         for d in (duty_set or duties())]

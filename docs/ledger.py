@@ -98,6 +98,10 @@ CLAIMS = [
      "richer world"),
     ("gap_hidden", "gap workflow: a hidden library effect is named and closed to the noise",
      "own generator"),
+    ("gap_discovery", "gap workflow: physics outside the library is named by channel and "
+     "driver, and closed to the noise", "own generator"),
+    ("gap_band", "gap workflow: nominal 95 % predictive bands on held-out traces",
+     "own generator"),
     ("demo_validation", "`rig` (axisymmetric) against the shipped Case 1, 10.3 kN trace",
      "richer world"),
     ("demo_sector", "the sector model against the shipped paper E 20 kN trace (the model that "

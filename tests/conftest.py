@@ -84,6 +84,29 @@ def install(where: Path, dist: str, entries: dict[str, str], modules: dict[str, 
         f"[{group}]\n" + "".join(f"{k} = {v}\n" for k, v in entries.items()))
 
 
+@pytest.fixture
+def site(tmp_path, monkeypatch):
+    """A site directory on sys.path (and PYTHONPATH, for worker processes); the effect registry
+    is rebuilt after the test installs into it, and again once it is gone."""
+    import importlib
+
+    from simulate import effects as registry
+
+    sys.path.insert(0, str(tmp_path))
+    monkeypatch.setenv("PYTHONPATH", str(tmp_path))
+
+    def rescan():
+        importlib.invalidate_caches()
+        registry.reload()
+
+    yield tmp_path, rescan
+    sys.path.remove(str(tmp_path))
+    for name in [m for m, mod in sys.modules.items()
+                 if str(getattr(mod, "__file__", None) or "").startswith(str(tmp_path))]:
+        del sys.modules[name]
+    rescan()
+
+
 def snapshot(folder: Path) -> dict:
     """Every file below ``folder`` with its sha256 (a refused input must leave it as it was)."""
     return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()

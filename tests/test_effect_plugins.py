@@ -4,7 +4,6 @@ plugins listed with their reason and refused with exit 2; no model file names an
 
 import ast
 import hashlib
-import importlib
 import json
 import shutil
 import subprocess
@@ -26,24 +25,6 @@ from .conftest import install
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "windage_effect"
 FRICTION = ROOT / "tests" / "golden" / "friction.nc"
-
-
-@pytest.fixture
-def site(tmp_path, monkeypatch):
-    """A site directory on sys.path (and PYTHONPATH, for worker processes); the registry is
-    rebuilt after the test installs into it, and again once it is gone."""
-    sys.path.insert(0, str(tmp_path))
-    monkeypatch.setenv("PYTHONPATH", str(tmp_path))
-
-    def rescan():
-        importlib.invalidate_caches()
-        registry.reload()
-
-    yield tmp_path, rescan
-    sys.path.remove(str(tmp_path))
-    for name in [m for m in sys.modules if m.startswith(("windage_effect", "broken_"))]:
-        del sys.modules[name]
-    rescan()
 
 
 @pytest.fixture

@@ -7,6 +7,7 @@ and carries the generator's lag unless the lag is what is hidden.
 """
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -84,7 +85,7 @@ def true_contribution(truth, baseline, traces):
 NAMED = ("axial_heat_loss", "interface_cooling_flow", "load_dependent_friction",
          "temperature_dependent_friction", "thermocouple_lag")
 NOT_ADDED = ("hydrodynamic_torque", "sump_heating")
-# the hidden parameter each named effect must recover (docs/gap.md: within 5 %)
+# the hidden parameter each named effect must recover (within 3 standard errors)
 RECOVERED = {"axial_heat_loss": ("alpha_z", 2500.0), "interface_cooling_flow": ("e", 0.5),
              "load_dependent_friction": ("n", 0.15), "thermocouple_lag": ("tau", 1.0)}
 TORQUE_NOISE = generate.RIG["torque_noise"]
@@ -123,18 +124,21 @@ def test_a_hidden_effect_is_named_and_closed_to_the_noise(hidden, ledger):
         if report["added"][:1] == [hidden] else f"added {report['added'] or 'nothing'}")
     ledger("gap_hidden", "; ".join(FOUND[k] for k in sorted(FOUND)) +
            f" (floor from the generator's noise {floor:.4f})")
-    # the workflow's own estimate (first differences of the residual) must not call noise a
-    # gap; it can only be higher: a steep model-form residual leaks into the differences
-    # (21 % high where axial_heat_loss is hidden, 70x the floor; left for the next workflow).
-    # Lower only by the scatter of a noise estimate from n samples, 3 / sqrt(2 n) at 3 sigma.
+    # the workflow's own estimate (second differences of the residual) must not call noise a
+    # gap; it can only be higher (a model-form residual leaks into the differences). Lower
+    # only by the scatter of a noise estimate from n white samples: mean((diff2 e)^2) / 6 has
+    # a relative variance of 3.89 / n (squares of Gaussians, lag-1 and lag-2 correlations
+    # -2/3 and 1/6 of the second differences), so sigma's is 3.89 / (4 n); 3 sigma below.
     n = sum(tr["time"].size for tr in traces)
-    assert report["noise_floor"] >= (1 - 3 / np.sqrt(2 * n)) * floor
+    assert report["noise_floor"] >= (1 - 3 * np.sqrt(3.89 / 4 / n)) * floor
     if hidden in NAMED:
         assert report["added"][:1] == [hidden], report["added"]
         assert report["gap_final"] <= 2 * floor and not report["unexplained"]
-        if hidden in RECOVERED:
+        if hidden in RECOVERED:   # after the joint refit, within 3 of its standard errors
             name, value = RECOVERED[hidden]
-            assert steps[hidden][name] == pytest.approx(value, rel=0.05)
+            fitted = report["parameters"][f"{hidden}.{name}"]
+            assert abs(fitted["value"] - value) <= 3 * fitted["stderr"], fitted
+            assert steps[hidden][name] == fitted["value"]
     else:
         assert hidden not in report["added"]
         assert hidden in report["not_identifiable"] + report["rejected"]
@@ -174,26 +178,6 @@ def test_nothing_hidden_nothing_added():
     assert report["gap_final"] < 2 * report["noise_floor"]
 
 
-def test_an_effect_outside_the_library_is_left_unexplained():
-    """A slow friction drift (additive depletion: -10 % over 30 s) is no library effect."""
-    def drifting():
-        calls = {"n": 0}
-
-        def friction(v, T, p):
-            t = 0.1 * calls["n"]
-            calls["n"] += 1
-            return mu(v, T, p) * (1 - 0.1 * t / 30.0)
-        return friction
-
-    baseline = {**RIG, "thermocouple_lag": {"tau": LAG}}
-    traces = traces_with(RIG, friction=drifting)
-    report = close_the_gap(preset("rig"), traces, mu, baseline=baseline,
-                           progress=lambda _: None)
-    assert report["unexplained"] is True
-    for step in report["steps"]:  # nothing claimed that closes it
-        assert step["gap_after"] > 2 * report["noise_floor"]
-
-
 def test_pin_on_disc_sweeps_reveal_load_dependent_friction(manifest):
     import wcdata
 
@@ -229,17 +213,90 @@ def gap_inputs(tmp_path_factory, manifest, pooled_fit_file):
     return root, paths
 
 
-def test_gap_cli_on_netcdf_files(gap_inputs, cli):
+@pytest.fixture(scope="module")
+def gap_run(gap_inputs):
+    """``wetclutch gap`` once on two shipped Case 1 traces, with its plot and --emit-effect."""
+    from wetclutch.cli import main
+
     root, paths = gap_inputs
-    out = root / "gap.json"
-    code, stdout, err = cli("gap", *paths, "--friction", root / "fit.nc", "--preset", "rig",
-                            "--candidates", "hydrodynamic_torque", "--json", out, "--plot",
-                            root / "gap.png", "--quiet")
-    assert code == 0, err
-    report = json.loads(out.read_text())
+    code = main([str(a) for a in ("gap", *paths, "--friction", root / "fit.nc", "--preset",
+                                  "rig", "--candidates", "hydrodynamic_torque", "--json",
+                                  root / "gap.json", "--plot", root / "gap.png",
+                                  "--emit-effect", root / "discovered", "--quiet")])
+    return code, root
+
+
+def test_gap_cli_on_netcdf_files(gap_run):
+    code, root = gap_run
+    assert code == 0
+    report = json.loads((root / "gap.json").read_text())
     assert report["metric"].startswith("g_k") and report["preset"] == "rig"
     assert "hydrodynamic_torque" not in report["added"]
     assert (root / "gap.png").stat().st_size > 10_000
+    import hashlib
+    assert report["friction_sha256"] == hashlib.sha256((root / "fit.nc").read_bytes()).hexdigest()
+    # what a discovered term left: an installable package, or nothing
+    package = root / "discovered"
+    assert package.exists() == bool(report["discovered"])
+    if report["discovered"]:
+        assert any(package.rglob("pyproject.toml"))
+
+
+def test_simulate_band_from_a_gap_result(gap_run, cli, tmp_path):
+    import xarray as xr
+
+    _, root = gap_run
+    out = tmp_path / "r.nc"
+    code, stdout, err = cli("simulate", "--preset", "rig", "--friction", root / "fit.nc",
+                            "--duty", "case1", "--force", 10300, "--start-temperature", 77,
+                            "--band", 6, "--gap", root / "gap.json", "--out", out, "--quiet")
+    assert code == 0, err
+    ds = xr.load_dataset(out)
+    assert "predictive band" in ds["temperature_band_low"].attrs["long_name"]
+    for q in ("torque", "temperature"):
+        assert np.all(ds[f"{q}_band_low"] <= ds[q]) and np.all(ds[q] <= ds[f"{q}_band_high"])
+    # wider than the friction covariance alone: the noise and the discrepancy are in it
+    assert float((ds["temperature_band_high"] - ds["temperature_band_low"]).min()) > \
+        2 * 1.96 * 0.05
+
+
+def test_band_and_emit_bad_input_exit_2_one_line(gap_run, gap_inputs, cli, tmp_path):
+    from .conftest import snapshot
+
+    _, root = gap_run
+    _, paths = gap_inputs
+    out = tmp_path / "r.nc"
+    base = ("simulate", "--friction", root / "fit.nc", "--duty", "case1", "--force", 10300,
+            "--start-temperature", 77, "--out", out)
+    trimmed = tmp_path / "old.json"
+    trimmed.write_text(json.dumps({k: v for k, v in json.loads(
+        (root / "gap.json").read_text()).items() if k != "band"}))
+    golden = Path(__file__).parent / "golden" / "friction.nc"
+    cases = [
+        (("--band", 4, "--gap", root / "gap.json", "--model", "sector3d"), "another model"),
+        (("--band", 4, "--gap", root / "gap.json", "--preset", "paper_a"), "another preset"),
+        (("--band", 4, "--gap", root / "gap.json"), None),   # the friction swapped below
+        (("--gap", root / "gap.json"), "use it with --band N"),
+        (("--band", 4, "--gap", trimmed), "lacks band"),
+    ]
+    for extra, words in cases:
+        args = list(base) + list(extra)
+        if words is None:
+            args[2], words = golden, "another friction dataset"
+        code, _, err = cli(*args)
+        assert code == 2 and words in err, (extra, err)
+        assert len(err.strip().splitlines()) == 1, err
+        assert not out.exists()
+    full = tmp_path / "full"
+    full.mkdir()
+    (full / "keep.txt").write_text("mine")
+    before = snapshot(full)
+    for target, words in ((full, "not empty"), ("/proc/wetclutch-emit", "cannot create")):
+        code, _, err = cli("gap", *paths, "--friction", root / "fit.nc", "--json",
+                           tmp_path / "g.json", "--emit-effect", target)
+        assert code == 2 and words in err and len(err.strip().splitlines()) == 1, err
+        assert not (tmp_path / "g.json").exists()
+    assert snapshot(full) == before
 
 
 def test_gap_cli_on_store_traces(gap_inputs, cli, tmp_path):

@@ -328,7 +328,8 @@ def close_the_gap_example(store: Store, out: Path, *, quiet: bool = False,
     print(f"\nclosing the gap: paper A's model (paper_a) against the {len(traces)} single-pair "
           f"rig traces of {material}/{fluid}")
     report = close_the_gap(preset("paper_a"), traces, Friction(friction),
-                           progress=(lambda _: None) if quiet else print)
+                           progress=(lambda _: None) if quiet else print,
+                           friction_sha256=friction.attrs.get("sha256"))
     gap_json = out / "reports" / f"gap_{material}_{fluid}.json"
     gap_json.parent.mkdir(parents=True, exist_ok=True)
     gap_json.write_text(json.dumps(report_json(report), indent=2))
@@ -336,6 +337,8 @@ def close_the_gap_example(store: Store, out: Path, *, quiet: bool = False,
     for step in report["steps"]:
         print(f"  added {step['effect']} {step['parameters']}: gap {step['gap_before']:.4f} -> "
               f"{step['gap_after']:.4f}")
+    for term in report["discovered"]:
+        print(f"  missing ({term['channel']} ~ {term['driver']}): {term['description']}")
     print(f"  gap {report['gap_initial']:.4f} -> {report['gap_final']:.4f}, noise floor "
           f"{report['noise_floor']:.4f}; {'unexplained' if report['unexplained'] else 'explained'}"
           f"; {gap_json}, {out / 'figures' / 'gap.png'}")

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import tempfile
 from pathlib import Path
 
 from simulate.effects.discrepancy import DRIVERS, SPEC, coefficients
@@ -75,7 +76,8 @@ def check_target(folder: str | Path) -> Path:
     Raises
     ------
     InputError
-        The folder is a file, is not empty, or cannot be written (or created).
+        The folder is a file, is not empty, or cannot be written (or created): a probe
+        folder is made and removed there.
     """
     path = Path(folder)
     if path.exists():
@@ -84,13 +86,15 @@ def check_target(folder: str | Path) -> Path:
         if any(path.iterdir()):
             raise InputError(f"--emit-effect {path}: the folder is not empty (nothing is "
                              "overwritten)")
-        if not os.access(path, os.W_OK | os.X_OK):
-            raise InputError(f"--emit-effect {path}: the folder is not writable")
-    else:
-        parent = next((p for p in path.absolute().parents if p.exists()), None)
-        if parent is None or not os.access(parent, os.W_OK | os.X_OK):
-            raise InputError(f"--emit-effect {path}: cannot create it ({parent} is not "
-                             "writable)")
+    where = path if path.exists() else next(
+        (p for p in path.absolute().parents if p.exists()), Path("/"))
+    # a real probe: permission bits do not bind root, a read-only or virtual file system does
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".wetclutch-probe-", dir=where))
+    except OSError as err:
+        raise InputError(f"--emit-effect {path}: the folder is not writable ({err.strerror})"
+                         if path.exists() else f"--emit-effect {path}: cannot create it "
+                         f"({where}: {err.strerror})") from None
     return path
 
 

@@ -1019,9 +1019,37 @@ def gap_figure(report: dict, fig: Figure | None = None) -> Figure:
     ax.set(ylabel="gap [-]", yscale="log",
            title="unexplained" if report["unexplained"] else "explained to the noise")
     ax.legend(fontsize=8)
-    axes[n, 1].axis("off")
+    _plot_terms(axes[n, 1], report, final.cfg)
     fig.tight_layout()
     return fig
+
+
+def _plot_terms(ax, report: dict, cfg: ClutchConfig) -> None:
+    """Each discovered term against its driver(s) over the traces' range (or the pressure's
+    radial shape); the panel is left empty when nothing was discovered."""
+    from simulate.effects.discrepancy import DRIVERS, SPEC, coefficients, pressure_shape, term
+
+    if not report.get("discovered"):
+        ax.axis("off")
+        return
+    for d in report["discovered"]:
+        values = d["parameters"]
+        if d["channel"] == "pressure_distribution":
+            r = np.linspace(cfg.r_in, cfg.r_out, 41)
+            ax.plot(1e3 * r, pressure_shape(r, r / r.sum(), values.get("radius_1", 0.0),
+                                            values.get("radius_2", 0.0)),
+                    label="p / p_mean against radius [mm]")
+            continue
+        for driver in dict.fromkeys(k for p, k, _ in coefficients(d["channel"])
+                                    if values.get(p)):
+            xi = np.linspace(0, 1, 50)
+            y = term(xi, values.get(f"{driver}_1", 0.0), values.get(f"{driver}_2", 0.0))
+            ax.plot(xi, y, label=f"{d['channel']} [{SPEC[d['channel']][0]}] against "
+                                 f"{DRIVERS[driver][1]} / {values[f'{driver}_scale']:.3g} "
+                                 f"{DRIVERS[driver][0]}")
+    ax.set(xlabel="driver over its range on the traces (or radius [mm])", ylabel="term",
+           title="discovered (outside the library)")
+    ax.legend(fontsize=7)
 
 
 def friction_gap(datasets: list[xr.Dataset], progress=print) -> dict:

@@ -571,9 +571,10 @@ def gap(ctx: Context) -> None:
 
     Reads ``gap_MATERIAL_FLUID.json`` in the report folder (written by ``wetclutch gap --json``
     or the demo; a note says how to run it otherwise) and shows the baseline, the effects
-    added with their gaps and parameters, the noise floor and whether the gap is unexplained
+    added with their gaps and jointly refitted parameters, the discrepancy terms discovered,
+    the noise floor, whether the gap is unexplained and the band's coverage
     (:func:`workflows.gap.close_the_gap`); the key numbers go to the sidecar as ``gap`` and
-    the verdict names the effects added.
+    the verdict names what was added.
 
     Parameters
     ----------
@@ -589,17 +590,40 @@ def gap(ctx: Context) -> None:
     rep = json.loads(path.read_text())
     md(f"Baseline: the `{rep.get('preset', '?')}` preset with "
         f"{', '.join(rep['baseline_effects']) or 'no effects'}.")
+    joint = rep.get("parameters", {})
+
+    def value(effect, name, v):
+        err = joint.get(f"{effect}.{name}", {}).get("stderr")
+        return f"{name} = {v:.3g}" + (f" +- {err:.2g}" if err else "")
+
     rows = [[s["effect"], f"{s['gap_before']:.4f}", f"{s['gap_after']:.4f}",
-             ", ".join(f"{k} = {v:.3g}" for k, v in s["parameters"].items())]
+             ", ".join(value(s["effect"], k, v) for k, v in s["parameters"].items())]
             for s in rep["steps"]]
-    md(_table(rows, ["added", "gap before", "gap after", "parameters"]) if rows
-        else "Nothing was added.")
+    md(_table(rows, ["added", "gap before", "gap after", "parameters (joint refit)"]) if rows
+        else "No library effect was added.")
+    found = rep.get("discovered", [])
+    if found:
+        md("Physics outside the library (generic discrepancy terms):")
+        md(_table([[d["channel"], d["driver"], d["description"],
+                    d.get("ambiguous_channel") or "",
+                    (d.get("separating_duty") or {}).get("duty", "")] for d in found],
+                  ["channel", "driver", "term", "also fits", "duty that would separate"]))
     md(f"Gap {rep['gap_initial']:.4f} -> {rep['gap_final']:.4f} against a noise floor of "
         f"{rep['noise_floor']:.4f}; not identifiable: "
         f"{', '.join(rep['not_identifiable']) or 'none'}; "
         f"{'**unexplained**' if rep['unexplained'] else 'explained to the noise'}.")
+    if rep.get("band_coverage") is not None:
+        md(f"Its nominal {100 * rep['band']['level']:.0f} % predictive band (parameters, noise "
+           f"and model discrepancy, `simulate --band N --gap`) held "
+           f"{100 * rep['band_coverage']:.1f} % of one fold's samples when its discrepancy was "
+           "fitted on the other.")
+    for w in rep.get("nuisance_warnings", []):
+        md(f"Warning: {w}.")
     ctx.numbers["gap"] = {k: rep.get(k) for k in ("preset", "gap_initial", "gap_final",
-                                                  "noise_floor", "added", "unexplained")}
+                                                  "noise_floor", "added", "unexplained",
+                                                  "band_coverage")}
+    ctx.numbers["gap"]["discovered"] = [f"{d['channel']} ~ {d['driver']}" for d in found]
     ctx.verdict(f"the {rep.get('preset', '')} model misses ".replace("  ", " ")
-                + (", ".join(rep["added"]) or "nothing")
+                + (", ".join(rep["added"] + [f"a {d['channel']} term" for d in found])
+                   or "nothing")
                 + ("; unexplained" if rep["unexplained"] else ""))

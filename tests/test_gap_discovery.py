@@ -1,0 +1,202 @@
+"""The gap workflow on physics its library does not have, on null data, and its bands.
+
+Traces come from the axisymmetric rig model with one of datasets/hidden.py's out-of-library
+effects hidden (a consistency check on data of our own generator, not a validation): the
+workflow is given the built-in library as candidates and must name the right *channel* (and
+driver) with its generic discrepancy terms. The floor is the gap formula applied to the
+generator's known noise.
+"""
+
+import json
+import re
+import tomllib
+
+import hidden
+import numpy as np
+import pytest
+
+import generate
+from simulate.config import preset
+from simulate.duty import case1, case2, for_trace
+from simulate.effects import registry
+from simulate.effects.registry import BUILTIN
+from simulate.thermal_axisym import simulate
+from workflows.emit import emit_all
+from workflows.gap import close_the_gap, prepare
+from workflows.predict import effects_of, predictive_band
+
+from .conftest import install
+
+LIBRARY = [e.name for e in BUILTIN]
+RIG = preset("rig").effects
+BASELINE = {**RIG, "thermocouple_lag": {"tau": generate.RIG["thermocouple_lag"]}}
+# sizes fixed before the run to put each at 5-10x the floor on the trace set (checked below);
+# the thermocouple's depth is hidden at a quarter of the rig's noise: at the rig's own noise
+# even the whole separator (1.4 of its 1.5 mm) is within 2x the floor
+SIZES = {"friction_drift": (0.3, 1.0), "coning": (1.6, 1.0), "oil_cooling": (4000.0, 1.0),
+         "windage": (5000.0, 1.0), "deep_thermocouple": (1.4e-3, 0.25)}
+HELD_OUT = (case1(15000, 80), case2(10300, 80))
+
+
+def mu(v, T, p):
+    return generate.friction_truth(v, T, p, "lsc_fluid", "bronze_normal")
+
+
+def generator_floor(traces, noise: float) -> float:
+    """The gap formula applied to the generator's own noise (not the workflow's estimate)."""
+    sT = np.hypot(generate.RIG["temperature_noise"],
+                  generate.RIG["temperature_resolution"] / np.sqrt(12))
+    g2 = [((noise * generate.RIG["torque_noise"] / tr.ptp_torque) ** 2
+           + (noise * sT / tr.ptp_temperature) ** 2) / 2 for tr in prepare(traces)]
+    return float(np.sqrt(np.mean(g2)))
+
+
+def run(traces):
+    return close_the_gap(preset("rig"), traces, mu, baseline=BASELINE, candidates=LIBRARY,
+                         progress=lambda _: None)
+
+
+@pytest.fixture(scope="module")
+def scenarios():
+    out = {}
+    for name, (size, noise) in SIZES.items():
+        traces = hidden.traces(name, size, 0, RIG, noise=noise)
+        out[name] = (run(traces), generator_floor(traces, noise), noise)
+    return out
+
+
+@pytest.fixture(scope="module")
+def null_reports():
+    return [(run(hidden.traces(None, 0.0, seed, RIG)), seed) for seed in range(3)]
+
+
+def drivers_of(entry: dict) -> set[str]:
+    return set(re.split(r"[|+]", entry["driver"]))
+
+
+def test_out_of_library_effects_are_named_by_channel_and_closed(scenarios, ledger):
+    right, lines = 0, []
+    for name, (report, floor, _) in scenarios.items():
+        size = np.sqrt(max(report["gap_initial"] ** 2 - floor**2, 0.0)) / floor
+        assert size >= 5, f"{name}: hidden at {size:.1f}x the floor, not the 5x asked"
+        first = report["discovered"][0] if report["discovered"] else None
+        ok = (not report["added"] and first is not None
+              and first["channel"] == hidden.CHANNEL[name]
+              and hidden.DRIVER[name] in drivers_of(first))
+        right += ok
+        assert report["gap_final"] <= 1.5 * floor, (name, report["gap_final"] / floor)
+        lines.append(f"{name} {size:.1f}x: " + (f"added {', '.join(report['added'])}, "
+                                                if report["added"] else "")
+                     + f"{first['channel'] if first else 'nothing'} ~ "
+                     f"{first['driver'] if first else '-'}, gap {report['gap_final'] / floor:.2f}x"
+                     f"{'' if ok else ' (wrong)'}")
+    ledger("gap_discovery", f"right channel and driver first in {right} of {len(scenarios)}: "
+           + "; ".join(lines), right=right)
+    assert right >= 4, "\n".join(lines)
+
+
+def test_a_discovered_term_is_described_in_words_and_numbers(scenarios):
+    entry = scenarios["friction_drift"][0]["discovered"][0]
+    assert entry["description"].startswith("a friction term")
+    assert "sliding distance" in entry["description"] and "gap " in entry["description"]
+    assert entry["gap_after"] < entry["gap_before"]
+    assert set(entry["parameters"]) >= {"sliding_distance_scale"}
+
+
+def test_null_data_nothing_added_or_discovered(null_reports):
+    for report, seed in null_reports:
+        assert report["added"] == [] and report["discovered"] == [], seed
+        assert not report["unexplained"], seed
+
+
+def _coverage(report, traces) -> tuple[int, int]:
+    inside = total = 0
+    for ds in traces:
+        tr = prepare([ds])[0]
+        cfg = for_trace(preset("rig"), ds).with_effects(effects_of(report))
+        edges = predictive_band(cfg, tr.duty, mu, report, samples=8)
+        t = simulate(cfg, tr.duty, mu).time
+        for q, measured in (("torque", tr.torque), ("temperature", tr.temperature)):
+            lo = np.interp(tr.time, t, edges[f"{q}_band_low"])
+            hi = np.interp(tr.time, t, edges[f"{q}_band_high"])
+            inside += int(np.sum((measured >= lo) & (measured <= hi)))
+            total += measured.size
+    return inside, total
+
+
+def test_bands_cover_held_out_traces(scenarios, null_reports, ledger):
+    """Nominal 95 % bands, on traces of other duties and seeds than the fit's."""
+    counts = np.zeros(2, int)
+    for name, (report, _, noise) in scenarios.items():
+        size = SIZES[name][0]
+        counts += _coverage(report, hidden.traces(name, size, 100, RIG, duty_set=HELD_OUT,
+                                                  noise=noise))
+    for report, seed in null_reports:
+        counts += _coverage(report, hidden.traces(None, 0.0, 100 + seed, RIG,
+                                                  duty_set=HELD_OUT))
+    coverage = counts[0] / counts[1]
+    ledger("gap_band", f"nominal 95 % bands hold {100 * coverage:.1f} % of {counts[1]} "
+           f"held-out samples (5 hidden effects and 3 null seeds, 2 duties each)",
+           coverage=coverage)
+    assert 0.90 <= coverage <= 0.98
+
+
+def test_emitted_package_reproduces_the_term(scenarios, site, tmp_path):
+    report = scenarios["friction_drift"][0]
+    where, rescan = site
+    package = tmp_path / "pkg"
+    emit_all(report["discovered"], package, {k: report.get(k) for k in
+                                              ("model", "preset", "friction_sha256", "traces")})
+    project = tomllib.loads((package / "pyproject.toml").read_text())["project"]
+    module = next(package.glob("wetclutch_discovered_*.py"))
+    (where / module.name).write_text(module.read_text())
+    install(where, project["name"], project["entry-points"]["wetclutch.effects"], {})
+    rescan()
+    assert "discovered_friction" in registry.EFFECTS
+    duty = case2(20000, 80)
+    fitted = effects_of(report)
+    plugin = {k: v for k, v in fitted.items() if not k.startswith("discrepancy_")}
+    plugin["discovered_friction"] = {}   # its defaults are the fitted values
+    a = simulate(preset("rig").with_effects(fitted), duty, mu)
+    b = simulate(preset("rig").with_effects(plugin), duty, mu)
+    for q in ("torque", "temperature", "friction_mean"):
+        assert np.max(np.abs(a.series[q] - b.series[q])) <= 1e-9 * np.max(np.abs(a.series[q]))
+    # and the term is really in it: without it the torque differs by the drift
+    c = simulate(preset("rig").with_effects(BASELINE), duty, mu)
+    assert np.max(np.abs(a.series["torque"] - c.series["torque"])) > 0.01 * np.ptp(
+        c.series["torque"])
+
+
+def test_report_json_carries_what_a_later_step_needs(scenarios):
+    report = scenarios["coning"][0]
+    for key in ("model", "preset", "friction_sha256", "parameters", "covariance", "discovered",
+                "band_coverage", "effects", "band"):
+        assert key in report
+    names = report["covariance"]["names"]
+    matrix = np.array(report["covariance"]["matrix"])
+    assert matrix.shape == (len(names), len(names))
+    assert np.allclose(matrix, matrix.T)
+    for name, p in report["parameters"].items():
+        i = names.index(name)
+        assert p["stderr"] == pytest.approx(np.sqrt(matrix[i, i]))
+    json.dumps({k: v for k, v in report.items() if not k.startswith("_")})
+
+
+def test_only_the_identified_combinations_of_a12_are_fitted():
+    """A.12's five coefficients on four traces: the SVD of the sensitivity keeps the
+    combinations the traces pin to a quarter of their bound range and reports the others;
+    the fit over the kept ones still closes the gap to the noise."""
+    from workflows.gap import Model, fit_effects, gap_of
+
+    base = {k: v for k, v in BASELINE.items() if k != "interface_cooling_flow"}
+    truth = {**RIG, "interface_cooling_flow": {**RIG["interface_cooling_flow"], "e": 0.5}}
+    traces = prepare(hidden.traces(None, 0.0, 0, truth,
+                                   duty_set=hidden.duties()[:4]))
+    floor = generator_floor([t.dataset for t in traces], 1.0)
+    model = Model(preset("rig"), base, mu)
+    fitted, fit = fit_effects(model, ["interface_cooling_flow"], traces, fitted={
+        "interface_cooling_flow": ("a", "b", "c", "d", "e")})
+    assert 1 <= len(fit.not_identifiable) <= 4
+    for lost in fit.not_identifiable:
+        assert lost["stderr"] > 0.25 and set(lost["combination"]) == set(fit.names)
+    assert gap_of(fitted, traces)[0] <= 2 * floor
