@@ -9,11 +9,12 @@ dwell with cool-down, by the axisymmetric rig model (a consistency check: our ge
 with ``--sector`` by the sector model with grooves (the workflow still simulates with the
 axisymmetric model). Hidden in them, at three sizes each and several seeds:
 
-* every library effect (the workflow's baseline lacks it): scored when its contribution is at
-  least 3x the floor (must be added first) or below 1x (must not be added);
-* the five out-of-library effects of datasets/hidden.py (candidates: the library only): scored
-  when at least 5x the floor (the first thing added must be a discrepancy term of the right
-  channel, its driver the right one or an "A|B" naming it);
+* every library effect (the workflow's baseline lacks it; axisymmetric traces): scored when its
+  contribution is at least 3x the floor (must be added first) or below 1x (must not be added);
+* the five out-of-library effects of datasets/hidden.py (candidates: the library only; on
+  axisymmetric and, with ``--sector``, sector-model traces): scored when at least 5x the
+  floor (the first thing added must be a discrepancy term of the right channel, its driver
+  the right one or an "A|B" naming it);
 * nothing (null data, ``--null`` seeds): nothing may be added or discovered.
 
 The floor is the gap formula on the generator's known noise. Bands: the share of held-out
@@ -143,7 +144,10 @@ def main():
               f", {dt:.0f} s", flush=True)
 
     for model in models:
-        for name, sizes in IN_LIBRARY.items():
+        # on sector-model traces the axisymmetric baseline already misses the grooves: only
+        # the out-of-library effects are scored there, the library's need the model that made
+        # the traces
+        for name, sizes in IN_LIBRARY.items() if model == "axisym" else ():
             for params in sizes:
                 for seed in range(args.seeds):
                     base = {k: v for k, v in BASELINE.items() if k != name}

@@ -295,8 +295,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     friction = open_dataset(args.friction, FRICTION_KINDS, option="--friction")
     gap = None
     if args.gap:
-        # lmfit and the gap workflow load only for a band from a gap result
-        from workflows.predict import effects_of, load_gap
+        # start-up time: lmfit and the gap workflow load only for a band from a gap result
+        from workflows.predict import band_variables, effects_of, load_gap
 
         if not args.band:
             raise InputError("--gap gives a band's model discrepancy: use it with --band N")
@@ -330,8 +330,6 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                  band_samples=0 if gap else args.band, flow_factors=flow_factors,
                  model=args.model)
         if gap:
-            from workflows.predict import band_variables
-
             ds = ds.assign(band_variables(ds, cfg, duty, friction, gap, samples=args.band,
                                           model=args.model, source=args.gap))
             ds.attrs["band_samples"] = args.band

@@ -44,7 +44,7 @@ from simulate.effects.discrepancy import (
 )
 from simulate.run import MODELS
 
-from . import gap as g
+from . import gap_model as g
 
 PROBE = {"friction": 0.01, "interface_heat": 100.0, "boundary_heat": 100.0,
          "pressure_distribution": 0.05, "sensor": 0.1}

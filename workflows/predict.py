@@ -36,7 +36,7 @@ from simulate.friction_eval import Friction
 from simulate.run import MODELS
 from wcdata.errors import InputError
 
-from .gap import Model
+from .gap_model import Model
 
 LEVEL = 0.95
 SAMPLES = 16

@@ -39,6 +39,7 @@ from functools import cache
 import numpy as np
 
 from .base import Effect, Param
+from .registry import register
 
 CHANNELS = ("friction", "interface_heat", "boundary_heat", "pressure_distribution", "sensor")
 # driver -> (units, words, value at a step)
@@ -211,8 +212,6 @@ def discrepancy_effect(channel: str) -> Effect:
     ValueError
         An unknown channel.
     """
-    from .registry import register  # the registry imports the effect modules
-
     if channel not in SPEC:
         raise ValueError(f"no discrepancy channel {channel!r}; channels: {', '.join(SPEC)}")
     units, bound, drivers = SPEC[channel]
