@@ -21,7 +21,8 @@ a sum of ``xi_d`` and ``xi_d^2`` over normalised drivers ``d``:
    gap on both folds of whole traces. Up to ``TRIES`` terms are tried in BIC order. The
    workflow (``workflows.gap.close_the_gap``) lets a term compete with the best library
    candidate in every round while the gap is above twice the floor, preferring the named
-   effect unless the term's BIC gain is larger by ``BIC_MIN``; at most ``TERMS`` terms.
+   effect unless the term's BIC gain is larger by ``BIC_MIN`` and its held-out gap lower on
+   both folds; at most ``TERMS`` terms.
 """
 
 from __future__ import annotations
@@ -321,7 +322,9 @@ def _scales(channel: str, scale: dict[str, float]) -> dict[str, float]:
 
 
 def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float], *,
-            beat: float = -np.inf, progress: Callable = print) -> dict | None:
+            beat: float = -np.inf, beat_holdout: tuple[float, ...] = (-np.inf, -np.inf),
+            refit: tuple[str, ...] = (), fitted: dict | None = None,
+            progress: Callable = print) -> dict | None:
     """The best discrepancy term that passes the workflow's tests, if any (module docstring,
     steps 1-4).
 
@@ -338,6 +341,12 @@ def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float],
     beat : float, optional
         The BIC gain of the best library candidate: a term must exceed it by ``BIC_MIN``
         (a named physical effect is preferred to a generic term that fits as well).
+    beat_holdout : tuple of float, optional
+        That candidate's hold-out improvements: a term must also do better on both folds.
+    refit : tuple of str, optional
+        The effects already accepted, refitted together with the term.
+    fitted : dict, optional
+        Effect -> the parameters fitted, where not the effect's ``fitted_params``.
     progress : callable, optional
         Called with a line per term fitted.
 
@@ -366,23 +375,26 @@ def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float],
         name = name_of(cand["channel"])
         base = model.with_defaults(name, _scales(cand["channel"], scale))
         start = base.with_effect(name, g._params_for(base, name, cand["start"]))
-        sub = {name: cand["fitted"]}
-        trial, fit = g.fit_effects(start, [name], traces, fitted=sub, n_eff=n_eff, noise=floor)
-        k = len(fit.names) - len(fit.not_identifiable)
+        sub = {**(fitted or {}), name: cand["fitted"]}
+        old = len(g._specs(model, list(refit), fitted))
+        trial, fit = g.fit_effects(start, [*refit, name], traces, fitted=sub, n_eff=n_eff,
+                                   noise=floor)
+        k = len(fit.names) - len(fit.not_identifiable) - old
         d_bic = n_eff * np.log(gap_now**2 / max(fit.gap**2, 1e-300)) - k * np.log(n_eff)
         holds = []
         for train, test in (folds, folds[::-1]):
-            held, _ = g.fit_effects(start, [name], train, fitted=sub, noise=floor)
+            held, _ = g.fit_effects(start, [*refit, name], train, fitted=sub, noise=floor)
             holds.append(float(1 - g.gap_of(held, test)[0] / g.gap_of(model, test)[0]))
         progress(f"  discrepancy {cand['channel']} ~ {' + '.join(cand['fitted'])}: gap "
                  f"{gap_now:.4f} -> {fit.gap:.4f}, dBIC {d_bic:.1f}, hold-out improvement "
                  f"{100 * min(holds):.0f} / {100 * max(holds):.0f} %")
-        if d_bic > need and min(holds) > g.HOLDOUT_MIN:
+        if d_bic > need and min(holds) > g.HOLDOUT_MIN and all(
+                h > b for h, b in zip(holds, beat_holdout, strict=True)):
             entry = _entry(model, traces, ranked, cand, trial, fit, gap_now)
             entry.update({"delta_bic": float(d_bic),
                           "holdout_improvement": float(np.mean(holds))})
             return {"names": [name], "model": trial, "fit": fit, "delta_bic": float(d_bic),
-                    "holdout": holds, "fitted": sub, "entry": entry}
+                    "holdout": holds, "fitted": {name: cand["fitted"]}, "entry": entry}
     return None
 
 
@@ -412,7 +424,8 @@ def _entry(model, traces, ranked, cand, trial, fit, gap_now) -> dict:
         + f"; gap {gap_now:.3g} -> {gap_after:.3g}",
         "gap_before": gap_now, "gap_after": gap_after, "parameters": values,
         "stderr": {n.split(".", 1)[1]: float(e) for n, e in zip(fit.names, fit.stderr,
-                                                                strict=True)},
+                                                                strict=True)
+                   if n.startswith(f"{entry['effect']}.")},
         "alternatives": [{"channel": r["channel"], "fitted": list(r["fitted"]),
                           "delta_bic": r["delta_bic"]} for r in ranked if r is not cand]
         + [{"channel": cand["channel"], "fitted": list(t["fitted"]),

@@ -59,6 +59,7 @@ from .gap_model import (  # noqa: F401 (workflows.gap keeps the names scripts us
     Model,
     Trace,
     _effective_n,
+    _specs,
     _where,
     fit_candidate,
     fit_effects,
@@ -95,18 +96,22 @@ def _effect_values(info: dict, name: str, what: str = "value") -> dict:
 
 
 def _score(model: Model, names: list[str], traces: list[Trace], folds: list, n_eff: float,
-           gap_now: float, noise: float, fitted: dict | None = None) -> dict | None:
-    """Fit ``names`` together and score them: BIC gain on n_eff and the hold-out of each fold
-    (None when none of their parameter combinations is identified)."""
-    trial, fit = fit_effects(model, names, traces, fitted=fitted, n_eff=n_eff, noise=noise)
-    k = len(fit.names) - len(fit.not_identifiable)
-    if fit.names and k == 0:
+           gap_now: float, noise: float, fitted: dict | None = None,
+           refit: tuple[str, ...] = ()) -> dict | None:
+    """Fit ``names`` together with the accepted effects ``refit`` and score them: BIC gain on
+    n_eff for the new parameters, and the hold-out of each fold (None when none of the new
+    parameter combinations is identified)."""
+    every = [*refit, *names]
+    old = len(_specs(model, list(refit), fitted))
+    trial, fit = fit_effects(model, every, traces, fitted=fitted, n_eff=n_eff, noise=noise)
+    k = len(fit.names) - len(fit.not_identifiable) - old
+    if len(fit.names) > old and k <= 0:
         return None
     gap_c = fit.gap if fit.names else gap_of(trial, traces)[0]
     d_bic = n_eff * np.log(gap_now**2 / max(gap_c**2, 1e-300)) - max(k, 1) * np.log(n_eff)
     holds = []
     for train, test in (folds, folds[::-1]):
-        held, _ = fit_effects(model, names, train, fitted=fitted, noise=noise)
+        held, _ = fit_effects(model, every, train, fitted=fitted, noise=noise)
         holds.append(float(1 - gap_of(held, test)[0] / gap_of(model, test)[0]))
     return {"names": list(names), "model": trial, "fit": fit, "gap": gap_c,
             "delta_bic": float(d_bic), "holdout": holds,
@@ -119,14 +124,15 @@ def _passes(trial: dict) -> bool:
 
 
 def _pairs(model: Model, scored: list[dict], traces: list[Trace], folds: list, n_eff: float,
-           gap_now: float, noise: float, report: dict, progress) -> list[dict]:
+           gap_now: float, noise: float, report: dict, progress, fitted: dict,
+           refit: tuple[str, ...]) -> list[dict]:
     """Pairs of the scored candidates, the largest single gains first, within
     ``PAIR_BUDGET``; those that pass."""
     gain = {t["names"][0]: gap_now - t["gap"] for t in scored}
     pairs = sorted(combinations(gain, 2), key=lambda ab: -(gain[ab[0]] + gain[ab[1]]))
     passing = []
     for a, b in pairs[:PAIR_BUDGET]:
-        trial = _score(model, [a, b], traces, folds, n_eff, gap_now, noise)
+        trial = _score(model, [a, b], traces, folds, n_eff, gap_now, noise, fitted, refit)
         if trial is None:
             continue
         report["pairs_tried"].append({"effects": [a, b], "gap": trial["gap"],
@@ -249,7 +255,8 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
                 report["not_identifiable"].append(name)
                 pool.remove(name)
                 continue
-            trial = _score(model, [name], traces, folds, n_eff, gap_now, floor)
+            trial = _score(model, [name], traces, folds, n_eff, gap_now, floor, fitted,
+                           tuple(accepted))
             if trial is None:
                 progress(f"  {name}: no combination of its parameters is identified")
                 report["not_identifiable"].append(name)
@@ -264,14 +271,16 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
         passing = [t for t in scored if _passes(t)]
         if not passing and gap_now > UNEXPLAINED * floor and len(scored) >= 2:
             passing = _pairs(model, scored, traces, folds, n_eff, gap_now, floor, report,
-                             progress)
+                             progress, fitted, tuple(accepted))
         best = max(passing, key=lambda t: t["delta_bic"]) if passing else None
         term = None
         if gap_now > UNEXPLAINED * floor and len(report["discovered"]) < TERMS:
             if scale is None:
                 scale = scales(model, traces)
             term = propose(model, traces, floor, scale, progress=progress,
-                           beat=best["delta_bic"] if best else -np.inf)
+                           refit=tuple(accepted), fitted=fitted,
+                           beat=best["delta_bic"] if best else -np.inf,
+                           beat_holdout=tuple(best["holdout"]) if best else (-np.inf,) * 2)
         for t in scored:
             if t is not best and t["names"][0] not in report["rejected"]:
                 report["rejected"].append(t["names"][0])
