@@ -79,18 +79,20 @@ def floor_of(traces, noise):
 
 
 def coverage(report, traces):
-    inside = total = 0
+    """Per level of the band's calibration: held-out samples inside and in all."""
+    levels = [c["nominal"] for c in report["band"]["calibration"]]
+    counts = {lv: np.zeros(2, int) for lv in levels}
     for ds in traces:
         tr = prepare([ds])[0]
         cfg = for_trace(preset("rig"), ds).with_effects(effects_of(report))
-        edges = predictive_band(cfg, tr.duty, mu, report, samples=8)
+        edges = predictive_band(cfg, tr.duty, mu, report, samples=8, levels=tuple(levels))
         t = simulate(cfg, tr.duty, mu).time
-        for q, measured in (("torque", tr.torque), ("temperature", tr.temperature)):
-            lo = np.interp(tr.time, t, edges[f"{q}_band_low"])
-            hi = np.interp(tr.time, t, edges[f"{q}_band_high"])
-            inside += int(np.sum((measured >= lo) & (measured <= hi)))
-            total += measured.size
-    return inside, total
+        for lv in levels:
+            for q, measured in (("torque", tr.torque), ("temperature", tr.temperature)):
+                lo = np.interp(tr.time, t, edges[lv][f"{q}_band_low"])
+                hi = np.interp(tr.time, t, edges[lv][f"{q}_band_high"])
+                counts[lv] += (int(np.sum((measured >= lo) & (measured <= hi))), measured.size)
+    return counts
 
 
 def one(truth, baseline, scenario, size, noise, seed, model, candidates=None):
@@ -111,7 +113,11 @@ def main():
     ap.add_argument("--null", type=int, default=20)
     ap.add_argument("--sector", action="store_true", help="also sector-model traces")
     args = ap.parse_args()
-    rows, band = [], np.zeros(2, int)
+    rows, band = [], {}
+
+    def pool(counts):
+        for lv, c in counts.items():
+            band[lv] = band.get(lv, np.zeros(2, int)) + c
     models = ["axisym"] + (["sector3d"] if args.sector else [])
 
     def record(kind, name, size, seed, model, report, floor, dt):
@@ -163,12 +169,12 @@ def main():
                                             LIBRARY)
                     record("out_of_library", name, size, seed, model, report, floor, dt)
                     if model == "axisym":
-                        band += coverage(report, hidden.traces(
-                            name, size, 100 + seed, RIG, duty_set=HELD_OUT, noise=noise))
+                        pool(coverage(report, hidden.traces(
+                            name, size, 100 + seed, RIG, duty_set=HELD_OUT, noise=noise)))
     for seed in range(args.null):
         report, floor, dt = one(None, BASELINE, None, 0.0, 1.0, seed, "axisym", LIBRARY)
         record("null", "nothing", 0, seed, "axisym", report, floor, dt)
-        band += coverage(report, hidden.traces(None, 0.0, 200 + seed, RIG, duty_set=HELD_OUT))
+        pool(coverage(report, hidden.traces(None, 0.0, 200 + seed, RIG, duty_set=HELD_OUT)))
     four = hidden.traces("friction_drift", 0.3, 0, RIG, duty_set=hidden.duties()[:4])
     t0 = time.perf_counter()
     close_the_gap(preset("rig"), four, mu, baseline=BASELINE, progress=lambda _: None)
@@ -183,8 +189,8 @@ def main():
                     "right": sum(r["right"] for r in scored), "scored": len(scored),
                     "gap_final_over_floor_median": float(np.median(
                         [r["gap_final_over_floor"] for r in scored]))}
-    summary["band_coverage_held_out"] = band[0] / band[1]
-    summary["band_samples_held_out"] = int(band[1])
+    summary["band_coverage_held_out"] = {str(lv): c[0] / c[1] for lv, c in sorted(band.items())}
+    summary["band_samples_held_out"] = int(band[0.95][1])
     summary["runtime_4_traces_s"] = runtime
     for key, value in summary.items():
         print(f"{key}: {value}")

@@ -37,9 +37,11 @@ def test_ingest_reports_noop(cli, data, tmp_path):
 
 
 # The effects of the shipped traces' world that paper_a lacks and the library has (datasets/
-# README.md, "Rig traces"): the rig's axial heat path, the junction's contact lag, and the load
-# dependence of the pin-on-disc truth (n = 0.04) that the pooled surface does not carry.
-WORLD_EFFECTS = {"axial_heat_loss", "thermocouple_lag", "load_dependent_friction"}
+# README.md, "Rig traces"): the rig's axial heat path, the junction's contact lag and the load
+# dependence of the pin-on-disc truth (n = 0.04) that the pooled surface does not carry, each
+# far above the noise; and the lining's film, a few um, near it.
+STRONG = {"axial_heat_loss", "thermocouple_lag", "load_dependent_friction"}
+WORLD_EFFECTS = STRONG | {"hydrodynamic_torque"}
 THERMOCOUPLE_NOISE = (0.1**2 + 0.1**2 / 12) ** 0.5   # K: Gaussian 0.1 K, 0.1 K steps
 
 
@@ -61,7 +63,8 @@ def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest, ledger):
            f"gap {report['gap_initial']:.3f} -> {report['gap_final']:.4f}, noise floor "
            f"{report['noise_floor']:.4f}", gap_initial=report["gap_initial"],
            gap_final=report["gap_final"], noise_floor=report["noise_floor"])
-    assert set(report["added"]) == WORLD_EFFECTS
+    # the strong ones named, nothing the world does not have, no generic term claimed
+    assert STRONG <= set(report["added"]) <= WORLD_EFFECTS and report["discovered"] == []
     assert report["gap_final"] <= 2 * report["noise_floor"] and not report["unexplained"]
     summary = json.loads((tmp_path / "demo" / "reports" / "demo_summary.json").read_text())
     v, sec = summary["validation"], summary["sector"]

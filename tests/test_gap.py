@@ -131,7 +131,8 @@ def test_a_hidden_effect_is_named_and_closed_to_the_noise(hidden, ledger):
     # -2/3 and 1/6 of the second differences), so sigma's is 3.89 / (4 n); 3 sigma below.
     n = sum(tr["time"].size for tr in traces)
     assert report["noise_floor"] >= (1 - 3 * np.sqrt(3.89 / 4 / n)) * floor
-    if hidden in NAMED:
+    if hidden in NAMED:   # the fixed list: each at 3x the floor or more
+        assert size >= 3, size
         assert report["added"][:1] == [hidden], report["added"]
         assert report["gap_final"] <= 2 * floor and not report["unexplained"]
         if hidden in RECOVERED:   # after the joint refit, within 3 of its standard errors
@@ -258,9 +259,17 @@ def test_simulate_band_from_a_gap_result(gap_run, cli, tmp_path):
     assert "predictive band" in ds["temperature_band_low"].attrs["long_name"]
     for q in ("torque", "temperature"):
         assert np.all(ds[f"{q}_band_low"] <= ds[q]) and np.all(ds[q] <= ds[f"{q}_band_high"])
-    # wider than the friction covariance alone: the noise and the discrepancy are in it
-    assert float((ds["temperature_band_high"] - ds["temperature_band_low"]).min()) > \
-        2 * 1.96 * 0.05
+    # wider than the friction covariance's band alone: the noise and the discrepancy are in it
+    only = tmp_path / "friction_only.nc"
+    code, _, err = cli("simulate", "--preset", "rig", "--friction", root / "fit.nc",
+                       "--duty", "case1", "--force", 10300, "--start-temperature", 77,
+                       "--band", 6, "--out", only, "--quiet")
+    assert code == 0, err
+    friction = xr.load_dataset(only)
+    for q in ("torque", "temperature"):
+        wide = ds[f"{q}_band_high"] - ds[f"{q}_band_low"]
+        narrow = friction[f"{q}_band_high"] - friction[f"{q}_band_low"]
+        assert float((wide - narrow).min()) > 0
 
 
 def test_band_and_emit_bad_input_exit_2_one_line(gap_run, gap_inputs, cli, tmp_path):
@@ -280,6 +289,9 @@ def test_band_and_emit_bad_input_exit_2_one_line(gap_run, gap_inputs, cli, tmp_p
         (("--band", 4, "--gap", root / "gap.json", "--preset", "paper_a"), "another preset"),
         (("--band", 4, "--gap", root / "gap.json"), None),   # the friction swapped below
         (("--gap", root / "gap.json"), "use it with --band N"),
+        (("--band", 1, "--gap", root / "gap.json"), "at least 2"),
+        (("--band", 4, "--gap", root / "gap.json", "--effects", "axial_heat_loss"),
+         "--effects and --gap"),
         (("--band", 4, "--gap", trimmed), "lacks band"),
     ]
     for extra, words in cases:
@@ -294,7 +306,10 @@ def test_band_and_emit_bad_input_exit_2_one_line(gap_run, gap_inputs, cli, tmp_p
     full.mkdir()
     (full / "keep.txt").write_text("mine")
     before = snapshot(full)
-    for target, words in ((full, "not empty"), ("/proc/wetclutch-emit", "cannot create")):
+    a_file = tmp_path / "a_file"
+    a_file.write_text("mine")
+    for target, words in ((full, "not empty"), ("/proc/wetclutch-emit", "cannot create"),
+                          (a_file, "is a file")):
         code, _, err = cli("gap", *paths, "--friction", root / "fit.nc", "--json",
                            tmp_path / "g.json", "--emit-effect", target)
         assert code == 2 and words in err and len(err.strip().splitlines()) == 1, err

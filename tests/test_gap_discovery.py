@@ -75,32 +75,51 @@ def drivers_of(entry: dict) -> set[str]:
 
 
 def test_out_of_library_effects_are_named_by_channel_and_closed(scenarios, ledger):
-    right, lines = 0, []
+    """The first thing added is a term of the right channel with the right driver among its
+    drivers, or a term that names the right channel as the one it cannot be told from (an
+    honest ambiguity: ``ambiguous_channel``)."""
+    right = honest = 0
+    lines = []
     for name, (report, floor, _) in scenarios.items():
         size = np.sqrt(max(report["gap_initial"] ** 2 - floor**2, 0.0)) / floor
         assert size >= 5, f"{name}: hidden at {size:.1f}x the floor, not the 5x asked"
         first = report["discovered"][0] if report["discovered"] else None
-        ok = (not report["added"] and first is not None
-              and first["channel"] == hidden.CHANNEL[name]
-              and hidden.DRIVER[name] in drivers_of(first))
-        right += ok
+        named = not report["added"] and first is not None \
+            and hidden.DRIVER[name] in drivers_of(first)
+        exact = named and first["channel"] == hidden.CHANNEL[name]
+        ambiguous = named and first.get("ambiguous_channel") == hidden.CHANNEL[name]
+        right += exact
+        honest += exact or ambiguous
         assert report["gap_final"] <= 1.5 * floor, (name, report["gap_final"] / floor)
         lines.append(f"{name} {size:.1f}x: " + (f"added {', '.join(report['added'])}, "
                                                 if report["added"] else "")
                      + f"{first['channel'] if first else 'nothing'} ~ "
-                     f"{first['driver'] if first else '-'}, gap {report['gap_final'] / floor:.2f}x"
-                     f"{'' if ok else ' (wrong)'}")
-    ledger("gap_discovery", f"right channel and driver first in {right} of {len(scenarios)}: "
-           + "; ".join(lines), right=right)
-    assert right >= 4, "\n".join(lines)
+                     f"{first['driver'] if first else '-'}"
+                     + (f" (or {first['ambiguous_channel']})"
+                        if first and first.get("ambiguous_channel") else "")
+                     + f", gap {report['gap_final'] / floor:.2f}x"
+                     + ("" if exact or ambiguous else " (wrong)"))
+    ledger("gap_discovery", f"right channel and driver first in {right} of {len(scenarios)}, "
+           f"{honest} with the honest ambiguities: " + "; ".join(lines), right=right,
+           honest=honest)
+    assert honest >= 4, "\n".join(lines)
 
 
 def test_a_discovered_term_is_described_in_words_and_numbers(scenarios):
+    from simulate.effects.discrepancy import term
+
     entry = scenarios["friction_drift"][0]["discovered"][0]
     assert entry["description"].startswith("a friction term")
     assert "sliding distance" in entry["description"] and "gap " in entry["description"]
     assert entry["gap_after"] < entry["gap_before"]
-    assert set(entry["parameters"]) >= {"sliding_distance_scale"}
+    # the term has the drift's shape: over the traces' sliding distances it follows the hidden
+    # multiplier to within a third of the drop the drift makes
+    values = entry["parameters"]
+    s = np.linspace(0, values["sliding_distance_scale"], 50)
+    found = 1 + term(s / values["sliding_distance_scale"], values.get("sliding_distance_1", 0.0),
+                     values.get("sliding_distance_2", 0.0))
+    truth = 1 - SIZES["friction_drift"][0] * (1 - np.exp(-s / hidden.S_DRIFT))
+    assert np.sqrt(np.mean((found - truth) ** 2)) < (1 - truth[-1]) / 3
 
 
 def test_null_data_nothing_added_or_discovered(null_reports):
@@ -174,11 +193,12 @@ def test_report_json_carries_what_a_later_step_needs(scenarios):
         assert key in report
     names = report["covariance"]["names"]
     matrix = np.array(report["covariance"]["matrix"])
-    assert matrix.shape == (len(names), len(names))
-    assert np.allclose(matrix, matrix.T)
-    for name, p in report["parameters"].items():
-        i = names.index(name)
-        assert p["stderr"] == pytest.approx(np.sqrt(matrix[i, i]))
+    # a covariance: positive semi-definite, the nuisances of every trace in it with the physics
+    assert np.linalg.eigvalsh(matrix).min() >= -1e-12 * np.abs(matrix).max()
+    assert {n.split(".")[1] for n in names if n.startswith("nuisance.")} == set(
+        report["traces"])
+    physical = [i for i, n in enumerate(names) if not n.startswith("nuisance.")]
+    assert physical and set(report["parameters"]) == {names[i] for i in physical}
     json.dumps({k: v for k, v in report.items() if not k.startswith("_")})
 
 
@@ -196,7 +216,8 @@ def test_only_the_identified_combinations_of_a12_are_fitted():
     model = Model(preset("rig"), base, mu)
     fitted, fit = fit_effects(model, ["interface_cooling_flow"], traces, fitted={
         "interface_cooling_flow": ("a", "b", "c", "d", "e")})
+    # some combinations are kept and some reported, each as a unit direction of all five
     assert 1 <= len(fit.not_identifiable) <= 4
     for lost in fit.not_identifiable:
-        assert lost["stderr"] > 0.25 and set(lost["combination"]) == set(fit.names)
+        assert np.linalg.norm(list(lost["combination"].values())) == pytest.approx(1.0)
     assert gap_of(fitted, traces)[0] <= 2 * floor

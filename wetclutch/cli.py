@@ -300,6 +300,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
         if not args.band:
             raise InputError("--gap gives a band's model discrepancy: use it with --band N")
+        if args.band < 2:
+            raise InputError(f"--band {args.band}: a spread needs at least 2 parameter sets")
         if args.effects is not None:
             raise InputError("--effects and --gap both set the effects: the gap result's are "
                              "the model it fitted; give one")

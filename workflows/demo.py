@@ -34,6 +34,7 @@ from simulate.plots import plot_result
 from simulate.run import run
 from wcdata import InputError
 from wcdata.catalog import catalog_table
+from wcdata.readers.assemble import sha256_of
 from wcdata.schema import valid_samples
 from wcdata.store import Store
 
@@ -329,7 +330,9 @@ def close_the_gap_example(store: Store, out: Path, *, quiet: bool = False,
           f"rig traces of {material}/{fluid}")
     report = close_the_gap(preset("paper_a"), traces, Friction(friction),
                            progress=(lambda _: None) if quiet else print,
-                           friction_sha256=friction.attrs.get("sha256"))
+                           friction_sha256=friction.attrs.get("sha256") or (
+                               sha256_of(friction.encoding["source"])
+                               if "source" in friction.encoding else None))
     gap_json = out / "reports" / f"gap_{material}_{fluid}.json"
     gap_json.parent.mkdir(parents=True, exist_ok=True)
     gap_json.write_text(json.dumps(report_json(report), indent=2))

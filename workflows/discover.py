@@ -105,20 +105,6 @@ def _simulate(model: g.Model, cfg: ClutchConfig, duty: DutyCycle):
     return MODELS[model.model](cfg.with_effects(model.effects), duty, model.mu, dt=model.step)
 
 
-def _fixed_residual(model: g.Model, traces: list, parts: list) -> np.ndarray:
-    """The residual vector with the nuisances held at ``parts``' values."""
-    k = len(traces)
-    out = []
-    for tr, (_, _, nuis) in zip(traces, parts, strict=True):
-        t, M, T = model.run(tr)
-        shifted = tr.time - nuis["time_shift"]
-        dM = np.interp(shifted, t, M) - tr.torque + nuis["torque_offset"]
-        dT = np.interp(shifted, t, T) - tr.temperature + nuis["temperature_bias"]
-        scale = np.sqrt(2 * tr.time.size * k)
-        out += [dM / tr.ptp_torque / scale, dT / tr.ptp_temperature / scale]
-    return np.concatenate(out)
-
-
 def scales(model: g.Model, traces: list) -> dict[str, float]:
     """Each driver's largest magnitude on the traces' baseline simulations (its ``scale``).
 
@@ -168,7 +154,7 @@ def rank_terms(model: g.Model, traces: list, parts: list, n_eff: float,
         (positive: better than without) and ``subsets`` (every subset tried, best first:
         ``fitted``, ``drivers``, ``delta_bic``).
     """
-    r0 = _fixed_residual(model, traces, parts)
+    r0 = g.fixed_residual(model, traces, parts)
     _, N = g.nuisance_jacobian(model, traces, parts)
     Q, _ = np.linalg.qr(N)
 
@@ -187,7 +173,7 @@ def rank_terms(model: g.Model, traces: list, parts: list, n_eff: float,
         cols = []
         for pname, _, _ in coefs:
             probe = base.with_effect(name, g._params_for(base, name, {pname: PROBE[channel]}))
-            cols.append(project(_fixed_residual(probe, traces, parts) - r0) / PROBE[channel])
+            cols.append(project(g.fixed_residual(probe, traces, parts) - r0) / PROBE[channel])
         J = np.column_stack(cols)
         subsets = []
         for size in range(1, SPARSITY + 1):
@@ -279,7 +265,7 @@ def describe(channel: str, values: dict, cfg: ClutchConfig) -> str:
     Returns
     -------
     str
-        E.g. ``"a friction term falling 2.1 % per km of sliding distance"``.
+        E.g. ``"a friction term falling 2.1 % per m of sliding distance"``.
     """
     if channel == "pressure_distribution":
         r = np.linspace(cfg.r_in, cfg.r_out, 41)
@@ -380,10 +366,12 @@ def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float],
         trial, fit = g.fit_effects(start, [*refit, name], traces, fitted=sub, n_eff=n_eff,
                                    noise=floor)
         k = len(fit.names) - len(fit.not_identifiable) - old
+        if k <= 0:   # none of the term's coefficients is identified
+            continue
         d_bic = n_eff * np.log(gap_now**2 / max(fit.gap**2, 1e-300)) - k * np.log(n_eff)
         holds = []
         for train, test in (folds, folds[::-1]):
-            held, _ = g.fit_effects(start, [*refit, name], train, fitted=sub, noise=floor)
+            held, _ = g.fit_effects(trial, [name], train, fitted=sub, noise=floor, max_nfev=15)
             holds.append(float(1 - g.gap_of(held, test)[0] / g.gap_of(model, test)[0]))
         progress(f"  discrepancy {cand['channel']} ~ {' + '.join(cand['fitted'])}: gap "
                  f"{gap_now:.4f} -> {fit.gap:.4f}, dBIC {d_bic:.1f}, hold-out improvement "

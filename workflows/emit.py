@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -117,8 +118,9 @@ def module_source(entry: dict, provenance: dict) -> str:
     channel = entry["channel"]
     units, bound, _ = SPEC[channel]
     values = entry["parameters"]
-    used = [(p, d, k) for p, d, k in coefficients(channel) if values.get(p)]
-    drivers = list(dict.fromkeys(d for _, d, _ in used))
+    pressure = channel == "pressure_distribution"
+    used = [(p, d, k) for p, d, k in coefficients(channel) if values.get(p) or pressure]
+    drivers = [] if pressure else list(dict.fromkeys(d for _, d, _ in used))
     hook, hook_src = HOOK_SOURCE[channel]
     name = f"discovered_{channel}"
     lines = [f'"""{name}: {entry["description"]}.', "",
@@ -132,7 +134,10 @@ def module_source(entry: dict, provenance: dict) -> str:
              f"{', '.join(provenance.get('traces', []))}.", "",
              "The term: f = sum over the drivers d of c_d1 (x_d / scale_d) + c_d2 "
              "(x_d / scale_d)^2;", "the fitted coefficients are the parameters' defaults. "
-             "Edit them, or the hook, and", "reinstall (pip install .).", '"""', "",
+             "Edit them, or the hook, and", "reinstall (pip install .).",
+             *(["", "A sensor term acts on the temperature the thermocouple sees: list it "
+                "before", "thermocouple_lag in --effects, as the gap workflow did."]
+               if channel == "sensor" else []), '"""', "",
              "import numpy as np", "",
              "from simulate.effects import Effect, Param", "",
              "# driver -> its value at a step (simulate.core.Step, simulate.core.Context)",
@@ -146,14 +151,15 @@ def module_source(entry: dict, provenance: dict) -> str:
     for name, driver, power in TERMS:
         total += params[name] * (DRIVERS[driver](step, ctx) / params[driver + "_scale"]) ** power
     return total''' if channel != "pressure_distribution" else "", "", "", hook_src, ""]
-    params = [f'    Param("{p}", {values[p]!r}, "{units}", {-bound!r}, {bound!r}, '
-              f'"power {k} of the {d} term"),' for p, d, k in used]
-    params += [f'    Param("{d}_scale", {values[d + "_scale"]!r}, "{DRIVERS[d][0]}", 1e-12, '
-               f'1e15, "scale of the {d} driver"),' for d in drivers
-               if channel != "pressure_distribution"]
+    params = [f'    Param("{p}", {float(values.get(p, 0.0))!r}, "{units}", {-bound!r}, '
+              f'{bound!r}, "power {k} of the {d} term"),' for p, d, k in used]
+    params += [f'    Param("{d}_scale", {float(values[d + "_scale"])!r}, "{DRIVERS[d][0]}", '
+               f'1e-12, 1e15, "scale of the {d} driver"),' for d in drivers]
+    fitted = ", ".join(f'"{p}"' for p, _, _ in used)
     lines += ["EFFECT = Effect(", f'    "{name}", {entry["description"]!r},', "    (",
               *["    " + p for p in params], "    ),",
-              '    off_means="no term",', f'    hooks={{"{hook}": {hook}}},', ")", ""]
+              '    off_means="no term",', f'    hooks={{"{hook}": {hook}}},',
+              f"    fitted=({fitted},),", ")", ""]
     return "\n".join(lines).replace("\n\n\n\n\n", "\n\n\n")
 
 
@@ -175,15 +181,22 @@ def emit_all(entries: list[dict], folder: str | Path, provenance: dict) -> list[
     list of Path
         The package folders written.
     """
-    path = check_target(folder)
+    path = check_target(folder).absolute()
     if len(entries) == 1:
         emit(entries[0], path, provenance)
         return [path]
-    path.mkdir(parents=True, exist_ok=True)
-    out = [path / f"discovered_{e['channel']}" for e in entries]
-    for entry, where in zip(entries, out, strict=True):
-        emit(entry, where, provenance)
-    return out
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    try:
+        for entry in entries:
+            emit(entry, tmp / f"discovered_{entry['channel']}", provenance)
+        if path.exists():
+            path.rmdir()
+        tmp.rename(path)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return [path / f"discovered_{e['channel']}" for e in entries]
 
 
 def emit(entry: dict, folder: str | Path, provenance: dict) -> list[Path]:
@@ -203,11 +216,24 @@ def emit(entry: dict, folder: str | Path, provenance: dict) -> list[Path]:
     list of Path
         The files written.
     """
-    path = check_target(folder)
+    path = check_target(folder).absolute()
     channel = entry["channel"]
     module = f"wetclutch_discovered_{channel}"
-    tmp = path.with_name(f".{path.name}.partial")
-    tmp.mkdir(parents=True, exist_ok=False)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    # written beside it, then renamed into place: a failure leaves nothing behind
+    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    try:
+        _write_package(tmp, entry, provenance, channel, module)
+        if path.exists():
+            path.rmdir()
+        tmp.rename(path)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return sorted(path.iterdir())
+
+
+def _write_package(tmp: Path, entry: dict, provenance: dict, channel: str, module: str) -> None:
     (tmp / f"{module}.py").write_text(module_source(entry, provenance))
     (tmp / "pyproject.toml").write_text(f'''[build-system]
 requires = ["setuptools>=77"]
@@ -231,7 +257,3 @@ py-modules = ["{module}"]
         f".` in this folder; then `wetclutch effects` lists `discovered_{channel}` and "
         f"`--effects discovered_{channel}` switches it on. The fitted values are the "
         f"parameters' defaults in `{module}.py`.\n")
-    if path.exists():
-        path.rmdir()
-    tmp.rename(path)
-    return sorted(path.iterdir())

@@ -1,30 +1,31 @@
-"""Closing the gap: where simulation and measurement disagree, which effect is missing.
+"""Closing the gap: where simulation and measurement disagree, and what is missing.
 
 Method (each step documented on the documentation's "Closing the gap" page):
 
-1. **Gap and noise floor.** Per trace,
+1. **Gap and noise floor** (``workflows.gap_model``). Per trace,
    ``g_k = sqrt(((rms dM / ptp M)^2 + (rms dT / ptp T)^2) / 2)`` with ``dM``, ``dT`` simulated
    minus measured torque and thermocouple temperature; the gap is ``sqrt(mean g_k^2)``. The
    noise floor is the same formula with the measurement noise estimated from second
-   differences of the residual: ``sigma^2 = mean((diff2 r)^2) / 6`` (a residual that is smooth
-   model error plus white noise leaves only the noise in its differences).
-2. **Nuisances first.** Each trace gets a torque zero offset (``|.| <= 2 %`` of its range), a
-   thermocouple bias (``|.| <= 0.5 K``) and a time shift (``|.| <= 0.2 s``), fitted in closed
-   form or by a small search for every simulation, so physics is not blamed for them.
-3. **Where.** Time windows where the smoothed residual exceeds three noise sigmas, and the
-   correlation of the residuals with slip speed, temperature, rate of temperature change and
-   time since start.
-4. **Detectability.** A candidate's largest signature within its parameter bounds (the gap
-   between the model with it at each corner of its bounds and the model without it) against the
+   differences of the residual, ``sigma^2 = mean((diff2 r)^2) / 6``.
+2. **Nuisances.** Each trace gets a torque zero offset (``|.| <= 2 %`` of its range), a
+   thermocouple bias (``|.| <= 0.5 K``) and a time shift (``|.| <= 0.2 s``), fitted for every
+   simulation, so physics is not blamed for them; they are in the joint covariance, and one
+   at its bound or correlated beyond 0.9 with a physical parameter is reported.
+3. **Detectability.** A candidate's largest signature within its parameter bounds against the
    noise floor; below 3x the floor it is ``not_identifiable`` and not tried.
-5. **Which effect.** Each detectable candidate is added and its parameters fitted (lmfit,
-   bounded). It is scored by a BIC on an effective sample size (10 Hz residuals are
-   autocorrelated: ``n_eff = n (1 - rho) / (1 + rho)``, ``rho`` their lag-1 autocorrelation)
-   and by a grouped hold-out (two folds of whole traces: fit on one, score the gap on the
-   other). The best candidate is added only if its BIC improves by more than 10 and its
-   hold-out gap is at least 10 % below the baseline's on the same traces; then the search
-   repeats.
-6. **Verdict.** ``unexplained`` is true when the final gap is more than twice the noise floor.
+4. **Which effect.** Each detectable candidate is fitted together with the effects already
+   accepted, over the parameter combinations the traces identify (``workflows.gap_fit``),
+   and scored by a BIC on an effective sample size (``n_eff = n (1 - rho) / (1 + rho)``,
+   ``rho`` the residuals' lag-1 autocorrelation) and a two-fold hold-out over whole traces:
+   it passes when its BIC gain exceeds 10 and its held-out gap falls on both folds. When none
+   passes and the gap is above twice the floor, pairs are tried (``PAIR_BUDGET``).
+5. **What the library does not have.** While the gap is above twice the floor, a generic
+   discrepancy term competes with the best candidate (``workflows.discover``).
+6. **Joint refit.** Every acceptance is followed by a refit of all accepted parameters; the
+   report carries their values, standard errors, covariance and correlations.
+7. **Verdict and band.** ``unexplained`` is true when the final gap is more than twice the
+   noise floor; the predictive band's discrepancy and its coverage across folds come from
+   ``workflows.predict``.
 """
 from __future__ import annotations
 
@@ -42,6 +43,7 @@ from calibration.run import pressure_levels
 from simulate.config import ClutchConfig
 from simulate.effects import EFFECTS, get
 from simulate.effects.discrepancy import DRIVERS, SPEC, coefficients, pressure_shape, term
+from simulate.effects.registry import SOURCES
 from simulate.friction_eval import friction_surface
 from wcdata.errors import InputError
 
@@ -86,7 +88,6 @@ def __getattr__(name: str):
 
 
 PAIR_BUDGET = 6   # candidate pairs tried when no single candidate is accepted
-TERM_PREFIX = "discrepancy_"
 
 
 def _effect_values(info: dict, name: str, what: str = "value") -> dict:
@@ -110,8 +111,11 @@ def _score(model: Model, names: list[str], traces: list[Trace], folds: list, n_e
     gap_c = fit.gap if fit.names else gap_of(trial, traces)[0]
     d_bic = n_eff * np.log(gap_now**2 / max(gap_c**2, 1e-300)) - max(k, 1) * np.log(n_eff)
     holds = []
+    # the held-out fits refit the new parameters only (from the full fit's values), the
+    # accepted ones kept: the fold scores the candidate, not a refit of the others on fewer
+    # traces
     for train, test in (folds, folds[::-1]):
-        held, _ = fit_effects(model, every, train, fitted=fitted, noise=noise)
+        held, _ = fit_effects(trial, names, train, fitted=fitted, noise=noise, max_nfev=15)
         holds.append(float(1 - gap_of(held, test)[0] / gap_of(model, test)[0]))
     return {"names": list(names), "model": trial, "fit": fit, "gap": gap_c,
             "delta_bic": float(d_bic), "holdout": holds,
@@ -167,8 +171,8 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
     baseline : dict, optional
         The baseline's effects with their parameters (default: those of ``cfg``).
     candidates : list of str, optional
-        The effects the workflow may add (default: every registered effect not in the
-        baseline).
+        The effects the workflow may add (default: every built-in or installed effect not in
+        the baseline; effects registered in this process only join when named here).
     step : float, optional
         The time step of the simulations [s].
     progress : callable, optional
@@ -213,9 +217,10 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
     defaults = {} if hasattr(mu, "reference_pressure") else {"load_dependent_friction": {
         "p_ref": float(np.median([np.median(tr.dataset["axial_force"].values) / cfg.net_area
                                   for tr in traces]))}}
-    # the default: every registered effect but the generic terms, which discovery fits
+    # the default: the built-in and installed effects (not those registered in this process
+    # only: the generic terms, which discovery fits, or a script's own)
     pool = [c for c in (candidates or [e for e in EFFECTS if e not in effects
-                                       and not e.startswith(TERM_PREFIX)])
+                                       and SOURCES[e] != "in-process"])
             if c not in effects]
     for c in pool:
         if c not in EFFECTS:
@@ -379,9 +384,9 @@ def gap_figure(report: dict, fig: Figure | None = None) -> Figure:
     """
     traces = report["_traces"]
     final = report["_model"]
-    base = Model(final.cfg, {k: v for k, v in final.effects.items()
-                             if k not in report["added"]}, final.mu, final.step,
-                 final.defaults, model=final.model)
+    new = set(report["added"]) | {d["effect"] for d in report.get("discovered", [])}
+    base = Model(final.cfg, {k: v for k, v in final.effects.items() if k not in new},
+                 final.mu, final.step, final.defaults, model=final.model)
     n = min(len(traces), 3)
     fig = fig if fig is not None else Figure()
     fig.set_size_inches(11, 3 * (n + 1))
@@ -397,8 +402,13 @@ def gap_figure(report: dict, fig: Figure | None = None) -> Figure:
             ax.set(xlabel="time [s]", ylabel=f"{name} [{unit}]", title=tr.id)
             ax.legend(fontsize=7)
     ax = axes[n, 0]
-    gaps = [report["gap_initial"]] + [s["gap_after"] for s in report["steps"]]
-    labels = ["baseline"] + [f"+ {s['effect']}" for s in report["steps"]]
+    steps = sorted([(s["gap_before"], s["gap_after"], f"+ {s['effect']}")
+                    for s in report["steps"]]
+                   + [(d["gap_before"], d.get("gap_after_refit", d["gap_after"]),
+                       f"+ {d['channel']} term") for d in report.get("discovered", [])],
+                   key=lambda x: -x[0])
+    gaps = [report["gap_initial"]] + [after for _, after, _ in steps]
+    labels = ["baseline"] + [label for _, _, label in steps]
     ax.plot(range(len(gaps)), gaps, "o-", label="gap")
     ax.axhline(report["noise_floor"], color="r", ls="--", label="noise floor")
     ax.set_xticks(range(len(gaps)), labels, rotation=15, fontsize=8)

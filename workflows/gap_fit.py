@@ -50,6 +50,9 @@ class SubspaceFit:
         the unit direction in bound ranges) and ``stderr`` (in bound ranges).
     sigma2 : float
         The residual variance per sample, inflated by ``n / n_eff``.
+    directions : numpy.ndarray
+        The identified directions in the parameters' units, one column each (``covariance``
+        lies in their span).
     """
 
     names: list[str]
@@ -59,6 +62,7 @@ class SubspaceFit:
     jacobian: np.ndarray
     not_identifiable: list[dict] = field(default_factory=list)
     sigma2: float = 0.0
+    directions: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     @property
     def stderr(self) -> np.ndarray:
@@ -170,17 +174,20 @@ def subspace_fit(residual: Callable[[np.ndarray], np.ndarray], names: list[str],
         Jz = (J * width) @ V
         cov_z = sigma2 * np.linalg.pinv(Jz.T @ Jz)
         cov = (width[:, None] * V) @ cov_z @ (width[:, None] * V).T
-    return SubspaceFit(list(names), theta, cov, r, J, lost, sigma2)
+    return SubspaceFit(list(names), theta, cov, r, J, lost, sigma2, width[:, None] * V)
 
 
-def joint_covariance(J_phys: np.ndarray, J_nuis: np.ndarray, sigma2: float
-                     ) -> np.ndarray:
-    """The covariance of the physical parameters and the nuisances fitted together.
+def joint_covariance(J_phys: np.ndarray, directions: np.ndarray, J_nuis: np.ndarray,
+                     sigma2: float) -> np.ndarray:
+    """The covariance of the physical parameters and the nuisances fitted together, the
+    physical ones over their identified directions (so the matrix is positive semi-definite).
 
     Parameters
     ----------
     J_phys : numpy.ndarray
-        Residual Jacobian with respect to the physical parameters.
+        Residual Jacobian with respect to the physical parameters, the nuisances held.
+    directions : numpy.ndarray
+        The identified directions (:attr:`SubspaceFit.directions`).
     J_nuis : numpy.ndarray
         Residual Jacobian with respect to the nuisances.
     sigma2 : float
@@ -189,10 +196,16 @@ def joint_covariance(J_phys: np.ndarray, J_nuis: np.ndarray, sigma2: float
     Returns
     -------
     numpy.ndarray
-        ``sigma2 (J^T J)^+`` of ``J = [J_phys, J_nuis]``.
+        ``T sigma2 (J^T J)^+ T^T`` of ``J = [J_phys D, J_nuis]``, ``T = diag(D, I)``: the
+        physical parameters first, then the nuisances.
     """
-    J = np.hstack([J_phys, J_nuis])
-    return sigma2 * np.linalg.pinv(J.T @ J)
+    J = np.hstack([J_phys @ directions, J_nuis])
+    inner = sigma2 * np.linalg.pinv(J.T @ J)
+    p, k, m = directions.shape[0], directions.shape[1], J_nuis.shape[1]
+    T = np.zeros((p + m, k + m))
+    T[:p, :k] = directions
+    T[p:, k:] = np.eye(m)
+    return T @ inner @ T.T
 
 
 def correlation(cov: np.ndarray) -> np.ndarray:

@@ -20,7 +20,7 @@ from simulate.friction_eval import FrictionRangeWarning
 from simulate.run import MODELS
 from wcdata.schema import valid_samples
 
-from .gap_fit import SubspaceFit, correlation, joint_covariance, subspace_fit
+from .gap_fit import SubspaceFit, correlation, jacobian, joint_covariance, subspace_fit
 
 METRIC = ("g_k = sqrt(((rms dM/ptp M)^2 + (rms dT/ptp T)^2)/2); gap = sqrt(mean_k g_k^2)")
 TORQUE_OFFSET = 0.02     # of the trace's torque range
@@ -184,8 +184,12 @@ class Model:
         workflows.gap.Model
             The new model.
         """
-        return Model(self.cfg, {**self.effects, name: params}, self.mu, self.step,
-                     self.defaults, self.cache, model=self.model)
+        # a generic term goes first: its sensor term then passes through a thermocouple lag
+        # like the node temperature does (the sensor hooks run in the effects' order)
+        effects = ({name: params, **self.effects} if name.startswith("discrepancy_")
+                   and name not in self.effects else {**self.effects, name: params})
+        return Model(self.cfg, effects, self.mu, self.step, self.defaults, self.cache,
+                     model=self.model)
 
     def with_defaults(self, name: str, params: dict) -> Model:
         """A copy whose parameter defaults of effect ``name`` include ``params`` (a
@@ -377,6 +381,36 @@ def _residual_vector(parts: list, traces: list[Trace]) -> np.ndarray:
     return np.concatenate(chunks)
 
 
+def fixed_residual(model: Model, traces: list[Trace], parts: list) -> np.ndarray:
+    """The residual vector (as :func:`gap_of`'s fits minimise it) with every trace's nuisances
+    held at ``parts``' values instead of refitted.
+
+    Parameters
+    ----------
+    model : workflows.gap.Model
+        The model to simulate.
+    traces : list of workflows.gap.Trace
+        The traces.
+    parts : list of tuple
+        :func:`gap_of` parts whose nuisances are held.
+
+    Returns
+    -------
+    numpy.ndarray
+        The weighted residuals, torque then temperature of each trace.
+    """
+    k = len(traces)
+    out = []
+    for tr, (_, _, nuis) in zip(traces, parts, strict=True):
+        t, M, T = model.run(tr)
+        shifted = tr.time - nuis["time_shift"]
+        dM = np.interp(shifted, t, M) - tr.torque + nuis["torque_offset"]
+        dT = np.interp(shifted, t, T) - tr.temperature + nuis["temperature_bias"]
+        scale = np.sqrt(2 * tr.time.size * k)
+        out += [dM / tr.ptp_torque / scale, dT / tr.ptp_temperature / scale]
+    return np.concatenate(out)
+
+
 def _effective_n(parts: list) -> tuple[float, float]:
     rhos, n = [], 0
     for dM, dT, _ in parts:
@@ -552,7 +586,7 @@ def nuisance_jacobian(model: Model, traces: list[Trace], parts: list) -> tuple[l
     return names, np.column_stack(cols)
 
 
-NUISANCE_BOUNDS = {"time_shift": TIME_SHIFT, "temperature_bias": TEMPERATURE_BIAS}
+NUISANCE_BOUNDS = {"time_shift": TIME_SHIFT, "temperature_bias": TEMPERATURE_BIAS}   # absolute
 ABSORBS = 0.9   # |correlation| of a nuisance with a physical parameter that is reported
 
 
@@ -599,10 +633,15 @@ def joint_refit(model: Model, names: list[str], traces: list[Trace], *,
                              noise=noise)
     parts = gap_of(model, traces)[1]
     nuis_names, J_nuis = nuisance_jacobian(model, traces, parts)
-    cov = joint_covariance(fit.jacobian, J_nuis, fit.sigma2)
+    specs = _specs(model, fitted_names, fitted)
+    lower = np.array([sp[2] for sp in specs])
+    upper = np.array([sp[3] for sp in specs])
+    # the physical columns with the nuisances held: together with the nuisance columns they
+    # give the joint covariance (the fit's own Jacobian has the nuisances refitted, profiled)
+    J_held = jacobian(lambda theta: fixed_residual(_with_values(model, specs, theta), traces,
+                                                   parts), fit.values, lower, upper)
+    cov = joint_covariance(J_held, fit.directions, J_nuis, fit.sigma2)
     p = len(fit.names)
-    # the physical block: from the identified subspace (zero along what is not identified)
-    cov[:p, :p] = fit.covariance
     all_names = fit.names + nuis_names
     corr = correlation(cov)
     pairs, warnings_ = [], []
@@ -615,7 +654,8 @@ def joint_refit(model: Model, names: list[str], traces: list[Trace], *,
                     warnings_.append(f"{all_names[j]} correlates with {all_names[i]} "
                                      f"(r = {corr[i, j]:+.2f}): the nuisance may absorb it")
     for tr, (_, _, nuis) in zip(traces, parts, strict=True):
-        for what, bound in NUISANCE_BOUNDS.items():
+        bounds = {**NUISANCE_BOUNDS, "torque_offset": TORQUE_OFFSET * tr.ptp_torque}
+        for what, bound in bounds.items():
             if abs(nuis[what]) >= 0.99 * bound:
                 warnings_.append(f"nuisance.{tr.id}.{what} is at its bound ({nuis[what]:+g}): "
                                  "it may be standing in for an effect")

@@ -39,6 +39,7 @@ from wcdata.errors import InputError
 from .gap_model import Model
 
 LEVEL = 0.95
+CALIBRATION = (0.5, 0.68, 0.8, 0.9, 0.95, 0.99)   # levels of the coverage plot
 SAMPLES = 16
 SEED = 0
 
@@ -224,7 +225,9 @@ def calibrate_band(model: Model, traces: list, sigmas: list[dict], folds: list, 
     -------
     band : dict
         ``level``, ``noise`` (sigma per quantity), ``discrepancy`` (``[a, b, k]`` per
-        quantity, fitted on all traces), ``samples`` and ``form``.
+        quantity, fitted on all traces), ``samples``, ``form``, ``calibration`` (per
+        nominal level of ``CALIBRATION``, the coverage observed across folds alike) and
+        ``k_levels`` (level -> the multiplier ``k`` per quantity, fitted on all traces).
     coverage : float
         Fraction of the samples of one fold inside the band whose discrepancy was fitted on
         the other fold, both ways pooled.
@@ -232,21 +235,26 @@ def calibrate_band(model: Model, traces: list, sigmas: list[dict], folds: list, 
     noise = _noise(sigmas)
     pieces = dict(zip([tr.id for tr in traces], _pieces(model, traces, report, noise),
                       strict=True))
-    counts = [0, 0]
+    counts = {lv: [0, 0] for lv in sorted({*CALIBRATION, level})}
     for fit_on, score_on in (folds, folds[::-1]):
-        disc = _fit([pieces[tr.id] for tr in fit_on], level)
-        i, n = _inside([pieces[tr.id] for tr in score_on], disc)
-        counts[0] += i
-        counts[1] += n
+        for lv, c in counts.items():
+            disc = _fit([pieces[tr.id] for tr in fit_on], lv)
+            i, n = _inside([pieces[tr.id] for tr in score_on], disc)
+            c[0] += i
+            c[1] += n
     band = {"level": level, "noise": noise,
             "discrepancy": _fit(list(pieces.values()), level), "samples": SAMPLES,
             "form": "half width = k sqrt(var_param + sigma_noise^2 + a + b x^2); "
-                    "discrepancy = [a, b, k]; x = torque [N m] or thermocouple rise [K]"}
-    return band, counts[0] / max(counts[1], 1)
+                    "discrepancy = [a, b, k]; x = torque [N m] or thermocouple rise [K]",
+            "calibration": [{"nominal": lv, "observed": c[0] / max(c[1], 1)}
+                            for lv, c in counts.items()],
+            "k_levels": {str(lv): {q: v[2] for q, v in _fit(list(pieces.values()), lv).items()}
+                         for lv in counts}}
+    return band, counts[level][0] / max(counts[level][1], 1)
 
 
 def band_edges(M: np.ndarray, T: np.ndarray, var_M: np.ndarray, var_T: np.ndarray,
-               band: dict) -> dict[str, np.ndarray]:
+               band: dict, level: float | None = None) -> dict[str, np.ndarray]:
     """The band's edges around a prediction.
 
     Parameters
@@ -257,6 +265,8 @@ def band_edges(M: np.ndarray, T: np.ndarray, var_M: np.ndarray, var_T: np.ndarra
         Their variance over parameter draws (:func:`spread`).
     band : dict
         The gap result's ``band``.
+    level : float, optional
+        Another level of its ``k_levels`` than the band's own.
 
     Returns
     -------
@@ -266,6 +276,8 @@ def band_edges(M: np.ndarray, T: np.ndarray, var_M: np.ndarray, var_T: np.ndarra
     out = {}
     for q, centre, var, x in (("torque", M, var_M, M), ("temperature", T, var_T, T - T[0])):
         a, b, k = band["discrepancy"][q]
+        if level is not None:
+            k = band["k_levels"][str(level)][q]
         half = k * np.sqrt(var + band["noise"][q] ** 2 + a + b * x**2)
         out[f"{q}_band_low"], out[f"{q}_band_high"] = centre - half, centre + half
     return out
@@ -334,8 +346,8 @@ def load_gap(path: str | Path, *, model: str, preset: str, friction_sha256: str)
 
 
 def predictive_band(cfg: ClutchConfig, duty: DutyCycle, mu: Friction, report: dict, *,
-                    samples: int, model: str = "axisym", seed: int = SEED
-                    ) -> dict[str, np.ndarray]:
+                    samples: int, model: str = "axisym", seed: int = SEED,
+                    levels: tuple[float, ...] | None = None) -> dict:
     """The predictive band of a duty from a gap result (module docstring).
 
     Parameters
@@ -354,11 +366,14 @@ def predictive_band(cfg: ClutchConfig, duty: DutyCycle, mu: Friction, report: di
         The thermal model.
     seed : int, optional
         Seed of the draws.
+    levels : tuple of float, optional
+        Levels of the gap result's ``k_levels``: then level -> edges for each.
 
     Returns
     -------
-    dict of str to numpy.ndarray
-        The band's edges on the simulation's times (:func:`band_edges`).
+    dict
+        The band's edges on the simulation's times (:func:`band_edges`), or, with
+        ``levels``, level -> edges.
     """
     def sim(effects, m):
         r = MODELS[model](cfg.with_effects(effects), duty, m)
@@ -366,6 +381,8 @@ def predictive_band(cfg: ClutchConfig, duty: DutyCycle, mu: Friction, report: di
 
     _, M, T = sim(cfg.effects, mu)
     var_M, var_T = spread(sim, cfg.effects, report, mu, samples, seed)
+    if levels is not None:
+        return {lv: band_edges(M, T, var_M, var_T, report["band"], lv) for lv in levels}
     return band_edges(M, T, var_M, var_T, report["band"])
 
 

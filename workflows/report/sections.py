@@ -617,6 +617,18 @@ def gap(ctx: Context) -> None:
            f"and model discrepancy, `simulate --band N --gap`) held "
            f"{100 * rep['band_coverage']:.1f} % of one fold's samples when its discrepancy was "
            "fitted on the other.")
+    calibration = (rep.get("band") or {}).get("calibration")
+    if calibration:
+        fig, ax = plt.subplots(figsize=(4.5, 4))
+        nominal = [100 * c["nominal"] for c in calibration]
+        ax.plot(nominal, [100 * c["observed"] for c in calibration], "o-",
+                label="observed on the held-out fold")
+        ax.plot([40, 100], [40, 100], "k--", lw=1, label="nominal")
+        ax.set(xlabel="nominal band level [%]", ylabel="samples inside [%]",
+               title="band coverage (pooled over both folds)")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        plt.show()
     for w in rep.get("nuisance_warnings", []):
         md(f"Warning: {w}.")
     ctx.numbers["gap"] = {k: rep.get(k) for k in ("preset", "gap_initial", "gap_final",
