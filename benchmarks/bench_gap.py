@@ -1,8 +1,9 @@
 """Benchmark: what the gap workflow identifies, what it claims on null data, how far it closes
 the gap, how well its bands cover, and how long it takes.
 
-Run: ``python benchmarks/bench_gap.py [--seeds N] [--null N] [--sector]`` (defaults 2, 20;
-``--sector`` adds traces made by the sector model). Writes ``benchmarks/bench_gap.json``.
+Run: ``python benchmarks/bench_gap.py [--seeds N] [--library-seeds N] [--null N] [--sector]``
+(defaults 2, 1, 20; ``--sector`` adds the out-of-library effects at their middle size on traces
+made by the sector model, one seed). Writes ``benchmarks/bench_gap.json``.
 
 Traces (datasets/hidden.py): Case 1 and Case 2 at several forces and start temperatures and a
 dwell with cool-down, by the axisymmetric rig model (a consistency check: our generator), or
@@ -109,7 +110,8 @@ def one(truth, baseline, scenario, size, noise, seed, model, candidates=None):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--seeds", type=int, default=2, help="seeds of the out-of-library runs")
+    ap.add_argument("--library-seeds", type=int, default=1, help="seeds of the library runs")
     ap.add_argument("--null", type=int, default=20)
     ap.add_argument("--sector", action="store_true", help="also sector-model traces")
     args = ap.parse_args()
@@ -155,7 +157,7 @@ def main():
         # the traces
         for name, sizes in IN_LIBRARY.items() if model == "axisym" else ():
             for params in sizes:
-                for seed in range(args.seeds):
+                for seed in range(args.library_seeds):
                     base = {k: v for k, v in BASELINE.items() if k != name}
                     truth = {**{k: v for k, v in RIG.items() if k != name}, name: params}
                     if name == "thermocouple_lag":   # the lag hidden: the traces carry it
@@ -163,8 +165,8 @@ def main():
                     report, floor, dt = one(truth, base, None, 0, 1.0, seed, model)
                     record("in_library", name, params, seed, model, report, floor, dt)
         for name, sizes in OUT_OF_LIBRARY.items():
-            for size, noise in sizes:
-                for seed in range(args.seeds):
+            for size, noise in sizes if model == "axisym" else sizes[1:2]:
+                for seed in range(args.seeds if model == "axisym" else 1):
                     report, floor, dt = one(None, BASELINE, name, size, noise, seed, model,
                                             LIBRARY)
                     record("out_of_library", name, size, seed, model, report, floor, dt)
@@ -177,7 +179,8 @@ def main():
         pool(coverage(report, hidden.traces(None, 0.0, 200 + seed, RIG, duty_set=HELD_OUT)))
     four = hidden.traces("friction_drift", 0.3, 0, RIG, duty_set=hidden.duties()[:4])
     t0 = time.perf_counter()
-    close_the_gap(preset("rig"), four, mu, baseline=BASELINE, progress=lambda _: None)
+    close_the_gap(preset("rig"), four, mu, baseline=BASELINE, candidates=LIBRARY,
+                  progress=lambda _: None)
     runtime = time.perf_counter() - t0
     summary = {}
     for kind in ("in_library", "out_of_library", "null"):

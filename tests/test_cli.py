@@ -36,12 +36,13 @@ def test_ingest_reports_noop(cli, data, tmp_path):
     assert code == 0 and "already in the store, unchanged" in out
 
 
-# The effects of the shipped traces' world that paper_a lacks and the library has (datasets/
-# README.md, "Rig traces"): the rig's axial heat path, the junction's contact lag and the load
-# dependence of the pin-on-disc truth (n = 0.04) that the pooled surface does not carry, each
-# far above the noise; and the lining's film, a few um, near it.
-STRONG = {"axial_heat_loss", "thermocouple_lag", "load_dependent_friction"}
-WORLD_EFFECTS = STRONG | {"hydrodynamic_torque"}
+# What the shipped traces' world has that paper_a lacks (datasets/README.md, "Rig traces"): the
+# rig's axial heat path and the load dependence of the pin-on-disc truth (n = 0.04) that the
+# pooled surface does not carry, each far above the noise and in the library; the lining's film,
+# a few um, near the noise; and a thermocouple junction of finite size behind a contact lag,
+# which the library's lag or a generic sensor term (its depth and lag together) describes.
+STRONG = {"axial_heat_loss", "load_dependent_friction"}
+WORLD_EFFECTS = STRONG | {"hydrodynamic_torque", "thermocouple_lag"}
 THERMOCOUPLE_NOISE = (0.1**2 + 0.1**2 / 12) ** 0.5   # K: Gaussian 0.1 K, 0.1 K steps
 
 
@@ -59,12 +60,15 @@ def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest, ledger):
                         .read_text())
     steps = {st["effect"]: st["parameters"] for st in report["steps"]}
     ledger("demo_gap", f"adds {', '.join(report['added'])} "
-           f"({', '.join(f'{k} {v:.3g}' for p in steps.values() for k, v in p.items())}); "
+           + "".join(f"and a {d['channel']} term ({d['driver']}) " for d in report["discovered"])
+           + f"({', '.join(f'{k} {v:.3g}' for p in steps.values() for k, v in p.items())}); "
            f"gap {report['gap_initial']:.3f} -> {report['gap_final']:.4f}, noise floor "
            f"{report['noise_floor']:.4f}", gap_initial=report["gap_initial"],
            gap_final=report["gap_final"], noise_floor=report["noise_floor"])
-    # the strong ones named, nothing the world does not have, no generic term claimed
-    assert STRONG <= set(report["added"]) <= WORLD_EFFECTS and report["discovered"] == []
+    # the strong ones named, nothing the world does not have; the sensor's physics named once
+    assert STRONG <= set(report["added"]) <= WORLD_EFFECTS
+    sensor = [d["channel"] for d in report["discovered"]]
+    assert sensor in ([], ["sensor"]) and ("thermocouple_lag" in report["added"]) != bool(sensor)
     assert report["gap_final"] <= 2 * report["noise_floor"] and not report["unexplained"]
     summary = json.loads((tmp_path / "demo" / "reports" / "demo_summary.json").read_text())
     v, sec = summary["validation"], summary["sector"]

@@ -30,7 +30,11 @@ def without(name, effect, **params):
 
 
 def test_seven_effects_with_bounds():
-    assert set(EFFECTS) == {"temperature_dependent_friction", "interface_cooling_flow",
+    from simulate.effects.registry import SOURCES
+
+    # the built-ins (other tests register effects of their own in this process)
+    assert {e for e in EFFECTS if SOURCES[e] == "builtin"} == {
+                            "temperature_dependent_friction", "interface_cooling_flow",
                             "sump_heating", "axial_heat_loss", "hydrodynamic_torque",
                             "load_dependent_friction", "thermocouple_lag"}
     parsed = parse_effects("axial_heat_loss:alpha_z=1800,thermocouple_lag:tau=0.3")

@@ -4,8 +4,11 @@ Closing the gap: which effect does paper A's model miss?
 
 The gap workflow (``workflows.gap``) compares a model with measured rig traces, takes out the
 nuisances (torque offset, thermocouple bias, time shift), finds where the residuals exceed the
-noise, and tries each effect of the library: an effect is added only if its BIC on an effective
-sample size improves by more than 10 and a hold-out on whole traces confirms it. Here paper A's
+noise, and tries each effect of the library, fitted with the effects already accepted: an effect
+is added only if its BIC on an effective sample size improves by more than 10 and its held-out
+gap falls on both folds of whole traces; every acceptance is followed by a joint refit. While
+the gap stays above twice the noise, generic discrepancy terms (friction, interface and face
+heat, the pressure's radial distribution, the sensor) compete with the library. Here paper A's
 model meets the shipped single-pair rig traces of bronze_normal in the LSC fluid. They were made
 by our sector model with the rig's axial heat loss into pistons and holders (paper E's
 ``axial_heat_loss``), grooves, the lining's film, a finite thermocouple junction behind a contact
@@ -42,12 +45,16 @@ with warnings.catch_warnings():
     report = close_the_gap(preset("paper_a"), traces, Friction(friction),
                            progress=lambda _: None)
 for step in report["steps"]:
-    print(f"added {step['effect']} {step['parameters']}: gap {step['gap_before']:.4f} -> "
-          f"{step['gap_after']:.4f}")
+    print(f"added {step['effect']}: gap {step['gap_before']:.4f} -> {step['gap_after']:.4f}")
+for name, p in report["parameters"].items():
+    print(f"  {name} = {p['value']:.4g} +- {p['stderr']:.2g} (joint refit)")
+for term in report["discovered"]:
+    print(f"missing ({term['channel']} ~ {term['driver']}): {term['description']}")
 print(f"gap {report['gap_initial']:.4f} -> {report['gap_final']:.4f}, noise floor "
       f"{report['noise_floor']:.4f}; not identifiable: "
       f"{', '.join(report['not_identifiable']) or 'none'}; "
-      f"{'unexplained' if report['unexplained'] else 'explained to the noise'}")
+      f"{'unexplained' if report['unexplained'] else 'explained to the noise'}; the 95 % band "
+      f"held {100 * report['band_coverage']:.1f} % of the other fold's samples")
 
 # %%
 # Measured against simulated before and after, and the gap at each step against the noise.
