@@ -185,18 +185,30 @@ def emit_all(entries: list[dict], folder: str | Path, provenance: dict) -> list[
     if len(entries) == 1:
         emit(entries[0], path, provenance)
         return [path]
+
+    def fill(tmp: Path) -> None:
+        for entry in entries:
+            sub = tmp / f"discovered_{entry['channel']}"
+            sub.mkdir()
+            _write_package(sub, entry, provenance)
+
+    _into_place(path, fill)
+    return [path / f"discovered_{e['channel']}" for e in entries]
+
+
+def _into_place(path: Path, fill) -> None:
+    """``fill`` a folder beside ``path``, then rename it into place: a failure leaves nothing
+    behind."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
     try:
-        for entry in entries:
-            emit(entry, tmp / f"discovered_{entry['channel']}", provenance)
+        fill(tmp)
         if path.exists():
             path.rmdir()
         tmp.rename(path)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    return [path / f"discovered_{e['channel']}" for e in entries]
 
 
 def emit(entry: dict, folder: str | Path, provenance: dict) -> list[Path]:
@@ -217,23 +229,13 @@ def emit(entry: dict, folder: str | Path, provenance: dict) -> list[Path]:
         The files written.
     """
     path = check_target(folder).absolute()
-    channel = entry["channel"]
-    module = f"wetclutch_discovered_{channel}"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    # written beside it, then renamed into place: a failure leaves nothing behind
-    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
-    try:
-        _write_package(tmp, entry, provenance, channel, module)
-        if path.exists():
-            path.rmdir()
-        tmp.rename(path)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+    _into_place(path, lambda tmp: _write_package(tmp, entry, provenance))
     return sorted(path.iterdir())
 
 
-def _write_package(tmp: Path, entry: dict, provenance: dict, channel: str, module: str) -> None:
+def _write_package(tmp: Path, entry: dict, provenance: dict) -> None:
+    channel = entry["channel"]
+    module = f"wetclutch_discovered_{channel}"
     (tmp / f"{module}.py").write_text(module_source(entry, provenance))
     (tmp / "pyproject.toml").write_text(f'''[build-system]
 requires = ["setuptools>=77"]
