@@ -148,7 +148,7 @@ def main():
         print(f"{kind:15s} {name:30s} size {size!s:>10} seed {seed} {model}: "
               f"{row['contribution']:5.1f}x, added {row['added']}, discovered "
               f"{row['discovered']}, gap {row['gap_final_over_floor']:.2f}x floor, "
-              f"{'ok' if row['right'] else 'WRONG'}{'' if row['scored'] else ' (not scored)'}"
+              f"{('ok' if row['right'] else 'WRONG') if row['scored'] else 'not scored'}"
               f", {dt:.0f} s", flush=True)
 
     for model in models:
