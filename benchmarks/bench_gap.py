@@ -129,6 +129,7 @@ def main():
                                      / floor),
                "added": report["added"], "discovered": [(d["channel"], d["driver"])
                                                         for d in report["discovered"]],
+               "ambiguous_channel": first.get("ambiguous_channel") if first else None,
                "gap_final_over_floor": report["gap_final"] / floor, "seconds": dt,
                "band_coverage_folds": report["band_coverage"]}
         if kind == "in_library":
@@ -138,9 +139,12 @@ def main():
                 else name not in report["added"]
         elif kind == "out_of_library":
             row["scored"] = row["contribution"] >= 5
-            row["right"] = bool(not report["added"] and first
-                                and first["channel"] == hidden.CHANNEL[name]
-                                and hidden.DRIVER[name] in re.split(r"[|+]", first["driver"]))
+            named = bool(not report["added"] and first
+                         and hidden.DRIVER[name] in re.split(r"[|+]", first["driver"]))
+            row["right"] = named and first["channel"] == hidden.CHANNEL[name]
+            # an honest ambiguity: the right channel named as the one it cannot be told from
+            row["honest"] = row["right"] or (named and first.get("ambiguous_channel")
+                                             == hidden.CHANNEL[name])
         else:
             row["scored"] = True
             row["right"] = not report["added"] and not report["discovered"]
@@ -190,6 +194,8 @@ def main():
             if scored:
                 summary[f"{kind}/{model}"] = {
                     "right": sum(r["right"] for r in scored), "scored": len(scored),
+                    **({"honest": sum(r["honest"] for r in scored)}
+                       if kind == "out_of_library" else {}),
                     "gap_final_over_floor_median": float(np.median(
                         [r["gap_final_over_floor"] for r in scored]))}
     summary["band_coverage_held_out"] = {str(lv): c[0] / c[1] for lv, c in sorted(band.items())}

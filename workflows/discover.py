@@ -16,7 +16,7 @@ a sum of ``xi_d`` and ``xi_d^2`` over normalised drivers ``d``:
    the best is not told apart by these traces: the driver is reported as ``"A|B"``, with the
    duty (of a small menu) that decorrelates the two drivers most. Another channel within
    ``BIC_MIN`` is reported as ``ambiguous_channel``.
-4. **Refit and test.** The best term is fitted (lmfit, bounded, :func:`workflows.gap.fit_effects`)
+4. **Refit and test.** The best term is fitted (lmfit, bounded, :func:`workflows.gap_model.fit_effects`)
    and tested as the library's effects are: BIC gain above ``BIC_MIN`` and a lower held-out
    gap on both folds of whole traces. Up to ``TRIES`` terms are tried in BIC order. The
    workflow (``workflows.gap.close_the_gap``) lets a term compete with the best library
@@ -140,7 +140,7 @@ def rank_terms(model: g.Model, traces: list, parts: list, n_eff: float,
     traces : list of workflows.gap.Trace
         The traces.
     parts : list of tuple
-        The model's :func:`workflows.gap.gap_of` parts (their nuisances).
+        The model's :func:`workflows.gap_model.gap_of` parts (their nuisances).
     n_eff : float
         The residuals' effective sample size.
     scale : dict of str to float

@@ -206,7 +206,7 @@ def close_the_gap(cfg: ClutchConfig, traces_ds: list[xr.Dataset], mu, *,
     ------
     calibration.errors.CalibrationError
         Fewer than two traces, a trace that cannot be compared
-        (:func:`workflows.gap.prepare`), or an unknown candidate.
+        (:func:`workflows.gap_model.prepare`), or an unknown candidate.
     """
     traces = prepare(traces_ds)
     if len(traces) < 2:

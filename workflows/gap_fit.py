@@ -187,7 +187,7 @@ def joint_covariance(J_phys: np.ndarray, directions: np.ndarray, J_nuis: np.ndar
     J_phys : numpy.ndarray
         Residual Jacobian with respect to the physical parameters, the nuisances held.
     directions : numpy.ndarray
-        The identified directions (:attr:`SubspaceFit.directions`).
+        The identified directions (``directions`` of a :class:`SubspaceFit`).
     J_nuis : numpy.ndarray
         Residual Jacobian with respect to the nuisances.
     sigma2 : float

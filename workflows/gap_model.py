@@ -153,7 +153,7 @@ class Model:
         ``load_dependent_friction``.
     cache : dict, optional
         The simulations already run, keyed by trace and effects (filled by
-        :meth:`workflows.gap.Model.run`).
+        :meth:`workflows.gap_model.Model.run`).
     model : str, optional
         The thermal model, a key of ``simulate.run.MODELS`` (``axisym`` or ``sector3d``).
     """
@@ -290,7 +290,7 @@ def gap_of(model: Model, traces: list[Trace]) -> tuple[float, list]:
     """The gap of ``model`` on ``traces`` and the per-trace residuals and nuisances.
 
     The nuisances (torque offset, thermocouple bias, time shift) are fitted per trace first;
-    the gap is ``sqrt(mean g_k^2)`` over the traces (:func:`workflows.gap.trace_gap`).
+    the gap is ``sqrt(mean g_k^2)`` over the traces (:func:`workflows.gap_model.trace_gap`).
 
     Parameters
     ----------
@@ -324,7 +324,7 @@ def noise_floor(parts: list, traces: list[Trace]) -> tuple[float, list[dict]]:
     Parameters
     ----------
     parts : list of tuple
-        The per-trace ``(dM, dT, nuisances)`` of :func:`workflows.gap.gap_of`.
+        The per-trace ``(dM, dT, nuisances)`` of :func:`workflows.gap_model.gap_of`.
     traces : list of workflows.gap.Trace
         The traces, in the same order.
 
@@ -558,7 +558,7 @@ def nuisance_jacobian(model: Model, traces: list[Trace], parts: list) -> tuple[l
     names : list of str
         ``nuisance.<trace>.time_shift``, ``.torque_offset`` and ``.temperature_bias``.
     jacobian : numpy.ndarray
-        One column per name, rows as :func:`workflows.gap.gap_of`'s residual vector.
+        One column per name, rows as :func:`workflows.gap_model.gap_of`'s residual vector.
     """
     k = len(traces)
     sizes = [2 * tr.time.size for tr in traces]

@@ -213,7 +213,7 @@ def calibrate_band(model: Model, traces: list, sigmas: list[dict], folds: list, 
         The traces.
     sigmas : list of dict
         Per trace, the noise sigmas of the fitted model's residuals (``torque`` [N m],
-        ``temperature`` [K]; :func:`workflows.gap.noise_floor`).
+        ``temperature`` [K]; :func:`workflows.gap_model.noise_floor`).
     folds : list of list
         Two folds of whole traces.
     report : dict

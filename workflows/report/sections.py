@@ -439,7 +439,7 @@ def simulation(ctx: Context, band_samples: int = 8) -> None:
     For every trace but paper E's: measured and simulated torque and thermocouple
     temperature with the 95 % band of the friction fit (as Figs. A.8, A.12 and A.13 compare
     them), a table of the rms differences and the gap ``g_k`` of each trace
-    (:func:`workflows.gap.trace_gap`, without the nuisance fit), and the gap over all traces,
+    (:func:`workflows.gap_model.trace_gap`, without the nuisance fit), and the gap over all traces,
     which goes to the sidecar as ``simulation_gap`` and to the verdict.
 
     Parameters
