@@ -18,11 +18,11 @@ a sum of ``xi_d`` and ``xi_d^2`` over normalised drivers ``d``:
    ``BIC_MIN`` is reported as ``ambiguous_channel``.
 4. **Refit and test.** The best term is fitted (lmfit, bounded,
    :func:`workflows.gap_model.fit_effects`) and tested as the library's effects are: BIC gain
-   above ``BIC_MIN`` and a lower held-out gap on both folds of whole traces. Up to ``TRIES`` terms are tried in BIC order. The
-   workflow (``workflows.gap.close_the_gap``) lets a term compete with the best library
-   candidate in every round while the gap is above twice the floor, preferring the named
-   effect unless the term's BIC gain is larger by ``BIC_MIN`` and its held-out gap lower on
-   both folds; at most ``TERMS`` terms.
+   above ``BIC_MIN`` and a lower held-out gap on both folds of whole traces. Up to ``TRIES``
+   terms are tried in BIC order. The workflow (``workflows.gap.close_the_gap``) lets a term
+   compete with the best library candidate in every round while the gap is above twice the
+   floor, preferring the named effect unless the term's BIC gain is larger by ``BIC_MIN`` and
+   its held-out gap lower on both folds; at most ``TERMS`` terms.
 """
 
 from __future__ import annotations
