@@ -242,14 +242,15 @@ def calibrate_band(model: Model, traces: list, sigmas: list[dict], folds: list, 
             i, n = _inside([pieces[tr.id] for tr in score_on], disc)
             c[0] += i
             c[1] += n
+    every = {lv: _fit(list(pieces.values()), lv) for lv in counts}   # on all traces
     band = {"level": level, "noise": noise,
-            "discrepancy": _fit(list(pieces.values()), level), "samples": SAMPLES,
+            "discrepancy": every[level], "samples": SAMPLES,
             "form": "half width = k sqrt(var_param + sigma_noise^2 + a + b x^2); "
                     "discrepancy = [a, b, k]; x = torque [N m] or thermocouple rise [K]",
             "calibration": [{"nominal": lv, "observed": c[0] / max(c[1], 1)}
                             for lv, c in counts.items()],
-            "k_levels": {str(lv): {q: v[2] for q, v in _fit(list(pieces.values()), lv).items()}
-                         for lv in counts}}
+            "k_levels": {str(lv): {q: v[2] for q, v in fit.items()}
+                         for lv, fit in every.items()}}
     return band, counts[level][0] / max(counts[level][1], 1)
 
 
