@@ -520,6 +520,85 @@ class Advance:
     oil_flow: float
 
 
+@dataclass
+class StepLoad:
+    """What one step puts into the discs: the heat per interface element and the torques of one
+    interface (a ``load`` of :func:`simulate.core.simulate` returns it).
+
+    Parameters
+    ----------
+    heat_b : numpy.ndarray
+        Heat at the interface of each element [W]: boundary friction, the effects' shear and
+        their interface heat.
+    heat_f : numpy.ndarray
+        Heat of the film's shear in each element [W].
+    torque_boundary : float
+        Boundary-friction torque of one interface [N m] (Eq. E.36).
+    torque_film : float
+        Film torque of one interface [N m] (Eq. E.35).
+    torque_effects : float or None
+        Torque of the effects' ``torque`` hooks [N m]; None without such a hook.
+    friction_mean : float
+        Area mean of the boundary friction coefficient [1].
+    film : simulate.effects.base.Film or None
+        The film, for the model's step and the film series.
+    """
+
+    heat_b: np.ndarray
+    heat_f: np.ndarray
+    torque_boundary: float
+    torque_film: float
+    torque_effects: float | None
+    friction_mean: float
+    film: Film | None = None
+
+
+def duty_load(eff: ActiveEffects, mu: MuFunc, model) -> Callable[[Step], StepLoad]:
+    """The load of a prescribed duty: boundary friction at the step's slip and contact pressure
+    after the film's share, the film's shear and the effects' shear and interface heat, all at
+    the end of the step.
+
+    Parameters
+    ----------
+    eff : ActiveEffects
+        The simulation's effects.
+    mu : callable
+        Boundary friction ``mu(v, T, p)`` [1].
+    model : object
+        The thermal model (its interface ``radius``, ``area`` and ``contact_area``).
+
+    Returns
+    -------
+    callable
+        ``load(step) -> StepLoad``; it sets the step's contact ``pressure``.
+    """
+    r_area = model.radius * model.area
+    weights = model.area / model.area.sum()
+    zero = np.zeros(model.radius.size)
+
+    def load(st: Step) -> StepLoad:
+        film = eff.film(st)
+        st.pressure = (max(st.force - film.load, 0.0) if film else st.force) / model.contact_area
+        v = st.v
+        mu_e = np.asarray(mu(v, eff.friction_temperature(st.interface_temperature),
+                             np.full(zero.size, st.pressure)), dtype=float)
+        mu_e = eff.friction(st, mu_e)
+        heat_b = mu_e * st.pressure * v * model.area            # W per element
+        shear = eff.shear(st)
+        if shear is not None:
+            heat_b = heat_b + shear * v * model.area
+        extra_source = eff.interface_heat(st)
+        if extra_source is not None:
+            heat_b = heat_b + extra_source
+        return StepLoad(heat_b, film.shear * v * model.area if film else zero,
+                        float(mu_e @ r_area) * st.pressure,
+                        float(film.shear @ r_area) if film else 0.0,
+                        None if shear is None else float(shear @ r_area),
+                        float(weights @ mu_e), film)
+
+    return load
+
+
 def bdf2(C: np.ndarray, T: np.ndarray, T_prev: np.ndarray, dt: float, first: bool
          ) -> tuple[float, np.ndarray]:
     """BDF2's diagonal coefficient of C/dt and its history term (backward Euler when
@@ -576,7 +655,8 @@ def time_grid(duty: DutyCycle, step: float) -> tuple[np.ndarray, float]:
 
 def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
              field_times: tuple[float, ...] = (), progress: Callable[[float], None] | None = None,
-             flow_factors: FlowFactors | None = None) -> Result:
+             flow_factors: FlowFactors | None = None,
+             load: Callable[..., Callable[[Step], StepLoad]] | None = None) -> Result:
     """Run ``model`` (a thermal model's discretisation, see the module docstring) over ``duty``
     with boundary friction ``mu(v, T, p)`` [m/s, degC, Pa].
 
@@ -598,6 +678,11 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
         Called with the fraction of the duty done after every step.
     flow_factors : simulate.flow_factors.FlowFactors, optional
         The lining's flow factors, for the effects (``Context.flow_factors``).
+    load : callable, optional
+        ``load(eff, mu, model)`` returns ``step_load(step) -> StepLoad``, what each step puts
+        into the discs; called once the effects are resolved. Default :func:`duty_load` (the
+        duty's slip and force). A load that moves the slip itself (``simulate.engagement``)
+        sets the step's ``slip`` to the value to record.
 
     Returns
     -------
@@ -642,9 +727,9 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
         wanted.pop(0)
         fields[float(times[0])], extra_fields[float(times[0])] = model.capture(T)
     e_gen = e_oil = e_bnd = 0.0
-    zero = np.zeros(n_el)
     weights = model.area / model.area.sum()
-    r_area = model.radius * model.area
+    step_load = (load or duty_load)(eff, mu, model)
+    out["slip_speed"] = np.zeros(nsteps + 1)
     no_sink = np.zeros(model.n)
     C_T0 = float(model.C.sum()) * T0
     slid = float(weights @ model.radius) * np.concatenate(
@@ -664,20 +749,8 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
                   energy=e_gen * model.copies,
                   temperature_rate=float(weights @ (contact - contact_prev)) / dt)
         ctx.step = st
-        film = eff.film(st)
-        st.pressure = (max(st.force - film.load, 0.0) if film else st.force) / model.contact_area
-        v = st.v
-        mu_e = np.asarray(mu(v, eff.friction_temperature(st.interface_temperature),
-                             np.full(n_el, st.pressure)), dtype=float)
-        mu_e = eff.friction(st, mu_e)
-        heat_b = mu_e * st.pressure * v * model.area            # W per element
-        shear = eff.shear(st)
-        if shear is not None:
-            heat_b = heat_b + shear * v * model.area
-        extra_source = eff.interface_heat(st)
-        if extra_source is not None:
-            heat_b = heat_b + extra_source
-        heat_f = film.shear * v * model.area if film else zero
+        ld = step_load(st)
+        heat_b, heat_f, film = ld.heat_b, ld.heat_f, ld.film
         T_ref = np.array([t_amb, t_amb, T0, T_sump])
         extra_heat = eff.boundary_heat(st)
         sinks = no_sink
@@ -700,15 +773,13 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
             T_sump += to_sump * model.copies * dt / capacity
         node = model.node(T, surface)
         reading = eff.sensor(reading, node, dt)
-        torque_b = float(mu_e @ r_area) * st.pressure
-        torque_h = float(film.shear @ r_area) if film else 0.0
-        out["torque_boundary"][s] = scale * torque_b
-        out["torque_hydrodynamic"][s] = scale * torque_h
-        torque_e = 0.0
-        if shear is not None:
-            torque_e = float(shear @ r_area)
-            out["torque_effects"][s] = scale * torque_e
-        out["torque"][s] = scale * (torque_b + torque_h + torque_e)
+        out["torque_boundary"][s] = scale * ld.torque_boundary
+        out["torque_hydrodynamic"][s] = scale * ld.torque_film
+        if ld.torque_effects is not None:
+            out["torque_effects"][s] = scale * ld.torque_effects
+        out["torque"][s] = scale * (ld.torque_boundary + ld.torque_film
+                                    + (ld.torque_effects or 0.0))
+        out["slip_speed"][s] = st.slip
         out["temperature"][s] = reading
         out["temperature_node"][s] = node
         out["sump_temperature"][s] = T_sump
@@ -718,7 +789,7 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
         out["energy_boundary"][s] = scale * e_bnd
         out["energy_sump"][s] = cfg.interfaces * (T_sump - T0) * (capacity or 0.0)
         out["cooling_flow"][s] = adv.oil_flow * model.copies
-        out["friction_mean"][s] = float(weights @ mu_e)
+        out["friction_mean"][s] = ld.friction_mean
         out["interface_temperature_max"][s], out["interface_temperature_mean"][s] = \
             model.surface_stats(surface)
         if film is not None:
@@ -734,7 +805,7 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
             progress(t / times[-1])
     for key in RATES:
         out[key][0] = out[key][1]
-    out["slip_speed"], out["axial_force"] = slip_t, force_t
+    out["slip_speed"][0], out["axial_force"] = slip_t[0], force_t
     warn_list = eff.warnings + list(getattr(mu, "warnings", []))
     result = Result(times, out, fields, model.result_grid, dt, nsteps, warn_list, eff.params)
     return model.finish(result, extra_fields)
