@@ -388,6 +388,18 @@ class FlowFactors:
         """
         return self("d", separation) + 3 * self("e", separation)
 
+    def contact_points(self) -> tuple[np.ndarray, np.ndarray]:
+        """The table's points in contact, by increasing separation.
+
+        Returns
+        -------
+        separation : numpy.ndarray
+            Separations [m].
+        contact_pressure : numpy.ndarray
+            Nominal contact pressures [Pa] there (decreasing).
+        """
+        return self.s[self._loaded], self._v["contact_pressure"][self._loaded]
+
     @property
     def max_contact_pressure(self) -> float:
         return float(self._v["contact_pressure"].max())

@@ -164,6 +164,11 @@ class Friction:
     ----------
     ds : xarray.Dataset
         A fitted ``friction_surface`` (Eq. 7.1) or ``friction_matrix`` (Eq. A.13) dataset.
+    hold_edges : bool
+        Hold a surface's friction at the edge of its fitted range above the fastest fitted
+        speed and outside the fitted temperatures (paper A's rule for the matrix, which
+        ``friction_matrix`` applies anyway); the excursion is still warned and recorded.
+        Default False: Eq. 7.1 is evaluated where it is asked.
 
     Raises
     ------
@@ -176,12 +181,13 @@ class Friction:
     >>> mu(0.25, 85.0, 3.9e6)                                              # doctest: +SKIP
     """
 
-    def __init__(self, ds: xr.Dataset):
+    def __init__(self, ds: xr.Dataset, hold_edges: bool = False):
         kind = ds.attrs.get("kind")
         if kind not in KINDS:
             raise ValueError(f"not a fitted friction dataset (kind {kind!r})")
         self.ds = ds
         self.kind = kind
+        self.hold_edges = hold_edges
         self._excursions: dict[str, list] = {}
         if kind == "friction_surface":
             self._a = [float(ds["value"].sel(param=k)) for k in SURFACE_PARAMS]
@@ -221,5 +227,9 @@ class Friction:
         """Friction coefficient [-] at speed v [m/s], temperature T [degC], pressure p [Pa]."""
         self._check_range(v, T, p)
         if self.kind == "friction_surface":
+            if self.hold_edges:
+                a = self.ds.attrs
+                v = np.minimum(v, a["v_max"])
+                T = np.clip(T, a["T_min"], a["T_max"])
             return friction_surface(v, T, self._a) * np.ones_like(np.asarray(p, dtype=float))
         return friction_matrix(v, T, p, self.ds)

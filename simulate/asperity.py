@@ -1,0 +1,120 @@
+r"""Asperity load against separation for the engagement model.
+
+Two sources of the nominal contact pressure ``p_c(s)`` [Pa] on the pads at separation s [m]:
+
+* :class:`TableContact` - the FFT contact solver's load-separation table in a ``flow_factors``
+  dataset (``calibrate flow-factors``, paper E): log-linear in pressure between the tabulated
+  contact points, the exact inverse of
+  :meth:`simulate.flow_factors.FlowFactors.separation_for`; above the lightest contact point
+  the last log-slope continues (the exponential tail a Gaussian surface's load has), below
+  the heaviest the last slope too.
+* :class:`GreenwoodWilliamson` - where no topography exists: Greenwood and Williamson (1966),
+  ``p = (4/3) E* eta_s R^(1/2) sigma^(3/2) F_{3/2}(s / sigma)`` with Gaussian summit heights of
+  standard deviation sigma, summit density eta_s [m-2], summit radius R [m] and contact modulus
+  E* [Pa]; s from the summits' mean plane.
+
+Equation, table, figure and paper (A-E) numbers are those of Marklund (2008).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.integrate import quad
+from scipy.optimize import brentq
+
+from .flow_factors import FlowFactors
+
+
+class TableContact:
+    """``p_c(s)`` from a flow-factor table's ``contact_pressure`` (module docstring).
+
+    Parameters
+    ----------
+    flow_factors : simulate.flow_factors.FlowFactors
+        The lining's flow factors with their contact points.
+    """
+
+    def __init__(self, flow_factors: FlowFactors):
+        self.s, pressure = flow_factors.contact_points()
+        self.log_p = np.log(pressure)
+        self.slope_hi = (self.log_p[-1] - self.log_p[-2]) / (self.s[-1] - self.s[-2])
+        self.slope_lo = (self.log_p[1] - self.log_p[0]) / (self.s[1] - self.s[0])
+
+    def log_pressure(self, s: float) -> float:
+        """ln of the nominal contact pressure [ln Pa] at separation ``s`` [m]."""
+        if s > self.s[-1]:
+            return float(self.log_p[-1] + self.slope_hi * (s - self.s[-1]))
+        if s < self.s[0]:
+            return float(self.log_p[0] + self.slope_lo * (s - self.s[0]))
+        return float(np.interp(s, self.s, self.log_p))
+
+    def pressure(self, s: float) -> float:
+        """Nominal contact pressure [Pa] at separation ``s`` [m]."""
+        return math.exp(self.log_pressure(s))
+
+
+def _f32(t: float) -> float:
+    """F_{3/2}(t) = int_t^inf (x - t)^(3/2) phi(x) dx for the standard normal phi."""
+    return quad(lambda x: (x - t) ** 1.5 * math.exp(-0.5 * x * x) / math.sqrt(2 * math.pi),
+                t, max(t, 0.0) + 12.0)[0]
+
+
+class GreenwoodWilliamson:
+    """Greenwood-Williamson contact of a rough lining on a smooth flat (module docstring).
+
+    F_{3/2} is tabulated once on s / sigma in -3..6 and interpolated in log.
+
+    Parameters
+    ----------
+    sigma : float
+        Standard deviation of the summit heights [m].
+    density : float
+        Summit density eta_s [m-2].
+    radius : float
+        Summit radius R [m].
+    modulus : float
+        Contact modulus E* [Pa].
+    """
+
+    T = np.linspace(-3.0, 6.0, 181)
+
+    def __init__(self, sigma: float, density: float, radius: float, modulus: float):
+        self.sigma = sigma
+        self.scale = 4 / 3 * modulus * density * math.sqrt(radius) * sigma**1.5
+        self._log_f = np.log([_f32(t) for t in self.T])
+        self._slope = (self._log_f[-1] - self._log_f[-2]) / (self.T[-1] - self.T[-2])
+
+    def log_pressure(self, s: float) -> float:
+        """ln of the nominal contact pressure [ln Pa] at separation ``s`` [m]."""
+        t = s / self.sigma
+        if t > self.T[-1]:
+            return math.log(self.scale) + float(self._log_f[-1] + self._slope * (t - self.T[-1]))
+        return math.log(self.scale) + float(np.interp(t, self.T, self._log_f))
+
+    def pressure(self, s: float) -> float:
+        """Nominal contact pressure [Pa] at separation ``s`` [m]."""
+        return math.exp(self.log_pressure(s))
+
+
+def contact_separation(contact, pressure: float, s_lo: float = -1e-3, s_hi: float = 1e-2
+                       ) -> float:
+    """The separation [m] at which the asperities alone carry ``pressure`` [Pa].
+
+    Parameters
+    ----------
+    contact : TableContact or GreenwoodWilliamson
+        The asperity load.
+    pressure : float
+        Nominal contact pressure [Pa], positive.
+    s_lo, s_hi : float
+        Bracket of the separation [m].
+
+    Returns
+    -------
+    float
+        Separation [m].
+    """
+    return brentq(lambda s: contact.log_pressure(s) - math.log(pressure), s_lo, s_hi,
+                  xtol=1e-15, rtol=1e-12)
