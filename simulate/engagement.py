@@ -385,6 +385,8 @@ class Engagement:
             one interface over the interval.
         """
         eb, ev = np.zeros(self.r.size), np.zeros(self.r.size)
+        if not self.samples.rows:
+            self._record(lambda t: self.y, t0, t0, sample)
         t = t0
         while t < t1 - 1e-12:
             rhs = self._sticking if self.sticking else self._slipping

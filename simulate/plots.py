@@ -126,3 +126,66 @@ def _disc_surfaces(ds: xr.Dataset, axes) -> None:
                title=f"lining surface, t = {ft:g} s")
     if len(axes) > 2:
         axes[-1].figure.colorbar(mesh, ax=axes[-1], label="temperature [degC]")
+
+
+def engagement_figure(ds: xr.Dataset) -> Figure:
+    """An engagement (``simulate.engage.engage``): slip speed and torque (boundary, viscous,
+    total) against time with lock-up marked; film thickness and the contact's share of the
+    load; the hottest interface temperature.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        An ``engagement_result``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    t = ds["time"].values
+    fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
+    ax1.plot(t, ds["torque"], "k", label="total")
+    ax1.plot(t, ds["torque_boundary"], "C0", label="boundary (E.36)")
+    ax1.plot(t, ds["torque_viscous"], "C1", label="viscous (E.35)")
+    ax1.set(ylabel="torque [N m]")
+    speed = ax1.twinx()
+    speed.plot(t, ds["slip_speed"] * 60 / (2 * np.pi), "C2--", label="slip")
+    speed.set_ylabel("slip speed [rpm]", color="C2")
+    if ds.attrs.get("locked"):
+        ax1.axvline(ds.attrs["lockup_time"], color="0.5", lw=0.8)
+        ax1.set_title(f"engagement {ds.attrs['engagement_time']:.3f} s, peak "
+                      f"{ds.attrs['peak_torque']:.0f} N m, rooster tail "
+                      f"{ds.attrs['rooster_tail_ratio']:.2f}", fontsize=9)
+    ax1.legend(fontsize=8, loc="upper left")
+    ax2.semilogy(t, ds["film_thickness"] * 1e6, "C0")
+    ax2.set_ylabel("film thickness [um]", color="C0")
+    share = ax2.twinx()
+    share.plot(t, ds["contact_load_fraction"], "C3")
+    share.set(ylabel="contact share of the load [-]", ylim=(0, 1.05))
+    ax3.plot(t, ds["interface_temperature_max"], "C3")
+    ax3.set(xlabel="time [s]", ylabel="hottest interface [degC]")
+    fig.tight_layout()
+    return fig
+
+
+def plot_engagement(ds: xr.Dataset, path: str | Path) -> Path:
+    """Save :func:`engagement_figure` of ``ds`` to ``path`` (PNG, folders created).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        An ``engagement_result``.
+    path : str or Path
+        The image file.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    fig = engagement_figure(ds)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path

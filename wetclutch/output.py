@@ -76,6 +76,29 @@ def simulation(ds: xr.Dataset, out: str, duty: str, band: int) -> str:
     return "\n".join(lines)
 
 
+def engagement(ds: xr.Dataset, out: str) -> str:
+    """The summary of an engagement: time to lock-up, torques, energy and the hottest interface.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        An ``engagement_result`` (:func:`simulate.engage.engage`).
+    out : str
+        Where it was written.
+    """
+    a = ds.attrs
+    head = (f"{out}: {a['clutch']}, {a['initial_speed'] * 30 / np.pi:.0f} rpm,"
+            f" {a['inertia']:g} kg m2, {a['final_force']:.0f} N")
+    if not a["locked"]:
+        return (f"{head}: no lock-up within {float(ds['time'][-1]):.3g} s; peak torque "
+                f"{a['peak_torque']:.1f} N m, {a['energy_dissipated']:.0f} J dissipated")
+    return (f"{head}: lock-up after {a['engagement_time']:.3f} s; peak torque "
+            f"{a['peak_torque']:.1f} N m, lock-up torque {a['lockup_torque']:.1f} N m (rooster "
+            f"tail {a['rooster_tail_ratio']:.2f}); {a['energy_dissipated']:.0f} J dissipated "
+            f"(kinetic energy lost {a['kinetic_energy_lost']:.0f} J); hottest interface "
+            f"{float(ds['interface_temperature_max'].max()):.1f} degC")
+
+
 def gap(report: dict, json_path: str) -> str:
     """The verdict of the gap workflow in one line.
 

@@ -11,8 +11,8 @@ Examples
 """
 
 from . import daq, delimited, netcdf, profile, topography  # noqa: F401  (register their readers)
-from .duty import read_duty_table
+from .duty import read_apply_table, read_duty_table
 from .registry import ReaderFunc, formats, guess_format, read, refine_format, register
 
-__all__ = ["ReaderFunc", "formats", "guess_format", "read", "read_duty_table", "refine_format",
-           "register"]
+__all__ = ["ReaderFunc", "formats", "guess_format", "read", "read_apply_table", "read_duty_table",
+           "refine_format", "register"]

@@ -1,0 +1,272 @@
+"""The engagement model (simulate.squeeze, simulate.asperity, simulate.engagement): closed-form
+squeeze films, the energy account, the steady state against the axisymmetric model with the
+same flow factors, directions that follow from the physics, convergence with the thermal step,
+and the command line's bad input."""
+
+from __future__ import annotations
+
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+from scipy.integrate import quad
+
+from simulate.asperity import GreenwoodWilliamson, TableContact, contact_separation
+from simulate.config import load, preset
+from simulate.duty import RPM, DutyCycle
+from simulate.engage import engage
+from simulate.engagement import Apply, DriveLine, Engagement, run
+from simulate.flow_factors import FlowFactors
+from simulate.friction_eval import Friction, FrictionRangeWarning
+from simulate.run import run as simulate_run
+from simulate.squeeze import Lining, annulus, annulus_integral
+
+ROOT = Path(__file__).resolve().parents[1]
+CFG = preset("rig")
+# asperities of 0.1 um: no contact load above a micrometre, so the film alone carries the force
+NO_CONTACT = GreenwoodWilliamson(1e-7, 1e9, 1e-4, 1e9)
+
+
+def constant(mu: float):
+    return lambda v, T, p: np.full(np.shape(v), mu)
+
+
+def squeeze_only(lining: Lining, force: float, h0: float, duration: float,
+                 sample: float = 1e-3) -> np.ndarray:
+    """(time, separation) of a rigid annulus squeezed at a constant force."""
+    eng = Engagement(CFG, constant(0.1), lining, NO_CONTACT, DriveLine(1e6, 1.0),
+                     Apply(np.array([0.0]), np.array([force])), h0,
+                     pads=annulus(CFG.r_in, CFG.r_out))
+    rows = run(eng, 40.0, thermal=False, duration=duration, sample=sample)["samples"]
+    return rows[:, :2]
+
+
+def test_rigid_smooth_annulus_follows_the_closed_form():
+    # F = 3 pi eta (-dh/dt) K_g / (2 h^3)  =>  1/h^2 = 1/h0^2 + 4 F t / (3 pi eta K_g)
+    force, h0 = 2000.0, 50e-6
+    eta = CFG.fluid.viscosity(40.0)
+    k_g = annulus_integral(CFG.r_in, CFG.r_out) * 8 / math.pi
+    t, h = squeeze_only(Lining(None), force, h0, 1.0).T
+    exact = (1 / h0**2 + 4 * force * t / (3 * math.pi * eta * k_g)) ** -0.5
+    assert h[-1] < 0.2 * h0          # the film really thinned
+    assert np.max(np.abs(h / exact - 1)) < 0.01
+
+
+def test_permeable_lining_follows_the_quadrature_and_its_limit():
+    # F = 3 pi eta (-dh/dt) K_g / (2 (h^3 + 12 K d)): t(h) = int_h^h0 of its inverse rate
+    force, h0, K, d = 2000.0, 50e-6, 4e-12, 1e-3
+    eta = CFG.fluid.viscosity(40.0)
+    k_g = annulus_integral(CFG.r_in, CFG.r_out) * 8 / math.pi
+    t, h = squeeze_only(Lining(None, K, d), force, h0, 0.03, sample=1e-5).T
+    film = h > 2e-6    # thinner, the asperities begin to carry
+    t, h = t[film], h[film]
+    expected = [quad(lambda x: 3 * math.pi * eta * k_g / (2 * force * (x**3 + 12 * K * d)),
+                     hk, h0)[0] for hk in h[1:]]
+    assert np.max(np.abs(t[1:] - expected) / t[1:]) < 0.01
+    # below h^3 = 12 K d the lining's flow dominates: the rate varies by at most the factor
+    # (1 + h^3 / 12 K d) between the film and zero thickness
+    rate = -np.gradient(h, t)
+    deep = h**3 < 0.1 * 12 * K * d
+    assert deep.sum() > 10
+    assert rate[deep].max() / rate[deep].min() < 1.1 + 0.01
+
+
+def test_beavers_joseph_slip_speeds_the_squeeze():
+    force, h0 = 2000.0, 50e-6
+    plain = squeeze_only(Lining(None, 4e-13, 1e-3), force, h0, 0.05)[:, 1]
+    slip = squeeze_only(Lining(None, 4e-13, 1e-3, slip_coefficient=0.1), force, h0, 0.05)[:, 1]
+    film = plain > 2e-6
+    assert film.sum() > 5
+    assert np.all(slip[film][1:] < plain[film][1:])
+
+
+def test_greenwood_williamson_and_table_contact_invert():
+    gw = GreenwoodWilliamson(8.4e-6, 4.8e7, 1e-4, 3e8)
+    s = contact_separation(gw, 1e6)
+    assert gw.pressure(s) == pytest.approx(1e6, rel=1e-9)
+    assert gw.pressure(s + 1e-6) < gw.pressure(s)
+
+
+@pytest.fixture(scope="module")
+def flow(bronze):
+    return FlowFactors(bronze)
+
+
+def test_table_contact_is_the_inverse_of_separation_for(flow):
+    table = TableContact(flow)
+    for p in np.geomspace(2 * flow.contact_points()[1].min(), 0.5 * flow.max_contact_pressure, 5):
+        assert table.pressure(flow.separation_for(p)) == pytest.approx(p, rel=1e-9)
+
+
+@pytest.fixture(scope="module")
+def friction(pooled_fit_file):
+    return xr.load_dataset(pooled_fit_file)
+
+
+def sae2(friction, bronze, **kw):
+    args = {"drive": DriveLine(0.05, 1500 * RPM), "apply": Apply.pressure(2e6, CFG.net_area),
+            "h0": 60e-6, "flow_factors": bronze, "permeability": 5e-13, "thermal": False}
+    args.update(kw)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FrictionRangeWarning)
+        return engage(CFG, friction, args.pop("drive"), args.pop("apply"), args.pop("h0"),
+                      **args)
+
+
+def test_energy_kinetic_lost_equals_friction_and_viscous_heat(friction, bronze):
+    ds = sae2(friction, bronze, thermal=True)
+    assert ds.attrs["locked"] == 1
+    lost = ds.attrs["kinetic_energy_lost"]
+    assert lost == pytest.approx(0.5 * 0.05 * (1500 * RPM) ** 2, rel=1e-6)  # all of it: stopped
+    assert ds.attrs["energy_dissipated"] == pytest.approx(lost, rel=0.005)
+    # the heat the thermal core received is the heat dissipated
+    assert float(ds["energy"][-1]) == pytest.approx(ds.attrs["energy_dissipated"], rel=1e-9)
+
+
+def test_steady_state_equals_the_axisymmetric_model_with_the_same_flow_factors(friction,
+                                                                               bronze):
+    # constant slip (an inertia too large to slow) and force; v <= 0.3 m/s stays in the fit
+    slip, force, duration = 50 * RPM, 2e6 * CFG.net_area, 1.0
+    ds = sae2(friction, bronze, drive=DriveLine(1e9, slip),
+              apply=Apply(np.array([0.0]), np.array([force])), thermal=True,
+              thermal_step=CFG.dt, duration=duration)
+    duty = DutyCycle(np.array([0.0, duration]), np.full(2, slip), np.full(2, force), 40.0)
+    axisym = simulate_run(CFG, duty, friction, flow_factors=bronze)
+    assert float(ds["torque_boundary"][-1]) == pytest.approx(
+        float(axisym["torque_boundary"][-1]), rel=0.005)
+    assert float(ds["torque_viscous"][-1]) == pytest.approx(
+        float(axisym["torque_hydrodynamic"][-1]), rel=0.005)
+    assert float(ds["separation"][-1]) == pytest.approx(float(axisym["separation"][-1]),
+                                                        rel=0.005)
+
+
+LITERATURE = load(ROOT / "examples" / "engagement" / "literature.toml")
+# Greenwood-Williamson on the literature set's 8.4 um roughness (summit density and radius with
+# sigma eta R = 0.04, a paper lining's 300 MPa): docs/engagement.md
+GW = (8.4e-6, 4.8e7, 1e-4, 3e8)
+
+
+def literature(friction, **kw):
+    args = {"drive": DriveLine(0.56, 3600 * RPM),
+            "apply": Apply.pressure(0.6e6, LITERATURE.net_area), "h0": 88e-6,
+            "greenwood_williamson": GW, "permeability": 4e-12, "thermal": False}
+    args.update(kw)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FrictionRangeWarning)
+        return engage(LITERATURE, friction, args.pop("drive"), args.pop("apply"), args.pop("h0"),
+                      **args)
+
+
+def squeeze_time(ds):
+    """Until the asperities carry 90 % of the applied force [s]."""
+    return float(ds["time"][int(np.argmax(ds["contact_load_fraction"].values > 0.9))])
+
+
+def test_directions_that_follow_from_the_physics(friction):
+    base = literature(friction)
+    harder = literature(friction, apply=Apply.pressure(0.9e6, LITERATURE.net_area))
+    thicker = literature(friction, h0=150e-6)
+    porous = literature(friction, permeability=4e-11)
+    tight = literature(friction, permeability=0.0)
+    assert harder.attrs["engagement_time"] < base.attrs["engagement_time"]
+    assert thicker.attrs["engagement_time"] > base.attrs["engagement_time"]
+    assert squeeze_time(porous) < squeeze_time(base) < squeeze_time(tight)
+    assert squeeze_time(base) < base.attrs["engagement_time"]
+
+
+def test_lockup_and_metrics_are_consistent(friction, bronze):
+    ds = sae2(friction, bronze)
+    a = ds.attrs
+    torque = ds["torque"].values
+    # the flywheel cannot stop sooner than its momentum over the peak torque allows
+    assert a["engagement_time"] >= 0.05 * 1500 * RPM / a["peak_torque"]
+    assert a["peak_torque"] == pytest.approx(torque.max())
+    after = ds["time"].values > a["lockup_time"] + 1e-9
+    assert np.all(ds["slip_speed"].values[after] == 0) and np.all(torque[after] == 0)
+    slip_at_lock = np.interp(a["lockup_time"], ds["time"], ds["slip_speed"])
+    assert slip_at_lock == pytest.approx(1e-3 * 1500 * RPM, rel=1e-3)
+
+
+def test_two_inertias_stick_while_the_capacity_holds(friction, bronze):
+    # a drive torque far below the static capacity: after lock-up both turn together
+    ds = sae2(friction, bronze, drive=DriveLine(0.05, 1500 * RPM, inertia_2=0.05,
+                                                 drive_torque=5.0))
+    after = ds["time"].values > ds.attrs["lockup_time"] + 1e-9
+    assert ds.attrs["locked"] == 1 and after.any()
+    assert np.all(ds["slip_speed"].values[after] == 0)
+    # the clutch carries the second inertia's share of the drive torque
+    np.testing.assert_allclose(ds["torque"].values[after], 2.5, rtol=1e-9)
+
+
+def test_thermal_step_converges(friction, bronze):
+    hottest, times = [], []
+    for step in (0.02, 0.01, 0.005):
+        ds = sae2(friction, bronze, thermal=True, thermal_step=step)
+        hottest.append(float(ds["interface_temperature_max"].max()))
+        times.append(ds.attrs["engagement_time"])
+    for series in (hottest, times):
+        d1, d2 = abs(series[1] - series[0]), abs(series[2] - series[1])
+        assert d2 < d1 / 1.5        # at least first order (a ratio of 2 or more)
+
+
+def test_friction_is_held_beyond_its_fitted_speed(friction):
+    mu = Friction(friction, hold_edges=True)
+    v_max = friction.attrs["v_max"]
+    with warnings.catch_warnings(record=True):
+        warnings.simplefilter("always")
+        held = mu(np.array([v_max, 10 * v_max]), np.full(2, 60.0), np.full(2, 4e6))
+    assert held[1] == held[0]
+    assert any("speed" in w for w in mu.warnings)
+
+
+@pytest.fixture(scope="module")
+def flow_file(bronze, tmp_path_factory):
+    path = tmp_path_factory.mktemp("flow") / "flow.nc"
+    ds = bronze.copy()
+    ds.attrs.update(kind="flow_factors", material="bronze_normal")
+    ds.to_netcdf(path)
+    return path
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"--flow-factors": None}, "--flow-factors"),
+    ({"--permeability": None}, "permeability"),
+    ({"--inertia": "0"}, "--inertia"),
+    ({"--h0": "1um"}, "--h0"),
+    ({"--pressure": None, "--apply": "zero.csv"}, "never reaches a contact load"),
+])
+def test_bad_input_exits_2_and_writes_nothing(cli, tmp_path, pooled_fit_file, flow_file, change,
+                                              message):
+    (tmp_path / "zero.csv").write_text("time [s],axial_force [N]\n0,0\n1,0\n")
+    opts = {"--friction": pooled_fit_file, "--flow-factors": flow_file, "--permeability": "5e-13",
+            "--inertia": "0.05", "--speed": "1500", "--pressure": "2MPa", "--h0": "60um"}
+    opts.update(change)
+    if opts.get("--apply"):
+        opts["--apply"] = tmp_path / opts["--apply"]
+    args = [x for k, v in opts.items() if v is not None for x in (k, v)]
+    out = tmp_path / "e.nc"
+    code, _, err = cli("engage", *args, "--no-thermal", "--out", out)
+    assert code == 2, err
+    assert message in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_cli_writes_the_result_and_plot(cli, tmp_path, pooled_fit_file, flow_file):
+    out, png = tmp_path / "e.nc", tmp_path / "e.png"
+    code, text, err = cli("engage", "--friction", pooled_fit_file, "--flow-factors", flow_file,
+                          "--permeability", "5e-13", "--inertia", "0.05", "--speed", "1500",
+                          "--pressure", "2MPa", "--h0", "60um", "--out", out, "--plot", png,
+                          "--quiet")
+    assert code == 0, err
+    ds = xr.load_dataset(out)
+    for name in ("film_thickness", "separation", "contact_load_fraction", "slip_speed", "torque",
+                 "torque_boundary", "torque_viscous", "interface_temperature_max", "energy"):
+        assert ds[name].attrs["units"] and ds[name].attrs["long_name"]
+    for name in ("engagement_time", "peak_torque", "lockup_torque", "rooster_tail_ratio",
+                 "energy_dissipated"):
+        assert np.isfinite(ds.attrs[name])
+    assert float(ds["interface_temperature_max"].max()) > 40.0
+    assert "lock-up after" in text and png.stat().st_size > 10_000
