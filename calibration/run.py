@@ -46,11 +46,35 @@ class Calibrated:
     summary: str
 
 
-def _flooded(store: Store, material: str, fluid: str) -> list[xr.Dataset]:
+def flooded_sweeps(store: Store, material: str, fluid: str, sweep: str = "standard"
+             ) -> list[xr.Dataset]:
+    """The pair's flooded ``pin_on_disc`` sweeps of one kind.
+
+    Parameters
+    ----------
+    store : wcdata.store.Store
+        The store.
+    material, fluid : str
+        The pair.
+    sweep : str
+        ``"standard"`` (to about 0.5 m/s, paper B) or ``"high_speed"`` (to the sliding speeds
+        of an engagement).
+
+    Returns
+    -------
+    list of xarray.Dataset
+
+    Raises
+    ------
+    CalibrationError
+        None in the store.
+    """
     datasets = [ds for ds in store.open_all(kind="pin_on_disc", material=material, fluid=fluid)
-                if ds.attrs.get("lubrication") == "flooded"]
+                if ds.attrs.get("lubrication") == "flooded"
+                and ds.attrs.get("sweep", "standard") == sweep]
     if not datasets:
-        raise CalibrationError(f"no flooded pin-on-disc data for {material}/{fluid} in the store",
+        what = "flooded" if sweep == "standard" else "flooded high-speed"
+        raise CalibrationError(f"no {what} pin-on-disc data for {material}/{fluid} in the store",
                                file=str(store.root))
     return datasets
 
@@ -93,7 +117,7 @@ def _summary(fit: SurfaceFit, ds: xr.Dataset, where: str) -> str:
 
 
 def calibrate_friction(store: Store, material: str, fluid: str,
-                       pressure: float | None = None) -> Calibrated:
+                       pressure: float | None = None, sweep: str = "standard") -> Calibrated:
     """Fit Eq. 7.1 at one ``pressure`` [Pa], or pooled over all pressures (with the load
     dependence of section B.3.4 attached), and store the ``friction_surface`` dataset.
 
@@ -105,6 +129,9 @@ def calibrate_friction(store: Store, material: str, fluid: str,
         The pair to calibrate.
     pressure : float, optional
         Nominal pressure [Pa] to fit at (within 10 %); None pools all pressures.
+    sweep : str
+        ``"standard"`` sweeps (the default) or the ``"high_speed"`` ones, for engagements; the
+        fit's ``sweep`` attribute says which.
 
     Returns
     -------
@@ -115,7 +142,7 @@ def calibrate_friction(store: Store, material: str, fluid: str,
     CalibrationError
         No flooded data for the pair (at that pressure), or a fit that cannot be trusted.
     """
-    datasets = _flooded(store, material, fluid)
+    datasets = flooded_sweeps(store, material, fluid, sweep)
     samples = flooded_samples(datasets, pressure)
     fit = fit_surface(samples)
     load = None
@@ -125,8 +152,11 @@ def calibrate_friction(store: Store, material: str, fluid: str,
         load = load_dependence(per, fit, p_ref=float(np.median(levels)))
     ds = surface_dataset(fit, material=material, fluid=fluid, pressure=pressure,
                          parents=parents_of(samples.sources), load=load)
+    ds.attrs["sweep"] = sweep
     record = store.add(ds)
     where = "pooled" if pressure is None else f"at {pressure / 1e6:.3g} MPa"
+    if sweep != "standard":
+        where += f", {sweep.replace('_', '-')} sweeps"
     return Calibrated(ds, record, _summary(fit, ds, where) + f"; stored as {record.id}")
 
 
@@ -154,7 +184,7 @@ def calibrate_matrix(store: Store, material: str, fluid: str, *,
     CalibrationError
         No flooded data for the pair, or no cell that can be fitted.
     """
-    datasets = _flooded(store, material, fluid)
+    datasets = flooded_sweeps(store, material, fluid)
     samples = flooded_samples(datasets)
     ds = fit_matrix(samples, material=material, fluid=fluid, parents=parents_of(samples.sources),
                     c4_slope_high=c4_slope_high, c4_slope_low=c4_slope_low)

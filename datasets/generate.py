@@ -48,6 +48,24 @@ FRICTION = {
     "atf": {"a1": 0.1200, "a2": 0.025, "a3": 25.0, "a4": -2.5e-4, "a5": -5.0e-7, "a6": 2.0e-9,
             "a7": -2.0e-2, "a8": -1.0e-4, "a9": 2.0e-7},
 }
+# High-speed sweeps (engagement speeds, the atf pairs): a second Eq. 7.1 set for 0..30 m/s, since
+# the low-speed set's linear terms are a local fit that turns negative beyond a few m/s; close to
+# it at 0.25 m/s and 70 degC (0.118 against 0.119) and a gentle fade with speed x temperature.
+FRICTION_HIGH_SPEED = {
+    "atf": {"a1": 0.130, "a2": 0.012, "a3": 3.0, "a4": -2.5e-4, "a5": -5.0e-7, "a6": 2.0e-9,
+            "a7": 6.0e-4, "a8": -5.0e-6, "a9": 0.0},
+}
+# SAE No. 2-style engagements of the atf pairs (frozen data, like the rig traces): a flywheel at
+# 3000 rpm against a standing disc on the rig's clutch, the material's lining (flow factors of a
+# crop of its topography, its bulk permeability) and the high-speed friction truth, the thermal
+# model on; sampled at 1 kHz with the rig's kind of noise. A consistency check of the engagement
+# model, not a validation: the same model made them.
+ENGAGEMENT = {"preset": "rig", "inertia": 0.08, "speed_rpm": 3000.0, "pressures": (1.5e6, 2.5e6),
+              "h0": 80e-6, "start_temperature": 40.0, "ramp": 0.02, "sample_rate": 1000.0,
+              "torque_noise": 0.3, "force_noise": 10.0, "speed_resolution_rpm": 1.0,
+              "p_floor": 0.5e6}   # Pa: the load dependence is held below the sweeps' lightest
+HIGH_SPEED = {"v_max": 30.0, "track_radius": 40.0e-3, "pressures": (0.5e6, 1.0e6, 2.0e6),
+              "heating_gain": 0.4}   # K/W: the high-speed tribometer's forced oil cooling
 LOAD_EXPONENT_N = 0.04          # mu x (p/p_ref)^(-n): 4 vs 8 MPa differ by 2.7 % (paper B: <= 5 %)
 LOAD_P_REF = 4.0e6              # Pa
 # paper D: higher permeability gives slightly lower flooded friction
@@ -125,9 +143,10 @@ RIG_WORLD = {
 }
 
 
-def friction_truth(v, T, p, fluid: str, material: str) -> np.ndarray:
-    """True friction coefficient: Eq. 7.1 x material factor x (p / p_ref)^(-n)."""
-    a = FRICTION[fluid]
+def friction_truth(v, T, p, fluid: str, material: str, sweep: str = "standard") -> np.ndarray:
+    """True friction coefficient: Eq. 7.1 x material factor x (p / p_ref)^(-n); ``sweep``
+    ``"high_speed"`` takes the high-speed set (``FRICTION_HIGH_SPEED``)."""
+    a = (FRICTION if sweep == "standard" else FRICTION_HIGH_SPEED)[fluid]
     v, T = np.asarray(v, float), np.asarray(T, float)
     vt = v * T
     mu = (a["a1"] + a["a2"] * np.tanh(a["a3"] * v) + a["a4"] * T + a["a5"] * T**2
@@ -146,31 +165,33 @@ def water_properties(T: float, gauge_pressure: float) -> tuple[float, float]:
 # ---------------------------------------------------------------------------------------------
 # Pin-on-disc
 # ---------------------------------------------------------------------------------------------
-def _sweep_speed(t: np.ndarray) -> np.ndarray:
-    """0 -> 0.5 -> 0 m/s, not linear (Fig. B.4a): 1 s at rest, 28 s sweep, 1 s at rest."""
+def _sweep_speed(t: np.ndarray, v_max: float = 0.5) -> np.ndarray:
+    """0 -> v_max -> 0 m/s, not linear (Fig. B.4a): 1 s at rest, 28 s sweep, 1 s at rest."""
     s = np.clip((t - 1.0) / (SWEEP_DURATION - 2.0), 0.0, 1.0)
-    return 0.5 * np.sin(np.pi * s) ** 1.5
+    return v_max * np.sin(np.pi * s) ** 1.5
 
 
 def _quantize(x, step):
     return np.round(np.asarray(x) / step) * step
 
 
-def _pin_run(rng, fluid, material, pressure, t, speed, t_start):
+def _pin_run(rng, fluid, material, pressure, t, speed, t_start, sweep="standard"):
     """Record one run: friction at the recorded (quantized) speed and temperature."""
     load = pressure * np.pi * PIN_DIAMETER**2 / 4
-    rpm = _quantize(speed / TRACK_RADIUS * 60 / (2 * np.pi), SPEED_RESOLUTION_RPM)
-    v_rec = rpm * 2 * np.pi / 60 * TRACK_RADIUS
+    radius = TRACK_RADIUS if sweep == "standard" else HIGH_SPEED["track_radius"]
+    gain = HEATING_GAIN if sweep == "standard" else HIGH_SPEED["heating_gain"]
+    rpm = _quantize(speed / radius * 60 / (2 * np.pi), SPEED_RESOLUTION_RPM)
+    v_rec = rpm * 2 * np.pi / 60 * radius
     dt = np.diff(t, prepend=t[0])
     rise = np.zeros_like(t)
     temp = np.empty_like(t)
     for k in range(t.size):
         if k:
-            mu_prev = friction_truth(v_rec[k - 1], temp[k - 1], pressure, fluid, material)
+            mu_prev = friction_truth(v_rec[k - 1], temp[k - 1], pressure, fluid, material, sweep)
             power = mu_prev * load * v_rec[k - 1]
-            rise[k] = rise[k - 1] + dt[k] * (HEATING_GAIN * power - rise[k - 1]) / HEATING_TAU
+            rise[k] = rise[k - 1] + dt[k] * (gain * power - rise[k - 1]) / HEATING_TAU
         temp[k] = _quantize(t_start + rise[k], TEMPERATURE_RESOLUTION)
-    mu = friction_truth(v_rec, temp, pressure, fluid, material)
+    mu = friction_truth(v_rec, temp, pressure, fluid, material, sweep)
     loads = _quantize(load + rng.normal(0.0, 0.05, t.size), 0.01)
     force = _quantize(mu * loads + rng.normal(0.0, FORCE_NOISE, t.size), FORCE_RESOLUTION)
     return rpm, v_rec, loads, force, temp
@@ -210,6 +231,31 @@ def write_pin_on_disc(raw: Path, rng, fluid: str, material: str, pressure: float
         clock += SWEEP_DURATION + 240.0  # the heater's time between runs is not logged
     encoding = "utf-8" if fluid == "lsc_fluid" else "cp1252"
     (raw / name).write_text("\n".join(lines) + "\n", encoding=encoding)
+    return {"path": f"raw/{name}", "kind": "pin_on_disc", "material": material, "fluid": fluid}
+
+
+def write_high_speed_pin_on_disc(raw: Path, rng, fluid: str, material: str,
+                                 pressure: float) -> dict:
+    """One file of 16 high-speed sweeps (0 -> 30 -> 0 m/s on a 40 mm track, the atf export
+    format with ``Sweep: high_speed`` in its header)."""
+    t = np.arange(0.0, SWEEP_DURATION + 1e-9, 1.0 / SAMPLE_RATE)
+    speed = _sweep_speed(t, HIGH_SPEED["v_max"])
+    kpa = int(round(pressure / 1e3))
+    name = f"pod_hs_{material}_{fluid}_{kpa}kPa.txt"
+    lines = ["TE67 data export", f"Material: {material}", f"Fluid: {fluid}",
+             "Pin diameter [mm]: 3,0", "Track radius [mm]: 40,0", "Lubrication: flooded",
+             "Edge: porous", "Sweep: high_speed", f"Pressure setpoint [kPa]: {kpa}",
+             "Time;Sliding speed;Normal load;Friction force;Temperature", "s;m/s;N;N;°C"]
+    clock = 0.0
+    for t0 in START_TEMPERATURES:
+        t_start = t0 + rng.normal(0.0, 0.3)
+        _, v, loads, force, temp = _pin_run(rng, fluid, material, pressure, t, speed, t_start,
+                                            "high_speed")
+        for k in range(t.size):
+            row = f"{clock + t[k]:.1f};{v[k]:.4f};{loads[k]:.2f};{force[k]:.3f};{temp[k]:.1f}"
+            lines.append(row.replace(".", ","))
+        clock += SWEEP_DURATION + 240.0
+    (raw / name).write_text("\n".join(lines) + "\n", encoding="cp1252")
     return {"path": f"raw/{name}", "kind": "pin_on_disc", "material": material, "fluid": fluid}
 
 
@@ -685,6 +731,8 @@ def truth() -> dict:
         "balance_resolution_kg": BALANCE_RESOLUTION, "topography": TOPOGRAPHY,
         "compression": COMPRESSION, "rig": RIG, "rig_world": RIG_WORLD, "rig_cases": RIG_CASES,
         "paper_e_cases": PAPER_E_CASES,
+        "friction_eq_7_1_high_speed": FRICTION_HIGH_SPEED, "high_speed_sweeps": HIGH_SPEED,
+        "engagement": ENGAGEMENT,
     }
 
 
@@ -697,6 +745,63 @@ def _sha256(path: Path) -> str:
 def is_rig_trace(name: str) -> bool:
     """Whether a raw file is one of the frozen rig traces."""
     return name.startswith("rig_")
+
+
+def is_engagement_trace(name: str) -> bool:
+    """Whether a raw file is one of the frozen engagement traces."""
+    return name.startswith("engage_")
+
+
+def write_engagement_trace(raw: Path, rng, material: str, fluid: str, pressure: float,
+                           film) -> dict:
+    """One SAE No. 2-style engagement (``ENGAGEMENT``) as the inertia rig's CSV export."""
+    from simulate.asperity import TableContact
+    from simulate.config import preset
+    from simulate.duty import RPM
+    from simulate.engagement import Apply, DriveLine, Engagement, run
+    from simulate.squeeze import Lining
+
+    e = ENGAGEMENT
+    cfg = preset(e["preset"])
+
+    def mu(v, T, p):
+        return friction_truth(v, T, np.maximum(p, e["p_floor"]), fluid, material, "high_speed")
+
+    lining = Lining(film, MATERIALS[material]["permeability"], cfg.thickness["lining"])
+    eng = Engagement(cfg, mu, lining, TableContact(film), DriveLine(e["inertia"],
+                     e["speed_rpm"] * RPM), Apply.pressure(pressure, cfg.net_area, e["ramp"]),
+                     e["h0"])
+    rows = run(eng, e["start_temperature"], thermal=True, sample=1 / e["sample_rate"])["samples"]
+    t, _, w1, w2, _, _, force, _, tb, tv = rows.T
+    t, keep = np.unique(t, return_index=True)
+    rpm = _quantize((w1 - w2)[keep] / RPM, e["speed_resolution_rpm"])
+    torque = (tb + tv)[keep] + rng.normal(0.0, e["torque_noise"], t.size)
+    force = force[keep] + rng.normal(0.0, e["force_noise"], t.size)
+    name = f"engage_{material}_{fluid}_{pressure / 1e6:.1f}MPa.csv"
+    lines = ["# SAE No. 2-style inertia test (simulated with wetclutch's engagement model on the "
+             f"{e['preset']} clutch; see datasets/README.md)",
+             f"material: {material}", f"fluid: {fluid}", f"inertia: {e['inertia']} kg m2",
+             f"initial_film: {e['h0'] * 1e6:g} um",
+             "time [s],slip [rpm],torque [Nm],axial force [N]"]
+    lines += [f"{t[k]:.3f},{rpm[k]:.0f},{torque[k]:.3f},{max(force[k], 0.0):.1f}"
+              for k in range(t.size)]
+    (raw / name).write_text("\n".join(lines) + "\n")
+    return {"path": f"raw/{name}", "kind": "engagement_trace", "material": material,
+            "fluid": fluid, "truth": {"pressure": pressure, "permeability":
+                                      MATERIALS[material]["permeability"],
+                                      "lockup_time": eng.lockup["time"] if eng.lockup else None}}
+
+
+def write_engagement_traces(raw: Path, films: dict) -> list[dict]:
+    """Regenerate the shipped engagement traces (one random stream per material)."""
+    entries = []
+    for material, film in films.items():
+        rng = np.random.default_rng([SEED, zlib.crc32(f"engagement {material}".encode())])
+        for fluid in FRICTION_HIGH_SPEED:
+            for pressure in ENGAGEMENT["pressures"]:
+                print(f"  engagement {material} {fluid} {pressure / 1e6:.1f} MPa", flush=True)
+                entries.append(write_engagement_trace(raw, rng, material, fluid, pressure, film))
+    return entries
 
 
 def write_material(raw: Path, material: str) -> tuple[list[dict], np.ndarray]:
@@ -712,6 +817,10 @@ def write_material(raw: Path, material: str) -> tuple[list[dict], np.ndarray]:
                 for counter in ("sealed", "steel") for grooved in (False, True)]
     entries.append(write_topography(raw, heights, material))
     entries.append(write_compression(raw, rng, material))
+    # its own stream: the files above keep their bytes
+    fast = np.random.default_rng([SEED, zlib.crc32(f"high speed {material}".encode())])
+    entries += [write_high_speed_pin_on_disc(raw, fast, fluid, material, pressure)
+                for fluid in FRICTION_HIGH_SPEED for pressure in HIGH_SPEED["pressures"]]
     return entries, heights
 
 
@@ -741,35 +850,40 @@ def write_rig_traces(raw: Path, films: dict) -> list[dict]:
     return entries
 
 
-def _frozen_rig_traces(root: Path) -> list[dict]:
-    """The shipped rig traces' manifest entries, their files copied to ``root`` if elsewhere."""
+def _frozen(root: Path, which) -> list[dict]:
+    """The shipped frozen files' manifest entries (``which(name)``), copied to ``root`` if
+    elsewhere."""
     frozen = [e for e in json.loads((HERE / "manifest.json").read_text())
-              if is_rig_trace(Path(e["path"]).name)]
+              if which(Path(e["path"]).name)]
     if root.resolve() != HERE:
         for entry in frozen:
             (root / entry["path"]).write_bytes((HERE / entry["path"]).read_bytes())
     return frozen
 
 
-def generate(root: Path = HERE, rig_traces: bool = False) -> list[dict]:
+def generate(root: Path = HERE, rig_traces: bool = False,
+             engagement_traces: bool = False) -> list[dict]:
     """Write raw/, manifest.json and truth.json under ``root``; returns the manifest.
 
-    The rig traces are frozen data: without ``rig_traces`` they are not regenerated, their
-    manifest entries (with their sha256) are taken from the shipped manifest, and the files are
-    copied to ``root`` when it is not this folder.
+    The rig and engagement traces are frozen data: without ``rig_traces`` (``engagement_traces``)
+    they are not regenerated, their manifest entries (with their sha256) are taken from the
+    shipped manifest, and the files are copied to ``root`` when it is not this folder.
     """
     raw = root / "raw"
     raw.mkdir(parents=True, exist_ok=True)
     for old in raw.iterdir():
-        if rig_traces or not is_rig_trace(old.name):
+        if not ((is_rig_trace(old.name) and not rig_traces)
+                or (is_engagement_trace(old.name) and not engagement_traces)):
             old.unlink()
     manifest, films = [], {}
     for material in MATERIALS:
         entries, heights = write_material(raw, material)
         manifest += entries
-        if rig_traces:
+        if rig_traces or engagement_traces:
             films[material] = lining_flow_factors(heights, material)
-    manifest += write_rig_traces(raw, films) if rig_traces else _frozen_rig_traces(root)
+    manifest += write_rig_traces(raw, films) if rig_traces else _frozen(root, is_rig_trace)
+    manifest += (write_engagement_traces(raw, films)
+                 if engagement_traces else _frozen(root, is_engagement_trace))
     for entry in manifest:
         entry["sha256"] = _sha256(root / entry["path"])
     (root / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
@@ -784,6 +898,9 @@ if __name__ == "__main__":
     parser.add_argument("--rig-traces", action="store_true",
                         help="also regenerate the frozen rig traces (an explicit act: see "
                              "README.md, 'Rig traces')")
-    files = generate(rig_traces=parser.parse_args().rig_traces)
+    parser.add_argument("--engagement-traces", action="store_true",
+                        help="also regenerate the frozen engagement traces")
+    args = parser.parse_args()
+    files = generate(rig_traces=args.rig_traces, engagement_traces=args.engagement_traces)
     total = sum((HERE / f["path"]).stat().st_size for f in files)
     print(f"wrote {len(files)} files, {total / 1e6:.1f} MB, to {HERE / 'raw'}")

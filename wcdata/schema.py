@@ -225,6 +225,8 @@ PIN_ON_DISC = Kind(
              plausible=(0.0001, 0.05)),
         Attr("lubrication", "str", choices=("flooded", "starved"), default="flooded"),
         Attr("edge", "str", choices=("porous", "sealed"), default="porous"),
+        Attr("sweep", "str", choices=("standard", "high_speed"), default="standard",
+             aliases=("sweep", "sweep_type")),
         Attr("normal_load_setpoint", "float", "N", required=False, positive=True,
              aliases=("normal_load_setpoint", "load_setpoint", "set_load", "setpoint_load"),
              plausible=(0, 20000)),
@@ -313,6 +315,34 @@ RIG_TRACE = Kind(
     ),
 )
 
+ENGAGEMENT_TRACE = Kind(
+    name="engagement_trace",
+    dims=("time",),
+    description="engagement of an inertia test (SAE No. 2 style): slip, torque, axial force",
+    variables=(
+        Variable("time", "s", "time since the apply start", ("time",), check="increasing",
+                 aliases=("time", "t", "elapsed"), plausible=(-1e4, 1e6)),
+        Variable("slip_speed", "rad s-1", "slip speed between the discs", ("time",),
+                 check="nonnegative",
+                 aliases=("slip_speed", "slip", "speed", "delta_omega", "speed_difference"),
+                 plausible=(0, 5000)),
+        Variable("torque", "N m", "transmitted torque", ("time",), aliases=("torque", "tq", "m"),
+                 plausible=(-100000, 100000)),
+        Variable("axial_force", "N", "applied axial force", ("time",), check="nonnegative",
+                 aliases=("axial_force", "force", "apply_force", "normal_force", "load"),
+                 plausible=(0, 1e6)),
+        Variable("temperature", "degC", "oil or disc temperature", ("time",), required=False,
+                 check="temperature", aliases=_T, plausible=(-60, 400)),
+    ),
+    attrs=(
+        Attr("inertia", "float", "kg m2", positive=True, aliases=("inertia", "flywheel_inertia"),
+             plausible=(1e-5, 1000)),
+        Attr("initial_film", "float", "m", required=False, positive=True,
+             aliases=("initial_film", "h0", "initial_film_thickness"), plausible=(1e-7, 1e-2)),
+        Attr("interfaces", "int", default=1, positive=True, plausible=(1, 100)),
+    ),
+)
+
 COMPRESSION = Kind(
     name="compression",
     dims=("sample", "sample_empty"),
@@ -338,7 +368,7 @@ COMPRESSION = Kind(
 )
 
 KINDS: dict[str, Kind] = {k.name: k for k in (PIN_ON_DISC, PERMEABILITY, TOPOGRAPHY, RIG_TRACE,
-                                               COMPRESSION)}
+                                               COMPRESSION, ENGAGEMENT_TRACE)}
 
 
 def get_kind(name: str) -> Kind:

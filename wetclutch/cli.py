@@ -229,7 +229,8 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     store = Store(args.store)
     if args.what == "friction":
         done = run.calibrate_friction(store, args.material, args.fluid,
-                                      None if args.pooled else _pressure(args.pressure))
+                                      None if args.pooled else _pressure(args.pressure),
+                                      sweep="high_speed" if args.high_speed else "standard")
     elif args.what == "cooling-flow":
         if not args.friction:
             raise InputError("calibrate cooling-flow needs --friction FITTED.nc")
@@ -719,6 +720,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="fit the runs at this nominal pressure (Pa, or with a unit: 4MPa)")
     group.add_argument("--pooled", action="store_true",
                        help="fit all pressures together (the default), with the load dependence")
+    p.add_argument("--high-speed", action="store_true", help="friction: fit the high-speed "
+                   "sweeps (to engagement speeds) instead of the standard ones")
     p.add_argument("--c4-slope-high", type=float, metavar="PER_DEGC",
                    help="matrix: d(mu)/dT above the measured temperatures (default: fitted; "
                         "paper A used --c4-slope-high=-2.1e-4)")

@@ -22,6 +22,7 @@ from calibration.run import (
     calibrate_modulus,
     calibrate_permeability,
     calibrate_roughness,
+    flooded_sweeps,
     pressure_levels,
 )
 from calibration.shudder import slope_map
@@ -345,8 +346,7 @@ def close_the_gap_example(store: Store, out: Path, *, quiet: bool = False,
     print(f"  gap {report['gap_initial']:.4f} -> {report['gap_final']:.4f}, noise floor "
           f"{report['noise_floor']:.4f}; {'unexplained' if report['unexplained'] else 'explained'}"
           f"; {gap_json}, {out / 'figures' / 'gap.png'}")
-    pod = [d for d in store.open_all(kind="pin_on_disc", material=material, fluid=fluid)
-           if d.attrs.get("lubrication") == "flooded"]
+    pod = flooded_sweeps(store, material, fluid)
     fr = friction_gap(pod, progress=(lambda _: None) if quiet else print)
     print(f"  pin-on-disc sweeps at {len(pod)} pressures: added "
           f"{', '.join(fr['added']) or 'nothing'} (rms {fr['gap_initial']:.2e} -> "
@@ -377,10 +377,13 @@ def calibrate_shipped(store: Store, out: Path, *, quiet: bool = False) -> None:
     fits = 0
     for material, fluid in progress(pairs, "calibrate", quiet=quiet):
         runs = store.open_all(kind="pin_on_disc", material=material, fluid=fluid)
-        flooded = [ds for ds in runs if ds.attrs.get("lubrication") == "flooded"]
+        flooded = flooded_sweeps(store, material, fluid)
         for pressure in [*pressure_levels(flooded), None]:
             done = calibrate_friction(store, material, fluid, pressure)
             print(done.summary)
+            fits += 1
+        if any(ds.attrs.get("sweep") == "high_speed" for ds in runs):
+            print(calibrate_friction(store, material, fluid, sweep="high_speed").summary)
             fits += 1
         print(calibrate_matrix(store, material, fluid).summary)
         fits += 1

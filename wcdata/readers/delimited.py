@@ -323,6 +323,7 @@ def time_series_from_table(table: Table, path: Path, kind: Kind, given: dict,
 
 register("permeability", "csv")(_time_series_reader)
 register("rig_trace", "csv")(_time_series_reader)
+register("engagement_trace", "csv")(_time_series_reader)
 
 
 def _trailing_pair(table: Table, cols: list[Column], file: str) -> np.ndarray:
