@@ -772,11 +772,16 @@ def write_engagement_trace(raw: Path, rng, material: str, fluid: str, pressure: 
                      e["speed_rpm"] * RPM), Apply.pressure(pressure, cfg.net_area, e["ramp"]),
                      e["h0"])
     rows = run(eng, e["start_temperature"], thermal=True, sample=1 / e["sample_rate"])["samples"]
-    t, _, w1, w2, _, _, force, _, tb, tv = rows.T
-    t, keep = np.unique(t, return_index=True)
-    rpm = _quantize((w1 - w2)[keep] / RPM, e["speed_resolution_rpm"])
-    torque = (tb + tv)[keep] + rng.normal(0.0, e["torque_noise"], t.size)
-    force = force[keep] + rng.normal(0.0, e["force_noise"], t.size)
+    t_model, _, w1, w2, _, _, force, _, tb, tv = rows.T
+    t_model, keep = np.unique(t_model, return_index=True)
+    t = np.arange(0.0, t_model[-1] + 1e-9, 1 / e["sample_rate"])  # the DAQ's clock
+
+    def sampled(x):
+        return np.interp(t, t_model, x[keep])
+
+    rpm = _quantize(sampled(w1 - w2) / RPM, e["speed_resolution_rpm"])
+    torque = sampled(tb + tv) + rng.normal(0.0, e["torque_noise"], t.size)
+    force = sampled(force) + rng.normal(0.0, e["force_noise"], t.size)
     name = f"engage_{material}_{fluid}_{pressure / 1e6:.1f}MPa.csv"
     lines = ["# SAE No. 2-style inertia test (simulated with wetclutch's engagement model on the "
              f"{e['preset']} clutch; see datasets/README.md)",

@@ -336,7 +336,7 @@ class Engagement:
 
     def _record(self, sol, t_a: float, t_b: float, sample: float) -> None:
         times = np.arange(math.floor(t_a / sample) + 1, math.ceil(t_b / sample)) * sample
-        for t in [*times[(times > t_a) & (times < t_b)], t_b]:
+        for t in [*times[(times > t_a + 1e-9) & (times < t_b - 1e-9)], t_b]:
             y = sol(t)
             slip = 0.0 if self.sticking else y[1] - y[2]
             p_c, tb, tv = self.torques(y[0], slip)

@@ -15,15 +15,36 @@ from workflows.demo import ingest_shipped
 from .conftest import DATASETS
 
 
+def _same(a, b, rtol: float = 1e-12) -> bool:
+    """Equal, floats to ``rtol`` (the FFT and the pairwise sums of the topography generator
+    round in the last bits differently on other CPUs)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k], rtol) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_same(x, y, rtol) for x, y in zip(a, b, strict=True))
+    if isinstance(a, float) and isinstance(b, float):
+        return a == pytest.approx(b, rel=rtol)
+    return a == b
+
+
 def test_generator_reproduces_the_committed_files(tmp_path):
     manifest = generate.generate(tmp_path)
-    assert json.loads((DATASETS / "manifest.json").read_text()) == manifest
-    assert json.loads((DATASETS / "truth.json").read_text()) == json.loads(
-        (tmp_path / "truth.json").read_text())
+    committed = json.loads((DATASETS / "manifest.json").read_text())
+    # byte-equal files have equal sha256; a file that differs must hold the same numbers
+    strip = [{k: v for k, v in e.items() if k != "sha256"} for e in committed]
+    assert _same(strip, [{k: v for k, v in e.items() if k != "sha256"} for e in manifest])
+    assert _same(json.loads((DATASETS / "truth.json").read_text()),
+                 json.loads((tmp_path / "truth.json").read_text()))
     for entry in manifest:
         new = hashlib.sha256((tmp_path / entry["path"]).read_bytes()).hexdigest()
         old = hashlib.sha256((DATASETS / entry["path"]).read_bytes()).hexdigest()
-        assert new == old, entry["path"]
+        if new != old:
+            a = wcdata.read(entry["kind"], tmp_path / entry["path"], attrs=entry.get("attrs"))
+            b = wcdata.read(entry["kind"], DATASETS / entry["path"], attrs=entry.get("attrs"))
+            for name in b.variables:
+                scale = float(np.nanmax(np.abs(b[name].values))) if b[name].size else 0.0
+                np.testing.assert_allclose(a[name].values, b[name].values, rtol=1e-12,
+                                           atol=1e-12 * scale, err_msg=entry["path"])
 
 
 def test_shipped_set_is_complete(manifest):

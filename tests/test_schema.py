@@ -76,9 +76,10 @@ def test_attribute_choices_and_types(pod):
     assert "'pin_diameter' must be a positive finite number [m]" in text
 
 
-def test_kinds_are_the_five_of_the_design():
+def test_kinds_are_those_of_the_design():
+    # the five of the first design and the engagement trace of its third version
     assert set(KINDS) == {"pin_on_disc", "permeability", "topography", "rig_trace",
-                          "compression"}
+                          "compression", "engagement_trace"}
 
 
 def _rig_csv(path, rows, valid=True):
