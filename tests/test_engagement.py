@@ -270,3 +270,49 @@ def test_cli_writes_the_result_and_plot(cli, tmp_path, pooled_fit_file, flow_fil
         assert np.isfinite(ds.attrs[name])
     assert float(ds["interface_temperature_max"].max()) > 40.0
     assert "lock-up after" in text and png.stat().st_size > 10_000
+
+
+def synthetic_trace(result: xr.Dataset, rng, torque_noise: float, inertia: float,
+                    h0: float) -> xr.Dataset:
+    """An engagement_trace of a simulated engagement on a uniform 1 kHz clock, with white
+    torque noise (a consistency check: the model made it)."""
+    t = np.arange(0.0, float(result["time"][-1]), 1e-3)
+    torque = np.interp(t, result["time"], result["torque"]) + rng.normal(0, torque_noise, t.size)
+    return xr.Dataset(
+        {"slip_speed": ("time", np.interp(t, result["time"], result["slip_speed"])),
+         "torque": ("time", torque),
+         "axial_force": ("time", np.interp(t, result["time"], result["axial_force"]))},
+        coords={"time": t}, attrs={"kind": "engagement_trace", "inertia": inertia,
+                                   "initial_film": h0})
+
+
+def test_engagement_gap_sits_at_the_noise_floor_and_sees_a_friction_error(friction, bronze):
+    from workflows.engagement_gap import engagement_gap
+
+    base = sae2(friction, bronze)
+    trace = synthetic_trace(base, np.random.default_rng(7), 0.3, 0.05, 60e-6)
+    options = {"flow_factors": bronze, "permeability": 5e-13, "thermal": False}
+    same = engagement_gap(CFG, [trace], friction, **options)
+    # the residual is the noise itself: its rms equals the second-difference estimate within
+    # their sampling errors (about 2 % and 3 % for 500 samples)
+    assert same["gap"] < 1.2 * same["noise_floor"]
+    worse = friction.copy(deep=True)
+    worse["value"].loc[{"param": "a1"}] = worse["value"].sel(param="a1") * 1.1
+    off = engagement_gap(CFG, [trace], worse, **options)
+    assert off["gap"] > 3 * off["noise_floor"]
+    assert off["traces"][0]["lockup_time_model"] < same["traces"][0]["lockup_time_model"]
+
+
+def test_gap_cli_compares_the_shipped_engagement_traces(cli, tmp_path, flow_file,
+                                                         pooled_fit_file):
+    trace = ROOT / "datasets" / "raw" / "engage_bronze_normal_atf_2.5MPa.csv"
+    out = tmp_path / "gap.json"
+    code, text, err = cli("gap", "--engagement", trace, "--friction", pooled_fit_file,
+                          "--flow-factors", flow_file, "--permeability", "5e-13",
+                          "--no-thermal", "--json", out)
+    assert code == 0, err
+    import json
+
+    report = json.loads(out.read_text())
+    assert report["model"] == "engagement" and len(report["traces"]) == 1
+    assert report["gap"] > report["noise_floor"] > 0

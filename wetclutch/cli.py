@@ -460,6 +460,34 @@ def cmd_engage(args: argparse.Namespace) -> int:
     return 0
 
 
+def _engagement_gap(args: argparse.Namespace) -> int:
+    """``wetclutch gap --engagement``: the engagement model against engagement traces."""
+    # start-up time: the solvers load only for this command
+    from simulate import config as clutch
+    from workflows.engagement_gap import engagement_gap
+
+    if args.trace or args.measured:
+        raise InputError("--engagement takes the engagement traces; rig traces go without it")
+    if not args.flow_factors:
+        raise InputError("--engagement needs --flow-factors FLOW.nc")
+    store = Store(args.store) if args.store else None
+    traces = [store.open(t) if store and not Path(t).exists() else read("engagement_trace", t)
+              for t in args.engagement]
+    for t, ds in zip(args.engagement, traces, strict=True):
+        if ds.attrs.get("kind") != "engagement_trace":
+            raise InputError(f"{t}: not an engagement_trace (kind {ds.attrs.get('kind')!r})")
+    cfg = clutch.load(args.preset) if args.preset.endswith(".toml") else clutch.preset(args.preset)
+    friction = open_dataset(args.friction, FRICTION_KINDS, option="--friction")
+    flow_factors = open_dataset(args.flow_factors, "flow_factors", option="--flow-factors")
+    permeability, _ = _permeability(args, flow_factors)
+    report = engagement_gap(cfg, traces, friction, h0=_length(args.h0, "--h0"),
+                            flow_factors=flow_factors, permeability=permeability,
+                            thermal=args.thermal)
+    write_text_atomic(json.dumps(report, indent=2), args.json)
+    print(output.engagement_gap(report, args.json))
+    return 0
+
+
 def cmd_gap(args: argparse.Namespace) -> int:
     """``wetclutch gap``: find the physical effect the model misses on rig traces.
 
@@ -483,6 +511,8 @@ def cmd_gap(args: argparse.Namespace) -> int:
     wcdata.errors.InputError
         ``--trace`` without ``--store`` (or the reverse), or no traces.
     """
+    if args.engagement:
+        return _engagement_gap(args)
     # start-up time: lmfit and the solvers load only for this command
     from simulate import config as clutch
     from simulate.effects import parse_effects
@@ -834,6 +864,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="OUT.png")
     p.add_argument("--emit-effect", metavar="DIR", help="write a discovered term as an "
                    "installable effect package into DIR (new or empty)")
+    p.add_argument("--engagement", nargs="+", metavar="TRACE",
+                   help="engagement traces (engagement_trace files or stored ids with --store): "
+                        "the engagement model's gap over torque and slip instead")
+    p.add_argument("--flow-factors", metavar="FLOW.nc", help="--engagement: the lining's flow "
+                   "factors")
+    p.add_argument("--permeability", metavar="PERM.nc|K", help="--engagement: as for engage")
+    p.add_argument("--h0", metavar="M", help="--engagement: initial film of traces without one")
+    p.add_argument("--thermal", action=argparse.BooleanOptionalAction, default=True,
+                   help="--engagement: couple the thermal model (default on)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_gap)
 

@@ -99,6 +99,23 @@ def engagement(ds: xr.Dataset, out: str) -> str:
             f"{float(ds['interface_temperature_max'].max()):.1f} degC")
 
 
+def engagement_gap(report: dict, json_path: str) -> str:
+    """The summary of the engagement model's gap: one line per trace and the total.
+
+    Parameters
+    ----------
+    report : dict
+        What :func:`workflows.engagement_gap.engagement_gap` returned.
+    json_path : str
+        Where it was written.
+    """
+    lines = [f"  {r['trace']}: gap {r['gap']:.4f} (torque {r['torque']:.4f}, slip "
+             f"{r['slip']:.4f}; noise {r['noise_floor']:.4f}); lock-up {r['lockup_time_model']:.3f}"
+             f" s modelled, {r['lockup_time_measured']:.3f} s measured" for r in report["traces"]]
+    return "\n".join([f"{json_path}: engagement model on {len(report['traces'])} traces, gap "
+                      f"{report['gap']:.4f}, noise floor {report['noise_floor']:.4f}", *lines])
+
+
 def gap(report: dict, json_path: str) -> str:
     """The verdict of the gap workflow in one line.
 
