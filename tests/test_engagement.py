@@ -259,7 +259,7 @@ def test_cli_writes_the_result_and_plot(cli, tmp_path, pooled_fit_file, flow_fil
     code, text, err = cli("engage", "--friction", pooled_fit_file, "--flow-factors", flow_file,
                           "--permeability", "5e-13", "--inertia", "0.05", "--speed", "1500",
                           "--pressure", "2MPa", "--h0", "60um", "--out", out, "--plot", png,
-                          "--quiet")
+                          "--workers", "1", "--quiet")
     assert code == 0, err
     ds = xr.load_dataset(out)
     for name in ("film_thickness", "separation", "contact_load_fraction", "slip_speed", "torque",
@@ -316,3 +316,33 @@ def test_gap_cli_compares_the_shipped_engagement_traces(cli, tmp_path, flow_file
     report = json.loads(out.read_text())
     assert report["model"] == "engagement" and len(report["traces"]) == 1
     assert report["gap"] > report["noise_floor"] > 0
+
+
+def test_engagement_screen(cli, tmp_path, pooled_fit_file, flow_file):
+    (tmp_path / "screen.toml").write_text(f"""
+model = "engagement"
+preset = "rig"
+[[pairs]]
+name = "bronze_normal/lsc"
+friction = "{pooled_fit_file}"
+flow_factors = "{flow_file}"
+permeability = 5e-13
+[engagement]
+inertia = [0.05]
+speed_rpm = [1000.0, 1500.0]
+pressure = [1.5e6, 2.5e6]
+h0 = 60e-6
+thermal = false
+""")
+    out = tmp_path / "screen.nc"
+    code, text, err = cli("screen", "--config", tmp_path / "screen.toml", "--out", out,
+                          "--workers", "1", "--quiet")
+    assert code == 0, err
+    ds = xr.load_dataset(out)
+    assert ds["engagement_time"].dims == ("pair", "r_out", "net_fraction", "interfaces",
+                                          "inertia", "speed", "pressure")
+    assert (ds["error"] == "").all()
+    t = ds["engagement_time"].squeeze()
+    assert float(t.sel(speed=1500, pressure=1.5e6)) > float(t.sel(speed=1000, pressure=1.5e6))
+    assert float(t.sel(speed=1500, pressure=2.5e6)) < float(t.sel(speed=1500, pressure=1.5e6))
+    assert "rooster" in text

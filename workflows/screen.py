@@ -3,9 +3,14 @@
 A TOML screen names the pairs (fitted friction datasets), the geometry variants (outer radius,
 net contact fraction, interfaces), the duties and forces, the preset and the limits. Every
 combination is simulated and summarised; results form one dataset with a dimension per varied
-factor, and a ranked table. Execution: local processes (default), a Dask distributed cluster
-(``scheduler="ADDRESS"``, or ``DASK_SCHEDULER_ADDRESS``), or ``scheduler="local"`` for a
-``LocalCluster``; one thread per worker, BLAS pinned to one thread. Results are identical
+factor, and a ranked table. With ``model = "engagement"`` the combinations are engagements
+(``simulate.engage``): each pair also names its ``flow_factors`` and ``permeability``, and an
+``[engagement]`` table gives the inertias, initial speeds [rpm] and apply pressures [Pa] as the
+factors instead of duties and forces, with ``h0`` [m] and ``thermal``.
+
+Execution: local processes (default), a Dask distributed cluster (``scheduler="ADDRESS"``, or
+``DASK_SCHEDULER_ADDRESS``), or ``scheduler="local"`` for a ``LocalCluster``; one thread per
+worker, BLAS pinned to one thread. Results are identical
 whichever runs them. A failing combination is recorded with its error; finished combinations
 are kept in a journal (``OUT.journal.jsonl``) so an interrupted screen resumes without redoing
 them.
@@ -28,8 +33,10 @@ import numpy as np
 import xarray as xr
 
 from simulate.config import PRESETS, from_dict
-from simulate.duty import CASES
+from simulate.duty import CASES, RPM
 from simulate.effects import effect_parameters
+from simulate.engage import engage
+from simulate.engagement import Apply, DriveLine
 from simulate.friction_eval import KINDS as FRICTION_KINDS
 from simulate.friction_eval import Friction, FrictionRangeWarning
 from simulate.run import MODELS
@@ -37,6 +44,16 @@ from wcdata.errors import InputError
 from wcdata.store import open_dataset, write_netcdf_atomic
 
 FACTORS = ("pair", "r_out", "net_fraction", "interfaces", "duty", "force")
+ENGAGEMENT_FACTORS = ("pair", "r_out", "net_fraction", "interfaces", "inertia", "speed",
+                      "pressure")
+ENGAGEMENT_METRICS = {
+    "engagement_time": ("s", "time from the apply start to lock-up"),
+    "peak_torque": ("N m", "largest torque of the engagement"),
+    "rooster_tail_ratio": ("1", "torque at lock-up over the mean torque"),
+    "peak_interface_temperature": ("degC", "peak interface temperature"),
+    "energy": ("J", "heat dissipated"),
+}
+SCREEN_MODELS = (*MODELS, "engagement")
 METRICS = {
     "peak_interface_temperature": ("degC", "peak interface temperature"),
     "final_torque": ("N m", "torque at the end of the duty"),
@@ -68,10 +85,15 @@ class Screen:
         ``max_interface_temperature`` [degC] and ``torque_fade`` [%], the limits a candidate
         must stay within.
     model : str, optional
-        The thermal model, a key of ``simulate.run.MODELS`` (default ``axisym``).
+        The thermal model, a key of ``simulate.run.MODELS`` (default ``axisym``), or
+        ``"engagement"``.
     effects : dict, optional
         The effects (name to parameters) to use instead of the preset's (default None: the
         preset's).
+    films : dict, optional
+        Engagement: pair name to its ``flow_factors`` path and ``permeability`` [m2].
+    engagement : dict, optional
+        Engagement: ``h0`` [m], the initial film, and ``thermal`` (bool).
     """
 
     preset: str
@@ -81,6 +103,18 @@ class Screen:
     limits: dict[str, float]
     model: str = "axisym"          # the thermal model (``simulate.run.MODELS``)
     effects: dict | None = None    # the effects (with parameters) instead of the preset's
+    films: dict | None = None      # engagement: pair -> {"flow_factors", "permeability"}
+    engagement: dict | None = None  # engagement: {"h0" [m], "thermal"}
+
+    @property
+    def factor_names(self) -> tuple[str, ...]:
+        """The dimensions of the results: ``FACTORS``, or ``ENGAGEMENT_FACTORS``."""
+        return ENGAGEMENT_FACTORS if self.model == "engagement" else FACTORS
+
+    @property
+    def metrics(self) -> dict:
+        """The metrics of a combination: ``METRICS``, or ``ENGAGEMENT_METRICS``."""
+        return ENGAGEMENT_METRICS if self.model == "engagement" else METRICS
 
     def combinations(self) -> list[dict]:
         """Every combination of the factors' levels.
@@ -123,19 +157,20 @@ def load_screen(path: str | Path) -> Screen:
     if preset not in PRESETS:
         raise InputError(f"field 'preset': unknown preset {preset!r}", file=file)
     model = raw.get("model", "axisym")
-    if model not in MODELS:
+    if model not in SCREEN_MODELS:
         raise InputError(f"field 'model': unknown model {model!r} (models: "
-                         f"{', '.join(MODELS)})", file=file)
-    pairs = {}
+                         f"{', '.join(SCREEN_MODELS)})", file=file)
+    pairs, films = {}, {}
     for k, pair in enumerate(raw.get("pairs", [])):
-        if "friction" not in pair:
-            raise InputError(f"field 'pairs[{k}].friction' is missing", file=file)
-        friction = Path(pair["friction"])
-        if not friction.is_absolute():
-            friction = Path(path).resolve().parent / friction
-        if not friction.is_file():
-            raise InputError(f"field 'pairs[{k}].friction': no file {friction}", file=file)
-        pairs[pair.get("name", friction.stem)] = str(friction)
+        friction = _file(pair, "friction", k, path)
+        name = pair.get("name", Path(friction).stem)
+        pairs[name] = friction
+        if model == "engagement":
+            if "permeability" not in pair:
+                raise InputError(f"field 'pairs[{k}].permeability' is missing (the lining's "
+                                 "K in m2; 0 for impermeable)", file=file)
+            films[name] = {"flow_factors": _file(pair, "flow_factors", k, path),
+                           "permeability": float(pair["permeability"])}
     if not pairs:
         raise InputError("field 'pairs' must list at least one pair", file=file)
     base = PRESETS[preset]["geometry"]
@@ -154,7 +189,19 @@ def load_screen(path: str | Path) -> Screen:
         if name not in CASES:
             raise InputError(f"field 'duty.cases': unknown duty {name!r} (duties: "
                              f"{', '.join(CASES)})", file=file)
+    engagement = None
+    if model == "engagement":
+        eng = raw.get("engagement", {})
+        for key in ("inertia", "speed_rpm", "pressure", "h0"):
+            if key not in eng:
+                raise InputError(f"field 'engagement.{key}' is missing", file=file)
+        del factors["duty"], factors["force"]
+        factors.update(inertia=[float(x) for x in eng["inertia"]],
+                       speed=[float(x) for x in eng["speed_rpm"]],
+                       pressure=[float(x) for x in eng["pressure"]])
+        engagement = {"h0": float(eng["h0"]), "thermal": bool(eng.get("thermal", True))}
     limits = {"max_interface_temperature": 150.0, "torque_fade": 20.0,
+              "rooster_tail_ratio": 1.2,
               **{k: float(v) for k, v in raw.get("limits", {}).items()}}
     effects = None
     if "effects" in raw:
@@ -170,7 +217,19 @@ def load_screen(path: str | Path) -> Screen:
         except InputError as err:
             raise InputError(f"field 'effects': {err}", file=file) from None
     return Screen(preset, pairs, factors, float(duty.get("start_temperature", 80.0)), limits,
-                  model, effects)
+                  model, effects, films or None, engagement)
+
+
+def _file(pair: dict, key: str, k: int, screen: str | Path) -> str:
+    """A pair's file field, relative to the screen's folder; it must exist."""
+    if key not in pair:
+        raise InputError(f"field 'pairs[{k}].{key}' is missing", file=str(screen))
+    where = Path(pair[key])
+    if not where.is_absolute():
+        where = Path(screen).resolve().parent / where
+    if not where.is_file():
+        raise InputError(f"field 'pairs[{k}].{key}': no file {where}", file=str(screen))
+    return str(where)
 
 
 def _config(screen: Screen, combo: dict):
@@ -188,6 +247,52 @@ def _config(screen: Screen, combo: dict):
 def _friction_dataset(path: str) -> xr.Dataset:
     """Each worker reads a pair's friction file once."""
     return open_dataset(path, FRICTION_KINDS)
+
+
+@lru_cache(maxsize=16)
+def _flow_dataset(path: str) -> xr.Dataset:
+    """Each worker reads a pair's flow-factor file once."""
+    return open_dataset(path, "flow_factors")
+
+
+def run_engagement(screen: Screen, combo: dict) -> dict:
+    """One engagement of an engagement screen; its metrics, or the error that stopped it.
+
+    Parameters
+    ----------
+    screen : workflows.screen.Screen
+        An engagement screen.
+    combo : dict
+        One combination (pair, geometry, ``inertia`` [kg m2], ``speed`` [rpm], ``pressure``
+        [Pa]).
+
+    Returns
+    -------
+    dict
+        Each metric of ``ENGAGEMENT_METRICS`` and an empty ``error``; if the engagement
+        failed, every metric NaN and ``error`` the exception's type and message.
+    """
+    try:
+        cfg = _config(screen, combo)
+        film = screen.films[combo["pair"]]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FrictionRangeWarning)
+            ds = engage(cfg, _friction_dataset(screen.pairs[combo["pair"]]),
+                        DriveLine(combo["inertia"], combo["speed"] * RPM),
+                        Apply.pressure(combo["pressure"], cfg.net_area),
+                        screen.engagement["h0"],
+                        flow_factors=_flow_dataset(film["flow_factors"]),
+                        permeability=film["permeability"],
+                        start_temperature=screen.start_temperature,
+                        thermal=screen.engagement["thermal"])
+        a = ds.attrs
+        return {"engagement_time": a["engagement_time"], "peak_torque": a["peak_torque"],
+                "rooster_tail_ratio": a["rooster_tail_ratio"],
+                "peak_interface_temperature": float(ds["interface_temperature_max"].max()),
+                "energy": a["energy_dissipated"], "error": ""}
+    except Exception as err:  # a failing combination is recorded, the screen goes on
+        return {**{m: float("nan") for m in ENGAGEMENT_METRICS},
+                "error": f"{type(err).__name__}: {err}"}
 
 
 def run_combination(screen: Screen, combo: dict) -> dict:
@@ -209,6 +314,8 @@ def run_combination(screen: Screen, combo: dict) -> dict:
         if the simulation failed, every metric NaN and ``error`` the exception's type and
         message.
     """
+    if screen.model == "engagement":
+        return run_engagement(screen, combo)
     try:
         cfg = _config(screen, combo)
         duty = CASES[combo["duty"]](combo["force"], screen.start_temperature)
@@ -350,21 +457,22 @@ def results_dataset(screen: Screen, done: dict[str, dict]) -> xr.Dataset:
         ``force`` [N]; a variable per metric (NaN where not run) and ``error``; the preset,
         model, limits (JSON) and start temperature in its attrs.
     """
-    shape = tuple(len(screen.factors[f]) for f in FACTORS)
-    data = {m: np.full(shape, np.nan) for m in METRICS}
+    names, metrics = screen.factor_names, screen.metrics
+    shape = tuple(len(screen.factors[f]) for f in names)
+    data = {m: np.full(shape, np.nan) for m in metrics}
     errors = np.full(shape, "", dtype=object)
     for idx in itertools.product(*(range(n) for n in shape)):
-        combo = {f: screen.factors[f][i] for f, i in zip(FACTORS, idx, strict=True)}
+        combo = {f: screen.factors[f][i] for f, i in zip(names, idx, strict=True)}
         result = done.get(_key(combo))
         if result is None:
             continue
-        for m in METRICS:
+        for m in metrics:
             data[m][idx] = result[m]
         errors[idx] = result["error"]
-    variables = {m: (FACTORS, data[m], {"units": u, "long_name": ln})
-                 for m, (u, ln) in METRICS.items()}
-    variables["error"] = (FACTORS, errors.astype(str), {"units": "1",
-                                                        "long_name": "error, empty if none"})
+    variables = {m: (names, data[m], {"units": u, "long_name": ln})
+                 for m, (u, ln) in metrics.items()}
+    variables["error"] = (names, errors.astype(str), {"units": "1",
+                                                      "long_name": "error, empty if none"})
     coords = {
         "pair": ("pair", list(screen.factors["pair"]), {"units": "1", "long_name": "pair"}),
         "r_out": ("r_out", screen.factors["r_out"], {"units": "m", "long_name": "outer radius"}),
@@ -372,8 +480,13 @@ def results_dataset(screen: Screen, done: dict[str, dict]) -> xr.Dataset:
                          {"units": "1", "long_name": "net contact fraction"}),
         "interfaces": ("interfaces", screen.factors["interfaces"],
                        {"units": "1", "long_name": "sliding interfaces"}),
-        "duty": ("duty", screen.factors["duty"], {"units": "1", "long_name": "duty cycle"}),
-        "force": ("force", screen.factors["force"], {"units": "N", "long_name": "axial force"})}
+    }
+    labels = {"duty": ("1", "duty cycle"), "force": ("N", "axial force"),
+              "inertia": ("kg m2", "flywheel inertia"), "speed": ("rpm", "initial slip speed"),
+              "pressure": ("Pa", "apply pressure on the net area")}
+    for name in names[4:]:
+        units, long_name = labels[name]
+        coords[name] = (name, screen.factors[name], {"units": units, "long_name": long_name})
     return xr.Dataset(variables, coords=coords,
                       attrs={"kind": "screen", "preset": screen.preset, "model": screen.model,
                              "limits": json.dumps(screen.limits),
@@ -399,21 +512,24 @@ def ranking(ds: xr.Dataset) -> list[dict]:
         raised); failed candidates last.
     """
     limits = json.loads(ds.attrs["limits"])
-    worst = ds[["peak_interface_temperature", "torque_fade"]].max(dim=("duty", "force"))
-    failed = (ds["error"] != "").any(dim=("duty", "force"))
+    # the second criterion: the thermal fade of a duty, the rooster tail of an engagement
+    second = "rooster_tail_ratio" if ds.attrs.get("model") == "engagement" else "torque_fade"
+    over = tuple(d for d in ds["error"].dims if d not in FACTORS[:4])
+    worst = ds[["peak_interface_temperature", second]].max(dim=over)
+    failed = (ds["error"] != "").any(dim=over)
     rows = []
     for idx in itertools.product(*(range(ds.sizes[f]) for f in FACTORS[:4])):
         sel = dict(zip(FACTORS[:4], idx, strict=True))
         peak = float(worst["peak_interface_temperature"].isel(sel))
-        fade = float(worst["torque_fade"].isel(sel))
+        other = float(worst[second].isel(sel))
         rows.append({**{f: ds[f].values[i].item() for f, i in sel.items()},
-                     "peak_interface_temperature": peak, "torque_fade": fade,
+                     "peak_interface_temperature": peak, second: other,
                      "within_limits": bool(peak <= limits["max_interface_temperature"]
-                                           and fade <= limits["torque_fade"]),
+                                           and other <= limits[second]),
                      "failed": bool(failed.isel(sel))})
     rows.sort(key=lambda r: (r["failed"], not r["within_limits"],
                              np.nan_to_num(r["peak_interface_temperature"], nan=1e9),
-                             r["torque_fade"]))
+                             r[second]))
     return rows
 
 
@@ -426,14 +542,17 @@ def ranking_table(rows: list[dict]) -> str:
         Rows of :func:`ranking` (pair, r_out [m], net_fraction, interfaces, peak interface
         temperature [degC], torque fade [%], verdict flags).
     """
+    second, title = ("torque_fade", "fade [%]")
+    if rows and "rooster_tail_ratio" in rows[0]:
+        second, title = "rooster_tail_ratio", "rooster"
     head = (f"{'rank':>4}  {'pair':<24} {'r_out [mm]':>10} {'net':>5} {'ifaces':>6} "
-            f"{'peak T [degC]':>13} {'fade [%]':>8}  verdict")
+            f"{'peak T [degC]':>13} {title:>8}  verdict")
     lines = [head]
     for k, r in enumerate(rows, 1):
         verdict = "FAILED" if r["failed"] else ("within limits" if r["within_limits"]
                                                 else "outside limits")
         lines.append(f"{k:>4}  {r['pair']:<24} {r['r_out'] * 1e3:>10.1f} "
                      f"{r['net_fraction']:>5.2f} {r['interfaces']:>6d} "
-                     f"{r['peak_interface_temperature']:>13.1f} {r['torque_fade']:>8.1f}  "
+                     f"{r['peak_interface_temperature']:>13.1f} {r[second]:>8.2f}  "
                      f"{verdict}")
     return "\n".join(lines)
