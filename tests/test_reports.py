@@ -20,7 +20,7 @@ SECTIONS = ("Data inventory", "Friction surface (Eq. 7.1)", "Parameters with unc
             "Load dependence", "Anti-shudder map", "Starved-run endurance", "Permeability",
             "Roughness and bearing ratio", "Young's modulus", "Flow factors of the lining",
             "Simulation against the rig traces", "Axisymmetric and sector models on the rig traces",
-            "What the model misses")
+            "Engagement (squeeze film, contact and drive line)", "What the model misses")
 
 
 @pytest.fixture(scope="module")
@@ -44,6 +44,7 @@ def pair_store(tmp_path_factory, manifest):
     one = next(e for e in manifest if e["path"].endswith("bronze_low_lsc_fluid_4MPa.csv"))
     store.ingest("pin_on_disc", DATASETS / one["path"], material="pod_only", fluid="lsc_fluid")
     fits = {"friction": calibrate_friction(store, "bronze_high", "atf")}
+    fits["high_speed"] = calibrate_friction(store, "bronze_high", "atf", sweep="high_speed")
     for name, func in (("roughness", calibrate_roughness), ("permeability",
                        calibrate_permeability), ("modulus", calibrate_modulus)):
         fits[name] = func(store, "bronze_high")
@@ -62,8 +63,10 @@ def test_report_renders_with_every_section_and_figure(pair_store, cli):
     for section in SECTIONS:
         assert section in page, section
     # friction, correlations, load, shudder, permeability, roughness, modulus, flow factors, rig
-    # traces, the two models (the atf pair has no starved runs: that section says so instead)
-    assert len(re.findall(r'<img [^>]*src="data:image/png;base64,', page)) == 10
+    # traces, the two models, engagement (the atf pair has no starved runs: that section says
+    # so instead)
+    assert len(re.findall(r'<img [^>]*src="data:image/png;base64,', page)) == 11
+    assert "Friction: the high-speed fit" in page
     assert "No starved runs for this pair." in page
     assert "The gap workflow has not been run for this pair" in page
     index = (out / "index.html").read_text()

@@ -32,6 +32,7 @@ from IPython.display import Markdown, display
 from wcdata.store import Store
 
 GROUP = "wetclutch.report_sections"
+SWEEP_DEFAULT = {"sweep": "standard"}   # fits stored before the condition existed
 
 
 @dataclass
@@ -93,15 +94,20 @@ class Context:
         kind : str
             The dataset kind, e.g. ``friction_surface``.
         **conditions : str
-            Catalog conditions the record must have, e.g. ``pressure="pooled"``.
+            Catalog conditions the record must have, e.g. ``pressure="pooled"``; a friction
+            surface is the standard sweeps' (``sweep="standard"``, as every fit stored before
+            the high-speed sweeps) unless ``sweep="high_speed"`` is asked for.
 
         Returns
         -------
         xarray.Dataset or None
             The dataset, or None if the pair has no such record.
         """
+        if kind == "friction_surface":   # the standard sweeps' fit unless asked otherwise
+            conditions.setdefault("sweep", "standard")
         recs = [r for r in self.records(kind)
-                if all(r.conditions.get(k) == v for k, v in conditions.items())]
+                if all(r.conditions.get(k, SWEEP_DEFAULT.get(k)) == v
+                       for k, v in conditions.items())]
         return self.db.open(recs[-1].id) if recs else None
 
     def markdown(self, text: str) -> None:
