@@ -6,7 +6,9 @@ each channel over its peak-to-peak range, torque and slip speed, combined as
 that second differences of the residual estimate (``sigma^2 = mean(diff2 r^2) / 6``). Each
 trace is simulated from its own record: the flywheel's inertia (its attribute), the initial slip
 (the median of its first five readings), the applied force it logged and the initial film
-(its ``initial_film`` attribute, else the one given).
+(its ``initial_film`` attribute, else the one given). The logged force is averaged over
+``FORCE_WINDOW`` samples and taken at every ``FORCE_WINDOW``-th: its noise would otherwise make
+the integrator resolve every sample.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from simulate.friction_eval import FrictionRangeWarning
 from wcdata.errors import InputError
 
 START_SAMPLES = 5
+FORCE_WINDOW = 5
 
 
 def residual_gap(residual: np.ndarray, scale: float) -> tuple[float, float]:
@@ -77,7 +80,9 @@ def simulate_trace(cfg: ClutchConfig, trace: xr.Dataset, friction: xr.Dataset, *
                          "initial_film attribute: give --h0")
     t = trace["time"].values - float(trace["time"].values[0])
     speed = float(np.median(trace["slip_speed"].values[:START_SAMPLES]))
-    apply = Apply(t, np.maximum(trace["axial_force"].values, 0.0))
+    n = FORCE_WINDOW
+    force = np.convolve(np.maximum(trace["axial_force"].values, 0.0), np.ones(n) / n, "valid")
+    apply = Apply(np.append(t[n // 2:][:force.size:n], t[-1]), np.append(force[::n], force[-1]))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FrictionRangeWarning)
         return engage(cfg, friction, DriveLine(float(trace.attrs["inertia"]), speed), apply,
