@@ -542,6 +542,8 @@ class StepLoad:
         Area mean of the boundary friction coefficient [1].
     film : simulate.effects.base.Film or None
         The film, for the model's step and the film series.
+    last : bool
+        End the run after this step (an engagement after its lock-up).
     """
 
     heat_b: np.ndarray
@@ -551,6 +553,7 @@ class StepLoad:
     torque_effects: float | None
     friction_mean: float
     film: Film | None = None
+    last: bool = False
 
 
 def duty_load(eff: ActiveEffects, mu: MuFunc, model) -> Callable[[Step], StepLoad]:
@@ -803,6 +806,11 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
             fields[key], extra_fields[key] = model.capture(T)
         if progress is not None:
             progress(t / times[-1])
+        if ld.last:
+            times, nsteps = times[:s + 1], s
+            out = {k: v[:s + 1] for k, v in out.items()}
+            slip_t, force_t = slip_t[:s + 1], force_t[:s + 1]
+            break
     for key in RATES:
         out[key][0] = out[key][1]
     out["slip_speed"][0], out["axial_force"] = slip_t[0], force_t

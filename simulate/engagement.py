@@ -471,8 +471,8 @@ def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
     thermal_step : float
         The thermal model's step [s].
     duration : float, optional
-        Time to simulate [s]; default: lock-up (of a run without the thermal model for the
-        coupled run) plus a tenth of it, at least 50 ms; at most 60 s without lock-up.
+        Time to simulate [s]; default: to lock-up plus a tenth of it, at least 50 ms; at
+        most 60 s without lock-up.
     sample : float
         Spacing of the recorded samples [s].
     progress : callable, optional
@@ -503,12 +503,8 @@ def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
             progress(1.0)
         return {"samples": eng.samples.array(), "lockup": eng.lockup, "result": None,
                 "warnings": dropped + eff.warnings + list(getattr(eng.mu, "warnings", []))}
-    if duration is None:
-        probe = Engagement(cfg, eng.mu, eng.lining, eng.contact, eng.drive, eng.apply, eng.h0,
-                           pads=eng.pads, static_friction=eng.static_friction)
-        locked = run(probe, start_temperature, thermal=False, sample=sample)["lockup"]
-        duration = 1.5 * _after(locked["time"]) if locked else t_max
-    duty = _placeholder_duty(eng.apply, eng.drive, duration, start_temperature)
+    duty = _placeholder_duty(eng.apply, eng.drive, t_max, start_temperature)
+    ends = duration is None
 
     def load(eff, mu, model):
         def step_load(st: core.Step) -> core.StepLoad:
@@ -520,8 +516,9 @@ def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
             _, tb, tv = eng.torques(s, eng.slip)
             v = eng.r * abs(eng.slip)
             mu_e = eng.friction(v, st.pressure)
+            last = ends and eng.lockup is not None and st.t >= _after(eng.lockup["time"])
             return core.StepLoad(heat_b / st.dt, heat_f / st.dt, tb, tv, None,
-                                 float(np.average(mu_e, weights=eng.a)))
+                                 float(np.average(mu_e, weights=eng.a)), last=last)
         return step_load
 
     model = AxisymModel(cfg, dt=thermal_step)

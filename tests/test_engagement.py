@@ -259,7 +259,7 @@ def test_cli_writes_the_result_and_plot(cli, tmp_path, pooled_fit_file, flow_fil
     code, text, err = cli("engage", "--friction", pooled_fit_file, "--flow-factors", flow_file,
                           "--permeability", "5e-13", "--inertia", "0.05", "--speed", "1500",
                           "--pressure", "2MPa", "--h0", "60um", "--out", out, "--plot", png,
-                          "--workers", "1", "--quiet")
+                          "--quiet")
     assert code == 0, err
     ds = xr.load_dataset(out)
     for name in ("film_thickness", "separation", "contact_load_fraction", "slip_speed", "torque",

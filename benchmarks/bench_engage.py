@@ -1,0 +1,129 @@
+"""Benchmark: one SAE No. 2-type engagement, and a screen of 100 engagements on 2 workers.
+
+Run: ``python benchmarks/bench_engage.py [--skip-screen]``; writes
+``benchmarks/bench_engage.json``. The engagement: the rig clutch (Marklund 2008, Table A.1
+discs) with the shipped bronze_normal lining (flow factors of its topography, bulk
+permeability 5e-13 m2), the high-speed Eq. 7.1 fit of its atf sweeps, a 0.08 kg m2 flywheel at
+3,600 rpm against a standing disc, 2 MPa on the net area, 80 um initial film; and the
+literature-sized set of docs/engagement.md. Times are best of 3 in this process, beside the
+axisymmetric model's Case 2 (30 s) as the baseline run (ratio = engagement / Case 2). The screen:
+5 inertias x 5 speeds x 4 pressures on 2 local workers, without and with the thermal model.
+"""
+
+import argparse
+import json
+import platform
+import sys
+import tempfile
+import time
+import warnings
+from functools import partial
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "datasets"))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+from timing import best_of  # noqa: E402
+
+import wcdata  # noqa: E402
+from calibration.friction import fit_surface, flooded_samples, surface_dataset  # noqa: E402
+from calibration.roughness import level_plane  # noqa: E402
+from simulate.config import load, preset  # noqa: E402
+from simulate.contact import PAPER_E_CONTACT_MODULUS  # noqa: E402
+from simulate.duty import RPM, case2  # noqa: E402
+from simulate.engage import engage  # noqa: E402
+from simulate.engagement import Apply, DriveLine  # noqa: E402
+from simulate.flow_factors import flow_factor_table  # noqa: E402
+from simulate.friction_eval import Friction, FrictionRangeWarning  # noqa: E402
+from simulate.thermal_axisym import simulate  # noqa: E402
+from workflows.screen import load_screen, run_screen  # noqa: E402
+
+RAW = ROOT / "datasets" / "raw"
+
+
+def inputs(folder: Path) -> tuple[Path, Path]:
+    """The high-speed friction fit and the lining's flow factors, as files in ``folder``."""
+    sweeps = [wcdata.read("pin_on_disc", p) for p in sorted(RAW.glob("pod_hs_bronze_normal_*"))]
+    fit = surface_dataset(fit_surface(flooded_samples(sweeps)), material="bronze_normal",
+                          fluid="atf", pressure=None, parents=[])
+    topo = wcdata.read("topography", RAW / "topo_bronze_normal.opd")
+    x, y = topo["x"].values, topo["y"].values
+    z = level_plane(topo["height"].values, x, y)
+    flow = flow_factor_table(z, float(x[1] - x[0]), float(y[1] - y[0]), PAPER_E_CONTACT_MODULUS)
+    flow.attrs.update(kind="flow_factors", material="bronze_normal")
+    fit.to_netcdf(folder / "fit.nc")
+    flow.to_netcdf(folder / "flow.nc")
+    return folder / "fit.nc", folder / "flow.nc"
+
+
+def one(fit: xr.Dataset, flow: xr.Dataset, thermal: bool) -> xr.Dataset:
+    cfg = preset("rig")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FrictionRangeWarning)
+        return engage(cfg, fit, DriveLine(0.08, 3600 * RPM), Apply.pressure(2e6, cfg.net_area),
+                      80e-6, flow_factors=flow, permeability=5e-13, thermal=thermal)
+
+
+def literature(fit: xr.Dataset, thermal: bool) -> xr.Dataset:
+    cfg = load(ROOT / "examples" / "engagement" / "literature.toml")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FrictionRangeWarning)
+        return engage(cfg, fit, DriveLine(0.56, 3600 * RPM), Apply.pressure(0.6e6, cfg.net_area),
+                      88e-6, greenwood_williamson=(8.4e-6, 4.8e7, 1e-4, 3e8),
+                      permeability=4e-12, thermal=thermal)
+
+
+def screen(folder: Path, fit: Path, flow: Path, thermal: bool) -> tuple[float, int, int]:
+    path = folder / f"screen_{thermal}.toml"
+    path.write_text(
+        f'model = "engagement"\npreset = "rig"\n[[pairs]]\nname = "bronze_normal/atf"\n'
+        f'friction = "{fit}"\nflow_factors = "{flow}"\npermeability = 5e-13\n'
+        "[engagement]\ninertia = [0.04, 0.06, 0.08, 0.10, 0.12]\n"
+        "speed_rpm = [1500.0, 2000.0, 2500.0, 3000.0, 3600.0]\n"
+        "pressure = [1.0e6, 1.5e6, 2.0e6, 2.5e6]\nh0 = 80e-6\n"
+        f"thermal = {'true' if thermal else 'false'}\n[duty]\nstart_temperature = 40.0\n")
+    s = load_screen(path)
+    t0 = time.perf_counter()
+    ds = run_screen(s, folder / f"screen_{thermal}.nc", workers=2)
+    return time.perf_counter() - t0, len(s.combinations()), int((ds["error"] != "").sum())
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--skip-screen", action="store_true")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        fit_path, flow_path = inputs(Path(tmp))
+        fit, flow = xr.load_dataset(fit_path), xr.load_dataset(flow_path)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FrictionRangeWarning)
+            base, _ = best_of(lambda: simulate(preset("rig"), case2(10300.0, 80.0),
+                                               Friction(fit)))
+        out = {"machine": f"{platform.python_version()}, numpy {np.__version__}",
+               "baseline_case2_axisym_s": base}
+        for name, func in (("rig", lambda th: one(fit, flow, th)),
+                           ("literature", lambda th: literature(fit, th))):
+            for thermal in (False, True):
+                seconds, ds = best_of(partial(func, thermal))
+                key = f"{name}_{'thermal' if thermal else 'no_thermal'}"
+                out[key] = {"seconds": seconds, "ratio_to_case2": seconds / base,
+                            "engagement_time": ds.attrs["engagement_time"],
+                            "peak_torque": ds.attrs["peak_torque"],
+                            "rooster_tail_ratio": ds.attrs["rooster_tail_ratio"],
+                            "peak_temperature": float(ds["interface_temperature_max"].max())}
+                print(key, json.dumps(out[key]), flush=True)
+        if not args.skip_screen:
+            for thermal in (False, True):
+                seconds, n, failed = screen(Path(tmp), fit_path, flow_path, thermal)
+                key = f"screen_{'thermal' if thermal else 'no_thermal'}"
+                out[key] = {"seconds": seconds, "combinations": n, "failed": failed,
+                            "workers": 2}
+                print(key, json.dumps(out[key]), flush=True)
+    (ROOT / "benchmarks" / "bench_engage.json").write_text(json.dumps(out, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
