@@ -43,7 +43,18 @@ class TableContact:
         self.slope_lo = (self.log_p[1] - self.log_p[0]) / (self.s[1] - self.s[0])
 
     def log_pressure(self, s: float) -> float:
-        """ln of the nominal contact pressure [ln Pa] at separation ``s`` [m]."""
+        """ln of the nominal contact pressure at separation ``s``.
+
+        Parameters
+        ----------
+        s : float
+            Separation of the separator above the lining's mean plane [m].
+
+        Returns
+        -------
+        float
+            ln p_c [ln Pa].
+        """
         if s > self.s[-1]:
             return float(self.log_p[-1] + self.slope_hi * (s - self.s[-1]))
         if s < self.s[0]:
@@ -51,7 +62,18 @@ class TableContact:
         return float(np.interp(s, self.s, self.log_p))
 
     def pressure(self, s: float) -> float:
-        """Nominal contact pressure [Pa] at separation ``s`` [m]."""
+        """Nominal contact pressure at separation ``s``.
+
+        Parameters
+        ----------
+        s : float
+            Separation of the separator above the lining's mean plane [m].
+
+        Returns
+        -------
+        float
+            p_c [Pa].
+        """
         return math.exp(self.log_pressure(s))
 
 
@@ -87,14 +109,36 @@ class GreenwoodWilliamson:
         self._slope = (self._log_f[-1] - self._log_f[-2]) / (self.T[-1] - self.T[-2])
 
     def log_pressure(self, s: float) -> float:
-        """ln of the nominal contact pressure [ln Pa] at separation ``s`` [m]."""
+        """ln of the nominal contact pressure at separation ``s``.
+
+        Parameters
+        ----------
+        s : float
+            Separation of the separator above the lining's mean plane [m].
+
+        Returns
+        -------
+        float
+            ln p_c [ln Pa].
+        """
         t = s / self.sigma
         if t > self.T[-1]:
             return math.log(self.scale) + float(self._log_f[-1] + self._slope * (t - self.T[-1]))
         return math.log(self.scale) + float(np.interp(t, self.T, self._log_f))
 
     def pressure(self, s: float) -> float:
-        """Nominal contact pressure [Pa] at separation ``s`` [m]."""
+        """Nominal contact pressure at separation ``s``.
+
+        Parameters
+        ----------
+        s : float
+            Separation of the separator above the lining's mean plane [m].
+
+        Returns
+        -------
+        float
+            p_c [Pa].
+        """
         return math.exp(self.log_pressure(s))
 
 

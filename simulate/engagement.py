@@ -49,6 +49,7 @@ from . import core
 from .asperity import contact_separation
 from .config import ClutchConfig
 from .duty import DutyCycle
+from .effects import get
 from .effects.base import MODEL_HOOKS
 from .squeeze import Lining, Pad, SqueezeFilm, pads_of
 from .thermal_axisym import AxisymModel
@@ -267,8 +268,21 @@ class Engagement:
                               float(np.average(eta, weights=self.a)), step)
 
     def friction(self, v: np.ndarray, p_c: float) -> np.ndarray:
-        """Friction coefficient of every ring [1] at speeds ``v`` [m s-1] and contact pressure
-        ``p_c`` [Pa], at the frozen temperatures (through the effects' friction hooks)."""
+        """Friction coefficient of every ring at the frozen temperatures (through the effects'
+        friction hooks).
+
+        Parameters
+        ----------
+        v : numpy.ndarray
+            Sliding speed of each ring [m s-1].
+        p_c : float
+            Nominal contact pressure [Pa].
+
+        Returns
+        -------
+        numpy.ndarray
+            mu [1] per ring.
+        """
         fr = self.frozen
         mu = np.asarray(self.mu(v, fr.friction_temperature, np.full(v.size, p_c)), float)
         if fr.step is not None and self.eff.has("friction"):
@@ -277,8 +291,21 @@ class Engagement:
         return mu
 
     def torques(self, s: float, slip: float) -> tuple[float, float, float]:
-        """Contact pressure [Pa] and the boundary and viscous torque of one interface [N m] at
-        separation ``s`` [m] and slip ``slip`` [rad s-1] (signed like the slip)."""
+        """Contact pressure and the boundary and viscous torque of one interface (signed like the
+        slip).
+
+        Parameters
+        ----------
+        s : float
+            Separation of the separator above the lining's mean plane [m].
+        slip : float
+            Slip speed [rad s-1].
+
+        Returns
+        -------
+        tuple of float
+            p_c [Pa], boundary torque [N m], viscous torque [N m].
+        """
         p_c = self.contact.pressure(s)
         tb = 0.0
         if slip != 0.0:
@@ -288,7 +315,18 @@ class Engagement:
         return p_c, tb, tv
 
     def capacity(self, s: float) -> float:
-        """Static torque capacity of the clutch [N m] at separation ``s`` [m]."""
+        """Static torque capacity of the clutch at separation ``s``.
+
+        Parameters
+        ----------
+        s : float
+            Separation of the separator above the lining's mean plane [m].
+
+        Returns
+        -------
+        float
+            Capacity of all interfaces [N m].
+        """
         p_c = self.contact.pressure(s)
         mu_s = self.static_friction
         if mu_s is None:
@@ -438,8 +476,6 @@ def _effects(cfg: ClutchConfig, friction, duty: DutyCycle, area: float):
 
 def _without_film(cfg: ClutchConfig) -> tuple[ClutchConfig, list[str]]:
     """The configuration without effects the engagement model replaces (its own film)."""
-    from .effects import get
-
     dropped = [name for name in cfg.effects if "film" in get(name).hooks
                or "torque" in get(name).hooks]
     if not dropped:

@@ -221,14 +221,36 @@ class Lining:
             self._shear_excess = float(flow_factors.shear_factor(top)) - 1 / top
 
     def mean_gap(self, s):
-        """Mean film thickness hbar [m] at separation ``s`` [m]."""
+        """Mean film thickness hbar at separation ``s``.
+
+        Parameters
+        ----------
+        s : float or array_like
+            Separation of the separator above the lining's mean plane [m].
+
+        Returns
+        -------
+        numpy.ndarray
+            hbar [m].
+        """
         if self.ff is None:
             return np.asarray(s, float)
         s = np.asarray(s, float)
         return np.where(s > self.top, self._gap_top + s - self.top, self.ff("mean_gap", s))
 
     def gap_rate(self, s) -> float:
-        """d hbar / d s [1] at separation ``s`` [m] (1 out of contact)."""
+        """d hbar / d s at separation ``s`` (1 out of contact).
+
+        Parameters
+        ----------
+        s : float
+            Separation of the separator above the lining's mean plane [m].
+
+        Returns
+        -------
+        float
+            d hbar / d s [1].
+        """
         if self.ff is None or s >= self.top:
             return 1.0
         ds = 1e-3 * max(s, 1e-9)
@@ -240,8 +262,19 @@ class Lining:
         return float(self.ff(name, s))
 
     def conductance(self, s: float) -> tuple[float, float]:
-        """(a_theta, a_r) [m3]: the pressure-flow conductances along and across sliding at
-        separation ``s`` [m], with the lining's Darcy term ``12 K d`` and the slip."""
+        """The pressure-flow conductances along and across sliding, with the lining's Darcy term
+        ``12 K d`` and the slip.
+
+        Parameters
+        ----------
+        s : float
+            Separation of the separator above the lining's mean plane [m].
+
+        Returns
+        -------
+        tuple of float
+            (a_theta, a_r) [m3].
+        """
         if self.ff is None:
             a_th = a_r = s**3
         else:
@@ -253,7 +286,18 @@ class Lining:
         return a_th + extra, a_r + extra
 
     def shear(self, s):
-        """d + 3 e [m-1]: the Couette shear stress is eta U times it (E.35)."""
+        """d + 3 e: the Couette shear stress is eta U times it (E.35).
+
+        Parameters
+        ----------
+        s : float or array_like
+            Separation of the separator above the lining's mean plane [m].
+
+        Returns
+        -------
+        numpy.ndarray
+            d + 3 e [m-1].
+        """
         s = np.asarray(s, float)
         if self.ff is None:
             return 1 / s
@@ -287,16 +331,52 @@ class SqueezeFilm:
         self._spline = CubicSpline(np.log(self.RATIOS), np.log(g))
 
     def integral(self, ratio: float) -> float:
-        """Sum of ``count x G`` [m4] over the pads at ``a_theta / a_r = ratio``."""
+        """Sum of ``count x G`` over the pads.
+
+        Parameters
+        ----------
+        ratio : float
+            a_theta / a_r [1].
+
+        Returns
+        -------
+        float
+            [m4].
+        """
         x = np.clip(math.log(ratio), math.log(self.RATIOS[0]), math.log(self.RATIOS[-1]))
         return float(np.exp(self._spline(x)))
 
     def resistance(self, s: float) -> float:
-        """S [m] at separation ``s`` [m]."""
+        """The squeeze resistance S at separation ``s``.
+
+        Parameters
+        ----------
+        s : float
+            Separation of the separator above the lining's mean plane [m].
+
+        Returns
+        -------
+        float
+            S [m].
+        """
         a_th, a_r = self.lining.conductance(s)
         return self.integral(a_th / a_r) / a_r
 
     def rate(self, s: float, load: float, eta: float) -> float:
-        """ds/dt [m s-1] at which the film carries ``load`` [N] (positive: squeezed) at
-        separation ``s`` [m] and viscosity ``eta`` [Pa s]."""
+        """The rate of separation at which the film carries ``load``.
+
+        Parameters
+        ----------
+        s : float
+            Separation of the separator above the lining's mean plane [m].
+        load : float
+            Load on the film [N] (positive: squeezed).
+        eta : float
+            Viscosity [Pa s].
+
+        Returns
+        -------
+        float
+            ds/dt [m s-1].
+        """
         return -load / (12 * eta * self.resistance(s) * self.lining.gap_rate(s))

@@ -349,7 +349,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 def _permeability(args: argparse.Namespace, flow_factors) -> tuple[float, str]:
     """K [m2] and where it came from: ``--permeability`` (a value or a fit), else the bulk K of
     the flow factors' material's latest permeability fit in ``--store``."""
-    from simulate.engage import bulk_permeability
+    from simulate.engage import bulk_permeability  # start-up time: the solvers
+
 
     given = args.permeability
     if given is not None and not Path(given).exists():
@@ -370,6 +371,7 @@ def _permeability(args: argparse.Namespace, flow_factors) -> tuple[float, str]:
 
 
 def _apply(args: argparse.Namespace, cfg):
+    # start-up time: the solvers load only for an engagement
     from simulate.engagement import Apply
     from wcdata.readers import read_apply_table
 
