@@ -12,11 +12,15 @@ friction falls with speed at high temperature) are described by:
 
 * pin-on-disc flooded sweeps (paper B): 0 -> 0.5 -> 0 m/s in 30 s, 16 start temperatures
   22..97 degC, 4, 6 and 8 MPa on a 3.0 mm pin, 10 Hz, with frictional heating of the pin;
+* high-speed flooded sweeps of the ``atf`` pairs, 0 -> 30 -> 0 m/s at 0.5, 1 and 2 MPa, for
+  engagements (a second Eq. 7.1 truth);
 * pin-on-disc starved constant-speed runs (paper D): 0.2 m/s for 3 h, per material and edge type;
 * permeability balance logs (paper C): bulk and edge balances at 0.1 g resolution, sealed and
   steel counter surfaces, grooved and ungrooved specimens, three pressure steps each;
 * one topography per material (Ra about 18.7 um, Rsk about -1.26 for the normal one; section 6.6);
-* one compression test per material with its empty-machine run (section 6.1).
+* one compression test per material with its empty-machine run (section 6.1);
+* frozen rig traces and SAE No. 2-style engagement traces (``--rig-traces``,
+  ``--engagement-traces``).
 """
 
 from __future__ import annotations

@@ -34,7 +34,7 @@ from simulate.friction_eval import FrictionRangeWarning  # noqa: E402
 GW = (8.4e-6, 4.8e7, 1e-4, 3e8)   # sigma, summit density, summit radius, E* (docs/engagement.md)
 BASE = {"permeability": 4e-12, "pressure": 0.6e6, "width": 1.5e-3, "depth": 0.3e-3}
 VARIED = {"permeability": (0.0, 4e-13, 4e-12, 4e-11), "pressure": (0.4e6, 0.6e6, 0.9e6),
-          "width": (1.0e-3, 1.5e-3, 2.5e-3), "depth": (0.1e-3, 0.3e-3, 1.0e-3)}
+          "width": (0.75e-3, 1.0e-3, 1.5e-3), "depth": (0.1e-3, 0.3e-3, 1.0e-3)}
 
 
 def friction():
