@@ -102,6 +102,14 @@ CLAIMS = [
      "driver, and closed to the noise", "own generator"),
     ("gap_band", "gap workflow: nominal 95 % predictive bands on held-out traces",
      "own generator"),
+    ("engagement_squeeze", "engagement: a rigid smooth annulus squeezes as the closed form "
+     "1/h^2 = 1/h0^2 + 4 F t / (3 pi eta K_g)", "analytic"),
+    ("engagement_darcy", "engagement: a permeable lining squeezes as the quadrature of "
+     "F = 3 pi eta (-dh/dt) K_g / (2 (h^3 + 12 K d))", "analytic"),
+    ("engagement_energy", "engagement: kinetic energy lost = friction + viscous heat",
+     "analytic"),
+    ("engagement_steady", "engagement at constant slip and force = the axisymmetric model with "
+     "hydrodynamic_torque on the same flow factors", "analytic"),
     ("demo_validation", "`rig` (axisymmetric) against the shipped Case 1, 10.3 kN trace",
      "richer world"),
     ("demo_sector", "the sector model against the shipped paper E 20 kN trace (the model that "

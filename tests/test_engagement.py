@@ -24,6 +24,8 @@ from simulate.friction_eval import Friction, FrictionRangeWarning
 from simulate.run import run as simulate_run
 from simulate.squeeze import Lining, annulus, annulus_integral
 
+from .conftest import roundoff
+
 ROOT = Path(__file__).resolve().parents[1]
 CFG = preset("rig")
 # asperities of 0.1 um: no contact load above a micrometre, so the film alone carries the force
@@ -44,7 +46,7 @@ def squeeze_only(lining: Lining, force: float, h0: float, duration: float,
     return rows[:, :2]
 
 
-def test_rigid_smooth_annulus_follows_the_closed_form():
+def test_rigid_smooth_annulus_follows_the_closed_form(ledger):
     # F = 3 pi eta (-dh/dt) K_g / (2 h^3)  =>  1/h^2 = 1/h0^2 + 4 F t / (3 pi eta K_g)
     force, h0 = 2000.0, 50e-6
     eta = CFG.fluid.viscosity(40.0)
@@ -52,10 +54,13 @@ def test_rigid_smooth_annulus_follows_the_closed_form():
     t, h = squeeze_only(Lining(None), force, h0, 1.0).T
     exact = (1 / h0**2 + 4 * force * t / (3 * math.pi * eta * k_g)) ** -0.5
     assert h[-1] < 0.2 * h0          # the film really thinned
-    assert np.max(np.abs(h / exact - 1)) < 0.01
+    worst = float(np.max(np.abs(h / exact - 1)))
+    ledger("engagement_squeeze", f"largest relative difference {roundoff(worst, 1e-5)} over a "
+           "5x thinning (tolerance 1 %)", worst=worst)
+    assert worst < 0.01
 
 
-def test_permeable_lining_follows_the_quadrature_and_its_limit():
+def test_permeable_lining_follows_the_quadrature_and_its_limit(ledger):
     # F = 3 pi eta (-dh/dt) K_g / (2 (h^3 + 12 K d)): t(h) = int_h^h0 of its inverse rate
     force, h0, K, d = 2000.0, 50e-6, 4e-12, 1e-3
     eta = CFG.fluid.viscosity(40.0)
@@ -65,7 +70,10 @@ def test_permeable_lining_follows_the_quadrature_and_its_limit():
     t, h = t[film], h[film]
     expected = [quad(lambda x: 3 * math.pi * eta * k_g / (2 * force * (x**3 + 12 * K * d)),
                      hk, h0)[0] for hk in h[1:]]
-    assert np.max(np.abs(t[1:] - expected) / t[1:]) < 0.01
+    worst = float(np.max(np.abs(t[1:] - expected) / t[1:]))
+    ledger("engagement_darcy", f"largest relative difference in time {roundoff(worst, 1e-3)} "
+           "(tolerance 1 %)", worst=worst)
+    assert worst < 0.01
     # below h^3 = 12 K d the lining's flow dominates: the rate varies by at most the factor
     # (1 + h^3 / 12 K d) between the film and zero thickness
     rate = -np.gradient(h, t)
@@ -116,18 +124,21 @@ def sae2(friction, bronze, **kw):
                       **args)
 
 
-def test_energy_kinetic_lost_equals_friction_and_viscous_heat(friction, bronze):
+def test_energy_kinetic_lost_equals_friction_and_viscous_heat(friction, bronze, ledger):
     ds = sae2(friction, bronze, thermal=True)
     assert ds.attrs["locked"] == 1
     lost = ds.attrs["kinetic_energy_lost"]
     assert lost == pytest.approx(0.5 * 0.05 * (1500 * RPM) ** 2, rel=1e-6)  # all of it: stopped
-    assert ds.attrs["energy_dissipated"] == pytest.approx(lost, rel=0.005)
+    error = abs(ds.attrs["energy_dissipated"] / lost - 1)
+    ledger("engagement_energy", f"relative difference {roundoff(error, 1e-5)} with the "
+           "thermal model on (tolerance 0.5 %)", error=error)
+    assert error < 0.005
     # the heat the thermal core received is the heat dissipated
     assert float(ds["energy"][-1]) == pytest.approx(ds.attrs["energy_dissipated"], rel=1e-9)
 
 
 def test_steady_state_equals_the_axisymmetric_model_with_the_same_flow_factors(friction,
-                                                                               bronze):
+                                                                               bronze, ledger):
     # constant slip (an inertia too large to slow) and force; v <= 0.3 m/s stays in the fit
     slip, force, duration = 50 * RPM, 2e6 * CFG.net_area, 1.0
     ds = sae2(friction, bronze, drive=DriveLine(1e9, slip),
@@ -135,12 +146,15 @@ def test_steady_state_equals_the_axisymmetric_model_with_the_same_flow_factors(f
               thermal_step=CFG.dt, duration=duration)
     duty = DutyCycle(np.array([0.0, duration]), np.full(2, slip), np.full(2, force), 40.0)
     axisym = simulate_run(CFG, duty, friction, flow_factors=bronze)
-    assert float(ds["torque_boundary"][-1]) == pytest.approx(
-        float(axisym["torque_boundary"][-1]), rel=0.005)
-    assert float(ds["torque_viscous"][-1]) == pytest.approx(
-        float(axisym["torque_hydrodynamic"][-1]), rel=0.005)
-    assert float(ds["separation"][-1]) == pytest.approx(float(axisym["separation"][-1]),
-                                                        rel=0.005)
+    errors = {name: abs(float(ds[ours][-1]) / float(axisym[theirs][-1]) - 1)
+              for name, ours, theirs in (("boundary", "torque_boundary", "torque_boundary"),
+                                         ("viscous", "torque_viscous", "torque_hydrodynamic"),
+                                         ("separation", "separation", "separation"))}
+    shown = {k: roundoff(v, 1e-5) for k, v in errors.items()}
+    ledger("engagement_steady", "relative differences: boundary torque {boundary}, viscous "
+           "torque {viscous}, separation {separation} (tolerance 0.5 % each)".format(**shown),
+           **errors)
+    assert max(errors.values()) < 0.005
 
 
 LITERATURE = load(ROOT / "examples" / "engagement" / "literature.toml")
