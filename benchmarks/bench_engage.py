@@ -1,7 +1,8 @@
 """Benchmark: one SAE No. 2-type engagement, and a screen of 100 engagements on 2 workers.
 
 Run: ``python benchmarks/bench_engage.py [--skip-screen]``; writes
-``benchmarks/bench_engage.json``. The engagement: the rig clutch (Marklund 2008, Table A.1
+``benchmarks/bench_engage.json`` (``--skip-screen`` keeps the screens of the file's last run).
+The engagement: the rig clutch (Marklund 2008, Table A.1
 discs) with the shipped bronze_normal lining (flow factors of its topography, bulk
 permeability 5e-13 m2), the high-speed Eq. 7.1 fit of its atf sweeps, a 0.08 kg m2 flywheel at
 3,600 rpm against a standing disc, 2 MPa on the net area, 80 um initial film; and the
@@ -122,7 +123,11 @@ def main() -> None:
                 out[key] = {"seconds": seconds, "combinations": n, "failed": failed,
                             "workers": 2}
                 print(key, json.dumps(out[key]), flush=True)
-    (ROOT / "benchmarks" / "bench_engage.json").write_text(json.dumps(out, indent=1) + "\n")
+    path = ROOT / "benchmarks" / "bench_engage.json"
+    if args.skip_screen and path.is_file():   # keep the screens of an earlier run
+        out = {**{k: v for k, v in json.loads(path.read_text()).items()
+                  if k.startswith("screen")}, **out}
+    path.write_text(json.dumps(out, indent=1) + "\n")
 
 
 if __name__ == "__main__":

@@ -50,9 +50,11 @@ def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest, ledger):
     code, out, err = cli("demo", "--out", tmp_path / "demo", "--quiet")
     assert code == 0, err
     assert f"ingested {len(manifest)} shipped files" in out
-    assert re.search(r"80 datasets: 3 compression, 12 permeability, 24 pin_on_disc, "
-                     r"38 rig_trace, 3 topography", out)
-    assert out.count("friction_surface ") == 24 and out.count("friction_matrix ") == 6
+    assert re.search(r"95 datasets: 3 compression, 6 engagement_trace, 12 permeability, "
+                     r"33 pin_on_disc, 38 rig_trace, 3 topography", out)
+    # per pair: 3 pressures and pooled; the atf pairs' high-speed sweeps pooled as well
+    assert out.count("friction_surface ") == 27 and out.count("friction_matrix ") == 6
+    assert "lock-up after" in out and out.count("shipped trace ") == 2
     assert "validation, rig preset vs" in out
     assert "screen (" in out and "within limits" in out
     # the worked example: paper A's model names the axial heat loss first

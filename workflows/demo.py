@@ -29,9 +29,11 @@ from calibration.shudder import slope_map
 from calibration.starved import starved_summary
 from simulate.config import preset
 from simulate.contact import PAPER_E_CONTACT_MODULUS
-from simulate.duty import for_trace, from_trace, trace_duty_name
+from simulate.duty import RPM, for_trace, from_trace, trace_duty_name
+from simulate.engage import bulk_permeability, engage
+from simulate.engagement import Apply, DriveLine
 from simulate.friction_eval import Friction, FrictionRangeWarning
-from simulate.plots import plot_result
+from simulate.plots import plot_engagement, plot_result
 from simulate.run import run
 from wcdata import InputError
 from wcdata.catalog import catalog_table
@@ -39,6 +41,7 @@ from wcdata.readers.assemble import sha256_of
 from wcdata.schema import valid_samples
 from wcdata.store import Store
 
+from .engagement_gap import engagement_gap
 from .gap import close_the_gap, friction_gap, plot_gap, report_json
 from .progress import progress
 from .report.render import render_all
@@ -132,8 +135,9 @@ def run_demo(out: Path, *, datasets: Path = DATASETS, quiet: bool = False) -> in
     Ingests every shipped file into a fresh store and prints its catalog, calibrates every
     pair and material (:func:`workflows.demo.calibrate_shipped`), runs a validation simulation
     and the gap workflow (:func:`workflows.demo.close_the_gap_example`), the sector model
-    (:func:`workflows.demo.sector_example`) and a small screen
-    (:func:`workflows.demo.screen_example`), and renders the report of every pair. The
+    (:func:`workflows.demo.sector_example`), a small screen
+    (:func:`workflows.demo.screen_example`) and an engagement
+    (:func:`workflows.demo.engagement_example`), and renders the report of every pair. The
     validation's and the sector model's figures go to ``out/reports/demo_summary.json``.
 
     Parameters
@@ -169,9 +173,64 @@ def run_demo(out: Path, *, datasets: Path = DATASETS, quiet: bool = False) -> in
     print()
     screen_example(store, out)
     print()
+    summary["engagement"] = engagement_example(store, out)
+    print()
     render_all(store.root, out / "reports")
     (out / "reports" / "demo_summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     return 0
+
+
+def engagement_example(store: Store, out: Path, material: str = "bronze_normal",
+                       fluid: str = "atf") -> dict:
+    """An SAE No. 2-style engagement of the pair and the model against its engagement traces.
+
+    The high-speed friction fit, the material's flow factors and bulk permeability; a
+    0.08 kg m2 flywheel at 3,600 rpm, 2 MPa on the net area, 80 um initial film, 40 degC, the
+    thermal model on. Prints the engagement's summary and the gap on each shipped trace (a
+    consistency check: the same model made them); the figure goes to
+    ``out/figures/engagement.png``.
+
+    Parameters
+    ----------
+    store : wcdata.store.Store
+        A store with the pair's high-speed friction fit, the material's flow factors and
+        permeability fit, and the pair's engagement traces.
+    out : pathlib.Path
+        The demo's output folder.
+    material, fluid : str, optional
+        The pair (default: ``bronze_normal`` with ``atf``).
+
+    Returns
+    -------
+    dict
+        ``engagement_time`` [s], ``peak_torque`` [N m], ``rooster_tail_ratio`` and the
+        engagement ``gap`` over the pair's traces.
+    """
+    fit = store.open([r for r in store.records(kind="friction_surface", material=material,
+                                               fluid=fluid)
+                      if r.conditions.get("sweep") == "high_speed"][-1].id)
+    flow = store.open(store.records(kind="flow_factors", material=material)[-1].id)
+    perm = bulk_permeability(store.open(
+        store.records(kind="permeability_result", material=material)[-1].id))
+    cfg = preset("rig")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FrictionRangeWarning)
+        ds = engage(cfg, fit, DriveLine(0.08, 3600 * RPM), Apply.pressure(2e6, cfg.net_area),
+                    80e-6, flow_factors=flow, permeability=perm)
+    figure = plot_engagement(ds, out / "figures" / "engagement.png")
+    a = ds.attrs
+    print(f"engagement {material}/{fluid} (rig clutch, 0.08 kg m2 at 3600 rpm, 2 MPa): lock-up "
+          f"after {a['engagement_time']:.3f} s, peak torque {a['peak_torque']:.1f} N m, "
+          f"rooster tail {a['rooster_tail_ratio']:.2f}, hottest interface "
+          f"{float(ds['interface_temperature_max'].max()):.0f} degC; {figure}")
+    traces = store.open_all(kind="engagement_trace", material=material, fluid=fluid)
+    report = engagement_gap(cfg, traces, fit, flow_factors=flow, permeability=perm)
+    for row in report["traces"]:
+        print(f"  shipped trace {row['trace']}: gap {row['gap']:.4f} (noise floor "
+              f"{row['noise_floor']:.4f}), lock-up {row['lockup_time_model']:.3f} s modelled, "
+              f"{row['lockup_time_measured']:.3f} s in the trace")
+    return {"engagement_time": a["engagement_time"], "peak_torque": a["peak_torque"],
+            "rooster_tail_ratio": a["rooster_tail_ratio"], "gap": report["gap"]}
 
 
 def screen_example(store: Store, out: Path) -> None:
