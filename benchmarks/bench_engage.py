@@ -48,8 +48,9 @@ RAW = ROOT / "datasets" / "raw"
 def inputs(folder: Path) -> tuple[Path, Path]:
     """The high-speed friction fit and the lining's flow factors, as files in ``folder``."""
     sweeps = [wcdata.read("pin_on_disc", p) for p in sorted(RAW.glob("pod_hs_bronze_normal_*"))]
-    fit = surface_dataset(fit_surface(flooded_samples(sweeps)), material="bronze_normal",
-                          fluid="atf", pressure=None, parents=[])
+    samples = flooded_samples(sweeps, sweep="high_speed")
+    fit = surface_dataset(fit_surface(samples), material="bronze_normal", fluid="atf",
+                          pressure=None, parents=[])
     topo = wcdata.read("topography", RAW / "topo_bronze_normal.opd")
     x, y = topo["x"].values, topo["y"].values
     z = level_plane(topo["height"].values, x, y)

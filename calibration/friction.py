@@ -69,9 +69,10 @@ class Samples:
 
 
 def flooded_samples(datasets: list[xr.Dataset], pressure: float | None = None,
-                    tolerance: float = 0.1) -> Samples:
-    """Finite samples of the flooded datasets, at ``pressure`` [Pa] (+- ``tolerance`` relative,
-    judged on each dataset's median nominal pressure) or all pressures when None.
+                    tolerance: float = 0.1, sweep: str = "standard") -> Samples:
+    """Finite samples of the flooded datasets of one kind of sweep, at ``pressure`` [Pa]
+    (+- ``tolerance`` relative, judged on each dataset's median nominal pressure) or all
+    pressures when None.
 
     Parameters
     ----------
@@ -81,6 +82,9 @@ def flooded_samples(datasets: list[xr.Dataset], pressure: float | None = None,
         Nominal pressure [Pa] to select; None pools every pressure.
     tolerance : float, optional
         Relative tolerance on the pressure. Default 0.1 (10 %).
+    sweep : str, optional
+        ``"standard"`` (default; datasets without the attribute are standard) or
+        ``"high_speed"``: the sweeps to use.
 
     Returns
     -------
@@ -94,14 +98,16 @@ def flooded_samples(datasets: list[xr.Dataset], pressure: float | None = None,
     """
     chosen = []
     for ds in datasets:
-        if ds.attrs.get("kind") != "pin_on_disc" or ds.attrs.get("lubrication") != "flooded":
+        if ds.attrs.get("kind") != "pin_on_disc" or ds.attrs.get("lubrication") != "flooded" \
+                or ds.attrs.get("sweep", "standard") != sweep:
             continue
         p_med = float(np.nanmedian(ds["nominal_pressure"].values))
         if pressure is None or abs(p_med - pressure) <= tolerance * pressure:
             chosen.append(ds)
     if not chosen:
         at = f" at {pressure / 1e6:g} MPa" if pressure else ""
-        raise CalibrationError(f"no flooded pin-on-disc dataset{at}")
+        kind = "" if sweep == "standard" else f" {sweep.replace('_', '-')}"
+        raise CalibrationError(f"no flooded{kind} pin-on-disc dataset{at}")
     cols = {k: [] for k in ("v", "T", "p", "mu", "series")}
     for i, ds in enumerate(chosen):
         v = ds["sliding_speed"].values

@@ -143,12 +143,12 @@ def calibrate_friction(store: Store, material: str, fluid: str,
         No flooded data for the pair (at that pressure), or a fit that cannot be trusted.
     """
     datasets = flooded_sweeps(store, material, fluid, sweep)
-    samples = flooded_samples(datasets, pressure)
+    samples = flooded_samples(datasets, pressure, sweep=sweep)
     fit = fit_surface(samples)
     load = None
     levels = pressure_levels(samples.sources)
     if pressure is None and len(levels) > 1:
-        per = {p: fit_surface(flooded_samples(samples.sources, p)) for p in levels}
+        per = {p: fit_surface(flooded_samples(samples.sources, p, sweep=sweep)) for p in levels}
         load = load_dependence(per, fit, p_ref=float(np.median(levels)))
     ds = surface_dataset(fit, material=material, fluid=fluid, pressure=pressure,
                          parents=parents_of(samples.sources), load=load)

@@ -11,7 +11,8 @@ Two sources of the nominal contact pressure ``p_c(s)`` [Pa] on the pads at separ
 * :class:`GreenwoodWilliamson` - where no topography exists: Greenwood and Williamson (1966),
   ``p = (4/3) E* eta_s R^(1/2) sigma^(3/2) F_{3/2}(s / sigma)`` with Gaussian summit heights of
   standard deviation sigma, summit density eta_s [m-2], summit radius R [m] and contact modulus
-  E* [Pa]; s from the summits' mean plane.
+  E* [Pa]; s from the mean plane (the summits' mean height is taken as the surface's, Greenwood
+  and Williamson's simple model); beyond -3..6 sigma the last log-slopes continue.
 
 Equation, table, figure and paper (A-E) numbers are those of Marklund (2008).
 """
@@ -74,7 +75,7 @@ class TableContact:
         float
             p_c [Pa].
         """
-        return math.exp(self.log_pressure(s))
+        return math.exp(min(self.log_pressure(s), 700.0))   # a trial step deep in contact
 
 
 def _f32(t: float) -> float:
@@ -107,6 +108,7 @@ class GreenwoodWilliamson:
         self.scale = 4 / 3 * modulus * density * math.sqrt(radius) * sigma**1.5
         self._log_f = np.log([_f32(t) for t in self.T])
         self._slope = (self._log_f[-1] - self._log_f[-2]) / (self.T[-1] - self.T[-2])
+        self._slope_lo = (self._log_f[1] - self._log_f[0]) / (self.T[1] - self.T[0])
 
     def log_pressure(self, s: float) -> float:
         """ln of the nominal contact pressure at separation ``s``.
@@ -124,6 +126,8 @@ class GreenwoodWilliamson:
         t = s / self.sigma
         if t > self.T[-1]:
             return math.log(self.scale) + float(self._log_f[-1] + self._slope * (t - self.T[-1]))
+        if t < self.T[0]:   # deeper than 3 sigma: the last log-slope continues
+            return math.log(self.scale) + float(self._log_f[0] + self._slope_lo * (t - self.T[0]))
         return math.log(self.scale) + float(np.interp(t, self.T, self._log_f))
 
     def pressure(self, s: float) -> float:
@@ -139,7 +143,7 @@ class GreenwoodWilliamson:
         float
             p_c [Pa].
         """
-        return math.exp(self.log_pressure(s))
+        return math.exp(min(self.log_pressure(s), 700.0))   # a trial step deep in contact
 
 
 def contact_separation(contact, pressure: float, s_lo: float = -1e-3, s_hi: float = 1e-2

@@ -13,6 +13,7 @@ warning recorded.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -89,7 +90,8 @@ def contact_of(flow_factors: FlowFactors | None, greenwood_williamson: tuple | N
         Neither given, or a non-positive Greenwood-Williamson parameter.
     """
     if greenwood_williamson is not None:
-        if len(greenwood_williamson) != 4 or min(greenwood_williamson) <= 0:
+        if len(greenwood_williamson) != 4 or not all(
+                math.isfinite(x) and x > 0 for x in greenwood_williamson):
             raise InputError("--gw needs four positive numbers SIGMA:DENSITY:RADIUS:MODULUS "
                              "(m, m-2, m, Pa)")
         return GreenwoodWilliamson(*greenwood_williamson)
@@ -155,12 +157,20 @@ def engage(cfg: ClutchConfig, friction: xr.Dataset, drive: DriveLine, apply: App
     InputError
         Missing flow factors, a negative permeability, ``h0`` below the contact separation.
     """
-    if permeability < 0:
+    if not (permeability >= 0 and math.isfinite(permeability)):
         raise InputError(f"--permeability must be >= 0, found {permeability:g} m2")
+    if slip_coefficient is not None and not (slip_coefficient >= 0
+                                             and math.isfinite(slip_coefficient)):
+        raise InputError(f"--slip-coefficient must be >= 0, found {slip_coefficient:g}")
+    if not (thermal_step > 0 and math.isfinite(thermal_step)):
+        raise InputError(f"--thermal-step must be positive, found {thermal_step:g} s")
+    if duration is not None and not (duration > 0 and math.isfinite(duration)):
+        raise InputError(f"--duration must be positive, found {duration:g} s")
     ff = FlowFactors(flow_factors) if flow_factors is not None else None
     contact = contact_of(ff, greenwood_williamson)
-    lining = Lining(ff if greenwood_williamson is None else None, permeability,
-                    cfg.thickness["lining"], slip_coefficient)
+    gw = greenwood_williamson
+    lining = Lining(ff if gw is None else None, permeability, cfg.thickness["lining"],
+                    slip_coefficient, sigma=gw[0] if gw is not None else None)
     mu = Friction(friction, hold_edges=True)
     eng = Engagement(cfg, mu, lining, contact, drive, apply, h0,
                      static_friction=static_friction)
@@ -217,6 +227,8 @@ def result_dataset(eng: Engagement, out: dict, start_temperature: float, thermal
     kinetic = 0.5 * drive.inertia * (drive.speed**2 - w1[-1] ** 2)
     if drive.inertia_2:
         kinetic -= 0.5 * drive.inertia_2 * w2[-1] ** 2
+    heat = {} if result is None else {
+        "energy_to_thermal_model": float(result.series["energy_generated"][-1])}
     attrs = {"kind": "engagement_result", "clutch": eng.cfg.name,
              "inertia": drive.inertia, "inertia_2": drive.inertia_2 or 0.0,
              "drive_torque": drive.drive_torque, "initial_speed": drive.speed,
@@ -229,6 +241,7 @@ def result_dataset(eng: Engagement, out: dict, start_temperature: float, thermal
              "start_temperature": start_temperature,
              "energy_dissipated": float(energy_b[-1] + energy_v[-1]),
              "kinetic_energy_lost": float(kinetic),
+             "drive_work": float(drive.drive_torque * eng.y[5]), **heat,
              "warnings": json.dumps(out["warnings"]), **sources}
     attrs.update(metrics(t, tb + tv, out["lockup"], eng.apply.start))
     return xr.Dataset(data, coords=coords, attrs=attrs)

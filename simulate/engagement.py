@@ -89,6 +89,9 @@ class Apply:
             raise InputError("the apply profile's forces must be finite and >= 0")
         if f.max() <= 0:
             raise InputError("the apply profile never reaches a contact load (its force stays 0)")
+        if f[-1] <= 0:
+            raise InputError("the apply profile must end loaded: its last force is 0 (the "
+                             "engagement's reference is the force it ends at)")
 
     @classmethod
     def pressure(cls, pressure: float, area: float, ramp: float = 0.02) -> Apply:
@@ -107,8 +110,10 @@ class Apply:
         -------
         Apply
         """
-        if not pressure > 0:
+        if not (pressure > 0 and math.isfinite(pressure)):
             raise InputError(f"--pressure must be positive, found {pressure:g} Pa")
+        if not (ramp >= 0 and math.isfinite(ramp)):
+            raise InputError(f"--ramp must be >= 0, found {ramp:g} s")
         force = pressure * area
         if ramp <= 0:
             return cls(np.array([0.0]), np.array([force]))
@@ -161,7 +166,9 @@ class DriveLine:
         if not self.speed > 0:
             raise InputError(f"--speed must be positive, found {self.speed:g} rad/s")
         if self.inertia_2 is not None and not self.inertia_2 > 0:
-            raise InputError(f"the second inertia must be positive, found {self.inertia_2:g}")
+            raise InputError(f"--inertia-2 must be positive, found {self.inertia_2:g} kg m2")
+        if not math.isfinite(self.drive_torque) or not math.isfinite(self.speed):
+            raise InputError("--drive-torque and --speed must be finite")
 
 
 @dataclass
@@ -219,6 +226,9 @@ class Engagement:
     def __init__(self, cfg: ClutchConfig, friction, lining: Lining, contact, drive: DriveLine,
                  apply: Apply, h0: float, *, pads: list[Pad] | None = None,
                  static_friction: float | None = None):
+        if static_friction is not None and not 0 <= static_friction < 10:
+            raise InputError(f"--static-friction must be between 0 and 10, found "
+                             f"{static_friction:g}")
         self.cfg, self.mu, self.lining, self.contact = cfg, friction, lining, contact
         self.drive, self.apply, self.static_friction = drive, apply, static_friction
         self.pads = pads if pads is not None else pads_of(cfg.pattern)
@@ -236,17 +246,21 @@ class Engagement:
                              f"where the contact alone carries the applied force)")
         self.h0 = h0
         s0 = brentq(lambda s: float(lining.mean_gap(s)) - h0, self.s_contact, 10 * h0 + 1e-3)
-        self.y = np.array([s0, drive.speed, 0.0, 0.0, 0.0])
+        # separation, speeds, heat (boundary, viscous), the flywheel's angle (the drive's work),
+        # the distance slid at the mean radius
+        self.y = np.array([s0, drive.speed, 0.0, 0.0, 0.0, 0.0, 0.0])
+        self.r_mean = float(np.average(self.r, weights=self.a))
         self.slip0 = drive.speed
         self.sticking = False
         self.lockup: dict | None = None
         self.samples = _Samples()
         self.frozen: _Frozen | None = None
+        self._now = (drive.speed, 0.0)     # slip [rad s-1] and distance slid [m] now
         self.eff = None
         self._first_step: float | None = None
         e0 = 0.5 * drive.inertia * drive.speed**2
         self._atol = np.array([1e-10, 1e-7 * self.slip0, 1e-7 * self.slip0,
-                               1e-8 * e0, 1e-8 * e0])
+                               1e-8 * e0, 1e-8 * e0, 1e-6, 1e-9])
 
     # -- friction and torque ------------------------------------------------------------------
     def freeze(self, eff, contact_temperature: np.ndarray, film_temperature: np.ndarray,
@@ -287,6 +301,7 @@ class Engagement:
         mu = np.asarray(self.mu(v, fr.friction_temperature, np.full(v.size, p_c)), float)
         if fr.step is not None and self.eff.has("friction"):
             fr.step.pressure = p_c
+            fr.step.slip, fr.step.sliding_distance = self._now
             mu = self.eff.friction(fr.step, mu)
         return mu
 
@@ -340,12 +355,13 @@ class Engagement:
     def _slipping(self, t: float, y: np.ndarray) -> np.ndarray:
         s, w1, w2 = y[0], y[1], y[2]
         slip = w1 - w2
+        self._now = (slip, y[6])
         p_c, tb, tv = self.torques(s, slip)
         total = self.n * (tb + tv)
         d = self.drive
         return np.array([self._squeeze(t, s, p_c), (d.drive_torque - total) / d.inertia,
                          total / d.inertia_2 if d.inertia_2 else 0.0,
-                         self.n * tb * slip, self.n * tv * slip])
+                         self.n * tb * slip, self.n * tv * slip, w1, self.r_mean * abs(slip)])
 
     def _accel(self) -> float:
         d = self.drive
@@ -359,8 +375,9 @@ class Engagement:
     def _sticking(self, t: float, y: np.ndarray) -> np.ndarray:
         s = y[0]
         a = self._accel()
+        self._now = (0.0, y[6])
         return np.array([self._squeeze(t, s, self.contact.pressure(s)), a,
-                         a if self.drive.inertia_2 else 0.0, 0.0, 0.0])
+                         a if self.drive.inertia_2 else 0.0, 0.0, 0.0, y[1], 0.0])
 
     def _events(self):
         if self.sticking:
@@ -377,6 +394,7 @@ class Engagement:
         for t in [*times[(times > t_a + 1e-9) & (times < t_b - 1e-9)], t_b]:
             y = sol(t)
             slip = 0.0 if self.sticking else y[1] - y[2]
+            self._now = (slip, y[6])
             p_c, tb, tv = self.torques(y[0], slip)
             if self.sticking:
                 tb = self._held() / self.n
@@ -393,6 +411,7 @@ class Engagement:
         for xk, wk in zip(x, w, strict=True):
             y = sol(t_a + half * (xk + 1))
             slip = y[1] - y[2]
+            self._now = (slip, y[6])
             p_c = self.contact.pressure(y[0])
             v = self.r * abs(slip)
             eb += wk * half * self.friction(v, p_c) * p_c * v * self.a
@@ -458,6 +477,9 @@ class Engagement:
                         self.y[1] = self.y[2] = w
                     else:
                         self.y[1] = self.y[2] = 0.0
+                    if self.capacity(self.y[0]) < abs(self._held()):   # cannot hold: slips on
+                        self.sticking = False
+                        self.y[1] += LOCKUP * self.slip0 * math.copysign(2.0, self._held())
                     if until_lockup:
                         break
             t = t_end
@@ -547,11 +569,15 @@ def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
             eng.freeze(eff, st.interface_temperature, st.film_temperature, st)
             heat_b, heat_f = eng.advance(st.t - st.dt, st.t, sample)
             s = float(eng.y[0])
-            st.slip = eng.slip
+            st.slip, st.sliding_distance = eng.slip, float(eng.y[6])
             st.pressure = eng.contact.pressure(s)
+            eng._now = (eng.slip, float(eng.y[6]))
             _, tb, tv = eng.torques(s, eng.slip)
             v = eng.r * abs(eng.slip)
             mu_e = eng.friction(v, st.pressure)
+            extra = eff.interface_heat(st)   # the effects' own interface heat, at the step's end
+            if extra is not None:
+                heat_b = heat_b + extra * st.dt
             last = ends and eng.lockup is not None and st.t >= _after(eng.lockup["time"])
             return core.StepLoad(heat_b / st.dt, heat_f / st.dt, tb, tv, None,
                                  float(np.average(mu_e, weights=eng.a)), last=last)

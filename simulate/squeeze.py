@@ -51,6 +51,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.interpolate import CubicSpline
+from scipy.special import ndtr
 
 from .flow_factors import FlowFactors
 from .grooves import PadPattern
@@ -194,6 +195,12 @@ class Lining:
     """The lining's film as functions of the separation s [m]: pressure-flow conductances
     (flow factors + Darcy + optional Beavers-Joseph slip), mean film thickness and shear factor.
 
+    Without flow factors the film is smooth at its mean thickness: ``hbar = s`` for a smooth
+    lining, or, with ``sigma``, the mean gap of a Gaussian surface of that rms height against
+    a flat, ``hbar = s Phi(s / sigma) + sigma phi(s / sigma)`` (the expected open gap; it tends
+    to s above three sigma and stays positive in contact), with ``A = hbar^3 I`` and
+    ``d + 3 e = 1 / hbar``.
+
     Parameters
     ----------
     flow_factors : simulate.flow_factors.FlowFactors or None
@@ -204,11 +211,16 @@ class Lining:
         Thickness d of the porous lining [m].
     slip_coefficient : float, optional
         Beavers-Joseph slip coefficient alpha [1] (typically 0.1-4); None: no slip.
+    sigma : float, optional
+        Without flow factors: the rms roughness of a Gaussian lining [m] (the
+        Greenwood-Williamson option); None: a smooth lining.
     """
 
     def __init__(self, flow_factors: FlowFactors | None, permeability: float = 0.0,
-                 thickness: float = 0.0, slip_coefficient: float | None = None):
+                 thickness: float = 0.0, slip_coefficient: float | None = None,
+                 sigma: float | None = None):
         self.ff = flow_factors
+        self.sigma = sigma if flow_factors is None else None
         self.darcy = 12 * permeability * thickness
         self.permeability = permeability
         self.beta = (slip_coefficient / math.sqrt(permeability)
@@ -233,9 +245,12 @@ class Lining:
         numpy.ndarray
             hbar [m].
         """
-        if self.ff is None:
-            return np.asarray(s, float)
         s = np.asarray(s, float)
+        if self.ff is None:
+            if self.sigma is None:
+                return s
+            x = s / self.sigma
+            return s * ndtr(x) + self.sigma * np.exp(-0.5 * x * x) / math.sqrt(2 * math.pi)
         return np.where(s > self.top, self._gap_top + s - self.top, self.ff("mean_gap", s))
 
     def gap_rate(self, s) -> float:
@@ -251,7 +266,9 @@ class Lining:
         float
             d hbar / d s [1].
         """
-        if self.ff is None or s >= self.top:
+        if self.ff is None:
+            return 1.0 if self.sigma is None else float(ndtr(s / self.sigma))
+        if s >= self.top:
             return 1.0
         ds = 1e-3 * max(s, 1e-9)
         return float((self.mean_gap(s + ds) - self.mean_gap(s - ds)) / (2 * ds))
@@ -276,7 +293,7 @@ class Lining:
             (a_theta, a_r) [m3].
         """
         if self.ff is None:
-            a_th = a_r = s**3
+            a_th = a_r = float(self.mean_gap(s)) ** 3
         else:
             a_th, a_r = self._table("B11", s), self._table("B22", s)
         extra = self.darcy
@@ -300,7 +317,7 @@ class Lining:
         """
         s = np.asarray(s, float)
         if self.ff is None:
-            return 1 / s
+            return 1 / self.mean_gap(s)
         return np.where(s > self.top, 1 / s + self._shear_excess, self.ff.shear_factor(s))
 
 

@@ -5,6 +5,7 @@ and the command line's bad input."""
 
 from __future__ import annotations
 
+import copy
 import math
 import warnings
 from pathlib import Path
@@ -15,14 +16,14 @@ import xarray as xr
 from scipy.integrate import quad
 
 from simulate.asperity import GreenwoodWilliamson, TableContact, contact_separation
-from simulate.config import load, preset
+from simulate.config import from_dict, load, preset
 from simulate.duty import RPM, DutyCycle
 from simulate.engage import engage
 from simulate.engagement import Apply, DriveLine, Engagement, run
 from simulate.flow_factors import FlowFactors
 from simulate.friction_eval import Friction, FrictionRangeWarning
 from simulate.run import run as simulate_run
-from simulate.squeeze import Lining, annulus, annulus_integral
+from simulate.squeeze import Lining, Pad, annulus, annulus_integral, pad_integral
 
 from .conftest import roundoff
 
@@ -133,8 +134,9 @@ def test_energy_kinetic_lost_equals_friction_and_viscous_heat(friction, bronze, 
     ledger("engagement_energy", f"relative difference {roundoff(error, 1e-5)} with the "
            "thermal model on (tolerance 0.5 %)", error=error)
     assert error < 0.005
-    # the heat the thermal core received is the heat dissipated
-    assert float(ds["energy"][-1]) == pytest.approx(ds.attrs["energy_dissipated"], rel=1e-9)
+    # the heat the thermal core received (its own ledger) is the heat dissipated
+    assert ds.attrs["energy_to_thermal_model"] == pytest.approx(ds.attrs["energy_dissipated"],
+                                                                rel=1e-6)
 
 
 def test_steady_state_equals_the_axisymmetric_model_with_the_same_flow_factors(friction,
@@ -175,8 +177,11 @@ def literature(friction, **kw):
 
 
 def squeeze_time(ds):
-    """Until the asperities carry 90 % of the applied force [s]."""
-    return float(ds["time"][int(np.argmax(ds["contact_load_fraction"].values > 0.9))])
+    """Until the asperities carry 90 % of the applied force [s] (interpolated)."""
+    share = ds["contact_load_fraction"].values
+    k = int(np.argmax(share > 0.9))
+    t = ds["time"].values
+    return float(np.interp(0.9, share[k - 1:k + 1], t[k - 1:k + 1]))
 
 
 def test_directions_that_follow_from_the_physics(friction):
@@ -213,6 +218,69 @@ def test_two_inertias_stick_while_the_capacity_holds(friction, bronze):
     assert np.all(ds["slip_speed"].values[after] == 0)
     # the clutch carries the second inertia's share of the drive torque
     np.testing.assert_allclose(ds["torque"].values[after], 2.5, rtol=1e-9)
+    # energy: the drive's work and the kinetic energy lost are the heat
+    a = ds.attrs
+    assert a["drive_work"] > 0
+    assert a["kinetic_energy_lost"] + a["drive_work"] == pytest.approx(a["energy_dissipated"],
+                                                                       rel=0.005)
+
+
+def test_a_drive_torque_above_the_capacity_keeps_the_clutch_slipping(friction, bronze):
+    # 200 N m on the flywheel against a clutch that holds about 50 N m: no stick after lock-up
+    ds = sae2(friction, bronze, drive=DriveLine(0.05, 1500 * RPM, inertia_2=0.05,
+                                                 drive_torque=200.0), duration=0.6)
+    capacity = 0.1 * 2e6 * CFG.net_area * 0.05
+    assert 200.0 * 0.05 / 0.1 > 3 * capacity      # the share asked of the clutch is far above
+    assert ds["slip_speed"].values[-1] > 0
+
+
+def test_n_interfaces_decelerate_n_times_the_inertia_alike(friction, bronze):
+    # each interface carries the full force: N interfaces on N I follow one on I
+    raw = copy.deepcopy(CFG.raw)
+    raw["geometry"]["interfaces"] = 2
+    two = from_dict(raw, "rig")
+    one = sae2(friction, bronze, duration=0.3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FrictionRangeWarning)
+        both = engage(two, friction, DriveLine(0.1, 1500 * RPM),
+                      Apply.pressure(2e6, two.net_area), 60e-6, flow_factors=bronze,
+                      permeability=5e-13, thermal=False, duration=0.3)
+    np.testing.assert_allclose(both["slip_speed"], one["slip_speed"], rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(both["torque"], 2 * one["torque"], rtol=1e-5, atol=1e-6)
+
+
+def test_beavers_joseph_flux_is_the_slip_flow_of_a_stokes_film():
+    # eta u'' = dp/dx on 0 < z < h, u(h) = 0, u'(0) = beta (u(0) - u_Darcy), u_Darcy = -K p'/eta,
+    # by finite differences; the flux is -(Phi / 12 eta) dp/dx, Phi the conductance (no Darcy)
+    K, alpha, h, eta, dpdx = 4e-12, 0.5, 20e-6, 0.05, -1e6
+    beta = alpha / math.sqrt(K)
+    n = 4000
+    z = np.linspace(0.0, h, n + 1)
+    dz = z[1] - z[0]
+    A = np.zeros((n + 1, n + 1))
+    b = np.full(n + 1, dpdx / eta * dz**2)
+    for i in range(1, n):
+        A[i, i - 1:i + 2] = (1, -2, 1)
+    # the slip condition by a second-order one-sided difference
+    A[0, :3] = (-1.5 / dz - beta, 2 / dz, -0.5 / dz)
+    b[0] = -beta * (-K * dpdx / eta)
+    A[n, n], b[n] = 1.0, 0.0
+    u = np.linalg.solve(A, b)
+    flux = float(np.sum(0.5 * (u[1:] + u[:-1])) * dz)
+    lining = Lining(None, K, 0.0, slip_coefficient=alpha)
+    phi = lining.conductance(h)[0]
+    assert -phi / (12 * eta) * dpdx == pytest.approx(flux, rel=1e-4)
+
+
+def test_a_narrow_pad_is_the_rectangular_duct():
+    # far from the axis a pad is an a x b rectangle: int psi = (a^3 b / 12) (1 - 192 a /
+    # (pi^5 b) sum_odd tanh(n pi b / 2a) / n^5) for lap(psi) = -1, psi = 0 on the edges
+    r0, b, a = 10.0, 5e-3, 3e-3
+    pad = Pad(r0, r0 + b, a / (r0 + b / 2), 1)
+    series = sum(math.tanh(n * math.pi * b / (2 * a)) / n**5 for n in range(1, 60, 2))
+    exact = a**3 * b / 12 * (1 - 192 * a / (math.pi**5 * b) * series)
+    ours = (4 * pad_integral(pad, 1.0, 32) - pad_integral(pad, 1.0, 16)) / 3
+    assert ours == pytest.approx(exact, rel=1e-3)
 
 
 def test_thermal_step_converges(friction, bronze):
@@ -223,7 +291,8 @@ def test_thermal_step_converges(friction, bronze):
         times.append(ds.attrs["engagement_time"])
     for series in (hottest, times):
         d1, d2 = abs(series[1] - series[0]), abs(series[2] - series[1])
-        assert d2 < d1 / 1.5        # at least first order (a ratio of 2 or more)
+        # first order halves the difference with the step; 10 % slack before the asymptote
+        assert d2 < d1 / 1.8
 
 
 def test_friction_is_held_beyond_its_fitted_speed(friction):
@@ -251,10 +320,15 @@ def flow_file(bronze, tmp_path_factory):
     ({"--inertia": "0"}, "--inertia"),
     ({"--h0": "1um"}, "--h0"),
     ({"--pressure": None, "--apply": "zero.csv"}, "never reaches a contact load"),
+    ({"--pressure": None, "--apply": "release.csv"}, "must end loaded"),
+    ({"--slip-coefficient": "-1"}, "--slip-coefficient"),
+    ({"--thermal-step": "0"}, "--thermal-step"),
+    ({"--flow-factors": None, "--gw": "nan:4.8e7:1e-4:3e8"}, "--gw"),
 ])
 def test_bad_input_exits_2_and_writes_nothing(cli, tmp_path, pooled_fit_file, flow_file, change,
                                               message):
     (tmp_path / "zero.csv").write_text("time [s],axial_force [N]\n0,0\n1,0\n")
+    (tmp_path / "release.csv").write_text("time [s],axial_force [N]\n0,0\n0.5,5000\n1,0\n")
     opts = {"--friction": pooled_fit_file, "--flow-factors": flow_file, "--permeability": "5e-13",
             "--inertia": "0.05", "--speed": "1500", "--pressure": "2MPa", "--h0": "60um"}
     opts.update(change)
@@ -360,3 +434,29 @@ thermal = false
     assert float(t.sel(speed=1500, pressure=1.5e6)) > float(t.sel(speed=1000, pressure=1.5e6))
     assert float(t.sel(speed=1500, pressure=2.5e6)) < float(t.sel(speed=1500, pressure=1.5e6))
     assert "rooster" in text
+
+
+def test_high_speed_sweeps_give_a_fit_over_engagement_speeds(manifest):
+    import generate
+    import wcdata
+    from calibration.friction import fit_surface, flooded_samples
+
+    sweeps = [wcdata.read("pin_on_disc", ROOT / "datasets" / e["path"]) for e in manifest
+              if e["path"].startswith("raw/pod_hs_bronze_normal_")]
+    assert all(d.attrs["sweep"] == "high_speed" for d in sweeps)
+    fit = fit_surface(flooded_samples(sweeps, sweep="high_speed"))
+    truth = generate.FRICTION_HIGH_SPEED["atf"]
+    assert abs(fit.a[2] - truth["a3"]) < 2 * fit.stderr[2]
+    v, T = np.meshgrid(np.linspace(0.05, 30, 20), np.linspace(30, 100, 8))
+    from simulate.friction_eval import friction_surface
+
+    ours = friction_surface(v, T, fit.a)
+    # the pooled fit averages the load dependence (p / p_ref)^-n over 0.5..2 MPa: within its
+    # spread (2 MPa / 0.5 MPa)^n - 1 of the truth at 1 MPa
+    at_1mpa = generate.friction_truth(v, T, 1e6, "atf", "bronze_normal", "high_speed")
+    spread = 4.0 ** generate.LOAD_EXPONENT_N - 1
+    assert np.max(np.abs(ours / at_1mpa - 1)) < spread
+    # the standard sweeps are not taken
+    with pytest.raises(Exception, match="high-speed"):
+        flooded_samples([wcdata.read("pin_on_disc", ROOT / "datasets" / manifest[0]["path"])],
+                        sweep="high_speed")

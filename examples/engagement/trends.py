@@ -40,8 +40,9 @@ VARIED = {"permeability": (0.0, 4e-13, 4e-12, 4e-11), "pressure": (0.4e6, 0.6e6,
 def friction():
     raw = ROOT / "datasets" / "raw"
     sweeps = [wcdata.read("pin_on_disc", p) for p in sorted(raw.glob("pod_hs_bronze_normal_*"))]
-    return surface_dataset(fit_surface(flooded_samples(sweeps)), material="bronze_normal",
-                           fluid="atf", pressure=None, parents=[])
+    samples = flooded_samples(sweeps, sweep="high_speed")
+    return surface_dataset(fit_surface(samples), material="bronze_normal", fluid="atf",
+                           pressure=None, parents=[])
 
 
 def run(fit, thermal: bool, **change) -> dict:
