@@ -194,7 +194,8 @@ class _Samples:
 
 class Engagement:
     """The mechanics of one engagement: film, contact, friction and drive line (module
-    docstring). :func:`engage` runs it; ``advance`` integrates it over an interval.
+    docstring). :func:`simulate.engagement.run` runs it; ``advance`` integrates it over an
+    interval.
 
     Parameters
     ----------
@@ -256,6 +257,10 @@ class Engagement:
         self.samples = _Samples()
         self.frozen: _Frozen | None = None
         self._now = (drive.speed, 0.0)     # slip [rad s-1] and distance slid [m] now
+        # inside the integrator the friction's range is not checked; where samples are
+        # recorded it is (the warnings cover every recorded state)
+        self._evaluate = getattr(friction, "value", friction)
+        self._inner = False
         self.eff = None
         self._first_step: float | None = None
         e0 = 0.5 * drive.inertia * drive.speed**2
@@ -298,7 +303,8 @@ class Engagement:
             mu [1] per ring.
         """
         fr = self.frozen
-        mu = np.asarray(self.mu(v, fr.friction_temperature, np.full(v.size, p_c)), float)
+        evaluate = self._evaluate if self._inner else self.mu
+        mu = np.asarray(evaluate(v, fr.friction_temperature, np.full(v.size, p_c)), float)
         if fr.step is not None and self.eff.has("friction"):
             fr.step.pressure = p_c
             fr.step.slip, fr.step.sliding_distance = self._now
@@ -447,9 +453,13 @@ class Engagement:
         t = t0
         while t < t1 - 1e-12:
             rhs = self._sticking if self.sticking else self._slipping
-            sol = solve_ivp(rhs, (t, t1), self.y, method="Radau", rtol=1e-7, atol=self._atol,
-                            dense_output=True, events=self._events(),
-                            first_step=self._first_step and min(self._first_step, t1 - t))
+            self._inner = True
+            try:
+                sol = solve_ivp(rhs, (t, t1), self.y, method="Radau", rtol=1e-7,
+                                atol=self._atol, dense_output=True, events=self._events(),
+                                first_step=self._first_step and min(self._first_step, t1 - t))
+            finally:
+                self._inner = False
             if sol.status < 0:
                 raise RuntimeError(f"engagement integration failed at t = {t:.4g} s: "
                                    f"{sol.message}")

@@ -226,6 +226,26 @@ class Friction:
     def __call__(self, v, T, p) -> np.ndarray:
         """Friction coefficient [-] at speed v [m/s], temperature T [degC], pressure p [Pa]."""
         self._check_range(v, T, p)
+        return self.value(v, T, p)
+
+    def value(self, v, T, p) -> np.ndarray:
+        """The friction coefficient without the range check (an integrator's inner loop, which
+        checks the range where it records).
+
+        Parameters
+        ----------
+        v : array_like
+            Sliding speed [m s-1].
+        T : array_like
+            Temperature [degC].
+        p : array_like
+            Contact pressure [Pa].
+
+        Returns
+        -------
+        numpy.ndarray
+            Friction coefficient [1].
+        """
         if self.kind == "friction_surface":
             if self.hold_edges:
                 a = self.ds.attrs

@@ -327,7 +327,8 @@ class SqueezeFilm:
 
     G of every pad is tabulated at 33 ratios ``a_theta / a_r`` from 1/100 to 100 (Richardson's
     extrapolation of :func:`pad_integral` on n and 2n cells, within 1e-4 of the converged
-    value at n = 16) and interpolated by a cubic spline in log-log (ratios beyond are held).
+    value at n = 16) and interpolated by a cubic spline in log-log, sampled on 2001 points
+    (ratios beyond are held).
 
     Parameters
     ----------
@@ -345,7 +346,9 @@ class SqueezeFilm:
         self.pads, self.lining = pads, lining
         g = np.array([sum(p.count * (4 * pad_integral(p, q, 2 * n) - pad_integral(p, q, n)) / 3
                           for p in pads) for q in self.RATIOS])
-        self._spline = CubicSpline(np.log(self.RATIOS), np.log(g))
+        # the spline sampled finely once: linear interpolation of it is within 1e-6
+        self._x = np.linspace(math.log(self.RATIOS[0]), math.log(self.RATIOS[-1]), 2001)
+        self._log_g = CubicSpline(np.log(self.RATIOS), np.log(g))(self._x)
 
     def integral(self, ratio: float) -> float:
         """Sum of ``count x G`` over the pads.
@@ -360,8 +363,7 @@ class SqueezeFilm:
         float
             [m4].
         """
-        x = np.clip(math.log(ratio), math.log(self.RATIOS[0]), math.log(self.RATIOS[-1]))
-        return float(np.exp(self._spline(x)))
+        return math.exp(float(np.interp(math.log(ratio), self._x, self._log_g)))
 
     def resistance(self, s: float) -> float:
         """The squeeze resistance S at separation ``s``.
