@@ -28,7 +28,41 @@ from scipy.optimize import brentq
 from .flow_factors import FlowFactors
 
 
-class TableContact:
+class Contact:
+    """An asperity load given as ``log_pressure(s)``; ``pressure(s)`` is its exponential."""
+
+    def log_pressure(self, s: float) -> float:
+        """ln of the nominal contact pressure at separation ``s``.
+
+        Parameters
+        ----------
+        s : float
+            Separation of the separator above the lining's mean plane [m].
+
+        Returns
+        -------
+        float
+            ln p_c [ln Pa].
+        """
+        raise NotImplementedError
+
+    def pressure(self, s: float) -> float:
+        """Nominal contact pressure at separation ``s``.
+
+        Parameters
+        ----------
+        s : float
+            Separation of the separator above the lining's mean plane [m].
+
+        Returns
+        -------
+        float
+            p_c [Pa].
+        """
+        return math.exp(min(self.log_pressure(s), 700.0))   # a trial step deep in contact
+
+
+class TableContact(Contact):
     """``p_c(s)`` from a flow-factor table's ``contact_pressure`` (module docstring).
 
     Parameters
@@ -62,21 +96,6 @@ class TableContact:
             return float(self.log_p[0] + self.slope_lo * (s - self.s[0]))
         return float(np.interp(s, self.s, self.log_p))
 
-    def pressure(self, s: float) -> float:
-        """Nominal contact pressure at separation ``s``.
-
-        Parameters
-        ----------
-        s : float
-            Separation of the separator above the lining's mean plane [m].
-
-        Returns
-        -------
-        float
-            p_c [Pa].
-        """
-        return math.exp(min(self.log_pressure(s), 700.0))   # a trial step deep in contact
-
 
 def _f32(t: float) -> float:
     """F_{3/2}(t) = int_t^inf (x - t)^(3/2) phi(x) dx for the standard normal phi."""
@@ -84,7 +103,7 @@ def _f32(t: float) -> float:
                 t, max(t, 0.0) + 12.0)[0]
 
 
-class GreenwoodWilliamson:
+class GreenwoodWilliamson(Contact):
     """Greenwood-Williamson contact of a rough lining on a smooth flat (module docstring).
 
     F_{3/2} is tabulated once on s / sigma in -3..6 and interpolated in log.
@@ -129,21 +148,6 @@ class GreenwoodWilliamson:
         if t < self.T[0]:   # deeper than 3 sigma: the last log-slope continues
             return math.log(self.scale) + float(self._log_f[0] + self._slope_lo * (t - self.T[0]))
         return math.log(self.scale) + float(np.interp(t, self.T, self._log_f))
-
-    def pressure(self, s: float) -> float:
-        """Nominal contact pressure at separation ``s``.
-
-        Parameters
-        ----------
-        s : float
-            Separation of the separator above the lining's mean plane [m].
-
-        Returns
-        -------
-        float
-            p_c [Pa].
-        """
-        return math.exp(min(self.log_pressure(s), 700.0))   # a trial step deep in contact
 
 
 def contact_separation(contact, pressure: float, s_lo: float = -1e-3, s_hi: float = 1e-2
