@@ -28,6 +28,28 @@ from scipy.optimize import brentq
 from .flow_factors import FlowFactors
 
 
+def extrapolated(x: float, xs: np.ndarray, ys: np.ndarray) -> float:
+    """Linear interpolation of ``ys`` at ``x`` in the increasing ``xs``; beyond either end the
+    end interval's slope continues.
+
+    Parameters
+    ----------
+    x : float
+        Where to evaluate.
+    xs, ys : numpy.ndarray
+        The table, ``xs`` increasing, at least two points.
+
+    Returns
+    -------
+    float
+    """
+    if x > xs[-1]:
+        return float(ys[-1] + (ys[-1] - ys[-2]) / (xs[-1] - xs[-2]) * (x - xs[-1]))
+    if x < xs[0]:
+        return float(ys[0] + (ys[1] - ys[0]) / (xs[1] - xs[0]) * (x - xs[0]))
+    return float(np.interp(x, xs, ys))
+
+
 class Contact:
     """An asperity load given as ``log_pressure(s)``; ``pressure(s)`` is its exponential."""
 
@@ -74,27 +96,9 @@ class TableContact(Contact):
     def __init__(self, flow_factors: FlowFactors):
         self.s, pressure = flow_factors.contact_points()
         self.log_p = np.log(pressure)
-        self.slope_hi = (self.log_p[-1] - self.log_p[-2]) / (self.s[-1] - self.s[-2])
-        self.slope_lo = (self.log_p[1] - self.log_p[0]) / (self.s[1] - self.s[0])
 
     def log_pressure(self, s: float) -> float:
-        """ln of the nominal contact pressure at separation ``s``.
-
-        Parameters
-        ----------
-        s : float
-            Separation of the separator above the lining's mean plane [m].
-
-        Returns
-        -------
-        float
-            ln p_c [ln Pa].
-        """
-        if s > self.s[-1]:
-            return float(self.log_p[-1] + self.slope_hi * (s - self.s[-1]))
-        if s < self.s[0]:
-            return float(self.log_p[0] + self.slope_lo * (s - self.s[0]))
-        return float(np.interp(s, self.s, self.log_p))
+        return extrapolated(s, self.s, self.log_p)
 
 
 def _f32(t: float) -> float:
@@ -126,28 +130,9 @@ class GreenwoodWilliamson(Contact):
         self.sigma = sigma
         self.scale = 4 / 3 * modulus * density * math.sqrt(radius) * sigma**1.5
         self._log_f = np.log([_f32(t) for t in self.T])
-        self._slope = (self._log_f[-1] - self._log_f[-2]) / (self.T[-1] - self.T[-2])
-        self._slope_lo = (self._log_f[1] - self._log_f[0]) / (self.T[1] - self.T[0])
 
     def log_pressure(self, s: float) -> float:
-        """ln of the nominal contact pressure at separation ``s``.
-
-        Parameters
-        ----------
-        s : float
-            Separation of the separator above the lining's mean plane [m].
-
-        Returns
-        -------
-        float
-            ln p_c [ln Pa].
-        """
-        t = s / self.sigma
-        if t > self.T[-1]:
-            return math.log(self.scale) + float(self._log_f[-1] + self._slope * (t - self.T[-1]))
-        if t < self.T[0]:   # deeper than 3 sigma: the last log-slope continues
-            return math.log(self.scale) + float(self._log_f[0] + self._slope_lo * (t - self.T[0]))
-        return math.log(self.scale) + float(np.interp(t, self.T, self._log_f))
+        return math.log(self.scale) + extrapolated(s / self.sigma, self.T, self._log_f)
 
 
 def contact_separation(contact, pressure: float, s_lo: float = -1e-3, s_hi: float = 1e-2

@@ -15,6 +15,7 @@ import pytest
 import xarray as xr
 from scipy.integrate import quad
 
+import generate  # datasets/generate.py (conftest puts datasets/ on the path)
 from simulate.asperity import GreenwoodWilliamson, TableContact, contact_separation
 from simulate.config import from_dict, load, preset
 from simulate.duty import RPM, DutyCycle
@@ -437,7 +438,6 @@ thermal = false
 
 
 def test_high_speed_sweeps_give_a_fit_over_engagement_speeds(manifest):
-    import generate
     import wcdata
     from calibration.friction import fit_surface, flooded_samples
 
