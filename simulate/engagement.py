@@ -557,8 +557,8 @@ def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
     eng.cfg = cfg
     t_max = duration or 60.0
     duty = _placeholder_duty(eng.apply, eng.drive, t_max, start_temperature)
-    eff = _effects(cfg, eng.mu, duty, eng.area)
     if not thermal:
+        eff = _effects(cfg, eng.mu, duty, eng.area)
         T0 = np.full(eng.r.size, start_temperature)
         eng.freeze(eff, T0, T0)
         if duration is None:
@@ -571,7 +571,6 @@ def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
             progress(1.0)
         return {"samples": eng.samples.array(), "lockup": eng.lockup, "result": None,
                 "warnings": dropped + eff.warnings + list(getattr(eng.mu, "warnings", []))}
-    duty = _placeholder_duty(eng.apply, eng.drive, t_max, start_temperature)
     ends = duration is None
 
     def load(eff, mu, model):
