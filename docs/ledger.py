@@ -138,6 +138,10 @@ CLAIMS = [
      "full model"),
     ("rom_paper_a", "reduced model of `paper_a`: held-out Cases 1 and 2 against the full model",
      "full model"),
+    ("rom_sector_paper_e", "reduced model of the grooved sector (`paper_e`, default grid): "
+     "held-out Cases 1 and 2 against the full sector model", "full model"),
+    ("rom_sector_rig", "reduced model of the grooved sector (`rig`: the sump, the grooves' "
+     "oil; default grid): held-out Cases 1 and 2 against the full sector model", "full model"),
     ("rom_inverse", "the full model driven by the reduced model's inverted force follows the "
      "target torque", "full model"),
     ("rom_fmu", "the FMU in FMPy equals the reduced model", "same algorithm"),

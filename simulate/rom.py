@@ -42,13 +42,15 @@ import xarray as xr
 
 from wcdata.errors import InputError
 
-from .config import ClutchConfig
+from .config import ClutchConfig, from_dict
 from .core import ActiveEffects, Context
 from .duty import case1
 from .effects import effect_parameters
 from .effects.interface_cooling_flow import cooling_flow
 from .friction_eval import Friction
+from .rom_sector import groove_flow, groove_law, sector_system
 from .thermal_axisym import AxisymModel
+from .thermal_sector3d import SectorModel
 
 CARRIED = ("temperature_dependent_friction", "axial_heat_loss", "interface_cooling_flow",
            "sump_heating", "thermocouple_lag")
@@ -93,16 +95,26 @@ class Envelope:
         return out
 
 
-def _operators(cfg: ClutchConfig, start: float):
-    """The full model's operator pieces, the effects' parameters and what is dropped."""
-    model = AxisymModel(cfg)
-    duty = case1(1.0, start)
-    eff = ActiveEffects(Context(model.name, cfg, duty, None, None, model.contact_area),
-                        model.hooks)
-    model.prepare(eff)
+def _operators(cfg: ClutchConfig, start: float, model_name: str):
+    """The full model with only the carried effects on, prepared; the effects' parameters
+    and what is dropped."""
     params = {name: effect_parameters(name, p) for name, p in cfg.effects.items()}
     dropped = sorted(set(params) - set(CARRIED))
-    return model, eff, params, dropped
+    raw = dict(cfg.raw, effects={k: v for k, v in cfg.raw.get("effects", {}).items()
+                                 if k in CARRIED})
+    carried = from_dict(raw, name=cfg.name)
+    if model_name == "sector3d":
+        if "interface_cooling_flow" in params:   # the grooves carry this model's oil
+            dropped.append("interface_cooling_flow")
+            del params["interface_cooling_flow"]
+        model = SectorModel(carried, carried.pattern, dt=None, pad_cells_r=4,
+                            pad_cells_theta=6, theta_cells=4)
+    else:
+        model = AxisymModel(carried)
+    eff = ActiveEffects(Context(model.name, carried, case1(1.0, start), None, None,
+                                model.contact_area), model.hooks)
+    model.prepare(eff)
+    return model, eff, params, sorted(dropped)
 
 
 def _full_system(model, eff, params, q_ref: float):
@@ -226,8 +238,8 @@ def balanced_truncation(A, B, Cy, states: int | None, tolerance: float):
 
 def build(cfg: ClutchConfig, friction: xr.Dataset, envelope: Envelope, *,
           states: int | None = None, tolerance: float = DEFAULT_TOLERANCE,
-          basis: int = HEAT_MODES) -> xr.Dataset:
-    """The reduced model of ``cfg``'s axisymmetric model over ``envelope`` (kind ``rom``).
+          basis: int = HEAT_MODES, model_name: str = "axisym") -> xr.Dataset:
+    """The reduced model of ``cfg``'s thermal model over ``envelope`` (kind ``rom``).
 
     Parameters
     ----------
@@ -244,6 +256,9 @@ def build(cfg: ClutchConfig, friction: xr.Dataset, envelope: Envelope, *,
         ring heats at the envelope's hardest corner and the oil to its largest temperature.
     basis : int, optional
         Radial heat modes the ring heats are projected on (the reduced model's heat inputs).
+    model_name : {"axisym", "sector3d"}, optional
+        The full model reduced: paper A's axisymmetric one, or paper E's grooved sector
+        (``simulate.rom_sector``; its interface elements are the pad cells).
 
     Returns
     -------
@@ -265,15 +280,23 @@ def build(cfg: ClutchConfig, friction: xr.Dataset, envelope: Envelope, *,
         if not (0 <= lo <= hi and hi > 0 and math.isfinite(hi)):
             raise InputError(f"{name} {lo:g}:{hi:g}: the range must be 0 <= MIN <= MAX, MAX > 0")
     T0 = float(np.mean(envelope.start_temperature))
-    model, eff, params, dropped = _operators(cfg, T0)
+    model, eff, params, dropped = _operators(cfg, T0, model_name)
     if params.get("axial_heat_loss", {}).get("T_amb") is not None:
         raise InputError(f"clutch configuration {cfg.name!r}: the reduced model's axial faces "
                          "see the oil temperature; an axial_heat_loss with its own T_amb is "
                          "not reduced (leave T_amb out: the start temperature)")
     flow = params.get("interface_cooling_flow")
-    q_ref = cooling_flow(flow, float(np.mean(envelope.slip)), T0 + 20.0) if flow else 0.0
-    A, B, N, Nu, Cy, Dy = _full_system(model, eff, params, q_ref)
-    nr = model.nr
+    groove, c_groove = None, None
+    if model_name == "sector3d":
+        flow, groove = None, groove_law(model) if model.groove_lines.size else None
+        q_ref = groove_flow(groove, float(np.mean(envelope.slip)), T0, T0) if groove else 0.0
+        A, B, N, Nu, Cy, Dy, c_groove = sector_system(model, eff.reservoir(), q_ref)
+        weight = model.area / model.area.sum()
+    else:
+        q_ref = cooling_flow(flow, float(np.mean(envelope.slip)), T0 + 20.0) if flow else 0.0
+        A, B, N, Nu, Cy, Dy = _full_system(model, eff, params, q_ref)
+        weight = model.area_w
+    nr = model.radius.size
     mu_top = float(np.max(Friction(friction, hold_edges=True).value(
         model.radius * envelope.slip[1], np.full(nr, T0),
         np.full(nr, envelope.force[1] / model.contact_area))))
@@ -294,6 +317,17 @@ def build(cfg: ClutchConfig, friction: xr.Dataset, envelope: Envelope, *,
     V, Wt, hsv, bound = balanced_truncation(A, B * scale, Cy * weigh[:, None], states,
                                             tolerance)
     r = V.shape[1]
+    q_top = _largest_flow(flow, groove, envelope)
+    unstable = unstable_flows(Wt @ A @ V, Wt @ N @ V, float(cfg.dt), q_ref,
+                              np.linspace(0.0, q_top, 9))
+    if unstable:
+        unit = "m3/s" if flow else "m/s"
+        raise InputError(
+            f"--slip {envelope.slip[0] * 60 / (2 * math.pi):g}:"
+            f"{envelope.slip[1] * 60 / (2 * math.pi):g}: the reduced model steps the flow's "
+            f"departure from its reference explicitly, and at a flow of {unstable[0]:.3g} {unit} "
+            f"(the envelope reaches {q_top:.3g}, the reference is {q_ref:.3g}) its step of "
+            f"{float(cfg.dt):g} s is unstable; narrow the slip envelope")
     labels = [f"radial heat mode {i}" for i in range(basis)] + ["oil temperature"]
     outputs = [f"interface temperature {i}" for i in range(nr)] + ["thermocouple node"]
     sensor = params.get("thermocouple_lag", {}).get("tau", 0.0)
@@ -314,10 +348,11 @@ def build(cfg: ClutchConfig, friction: xr.Dataset, envelope: Envelope, *,
                   "the oil temperature"}),
         "input_projection": (("mode", "ring"), project, {"units": "1", "long_name": "ring "
                              "heats -> radial heat modes (least squares)"}),
-        "radius": (("ring",), model.radius, {"units": "m", "long_name": "ring radius"}),
+        "radius": (("ring",), model.radius, {"units": "m", "long_name": "radius of each "
+                   "interface element (a ring; a pad cell of the sector)"}),
         "area": (("ring",), model.area, {"units": "m2", "long_name": "contact area of each "
                  "ring"}),
-        "ring_weight": (("ring",), model.area_w, {"units": "1", "long_name": "ring area "
+        "ring_weight": (("ring",), weight, {"units": "1", "long_name": "ring area "
                         "weights of the interface mean"}),
         "hankel_singular_values": (("hsv",), hsv, {"units": "1", "long_name": "Hankel "
                                    "singular values of the frozen full system (scaled)"}),
@@ -331,13 +366,14 @@ def build(cfg: ClutchConfig, friction: xr.Dataset, envelope: Envelope, *,
               "mode": ("mode", np.arange(basis), {"units": "1", "long_name": "radial heat "
                        "mode"}),
               "hsv": ("hsv", np.arange(hsv.size), {"units": "1", "long_name": "index"})}
-    attrs = {"kind": "rom", "preset": cfg.name, "model": "axisym", "states": r,
+    attrs = {"kind": "rom", "preset": cfg.name, "model": model_name, "states": r,
              "full_states": int(A.shape[0]), "bound": bound, "tolerance": tolerance,
              "envelope": json.dumps({"force": list(envelope.force), "slip": list(envelope.slip),
                                      "start_temperature": list(envelope.start_temperature)}),
-             "q_ref": q_ref, "contact_area": model.contact_area,
+             "q_ref": q_ref, "flow_checked": q_top, "contact_area": model.contact_area,
              "interfaces": cfg.interfaces, "time_step": float(cfg.dt),
-             "cooling_flow": json.dumps(flow or None), "sensor_tau": float(sensor),
+             "cooling_flow": json.dumps(flow or None), "groove_flow": json.dumps(groove),
+             "copies": float(getattr(model, "copies", 1.0)), "sensor_tau": float(sensor),
              "sump": int(eff.reservoir() is not None),
              "temperature_dependent_friction": int("temperature_dependent_friction" in params),
              "carried_effects": json.dumps([e for e in CARRIED if e in params]),
@@ -345,8 +381,59 @@ def build(cfg: ClutchConfig, friction: xr.Dataset, envelope: Envelope, *,
              "friction_attrs": json.dumps(_plain(friction.attrs)),
              "clutch": json.dumps(cfg.raw),
              "Conventions": "CF-1.10"}
+    if groove:
+        data["C_groove"] = (("state",), c_groove @ V, {"units": "1", "long_name": "the radial "
+                            "grooves' mean oil temperature on the states (degC per state)"})
     ds = xr.Dataset(data, coords=coords, attrs=attrs)
     return ds.merge(_prefixed(friction))
+
+
+def _largest_flow(flow: dict | None, groove: dict | None, envelope: Envelope) -> float:
+    """The largest flow the envelope gives: Eq. A.12's total, or the grooves' at the largest
+    slip with the groove oil 20 K above the hottest oil (its viscosity) at the coldest oil's
+    density."""
+    if flow:
+        return float(flow["Q_tot"])
+    if groove:
+        lo, hi = envelope.start_temperature
+        return groove_flow(groove, envelope.slip[1], hi + 20.0, lo)
+    return 0.0
+
+
+def unstable_flows(A: np.ndarray, N: np.ndarray, dt: float, q_ref: float,
+                   flows: np.ndarray) -> list[float]:
+    """The flows at which the reduced model's step is unstable (empty: none).
+
+    BDF2 with the frozen system implicit and the flow's departure ``(q - q_ref) N`` at the
+    extrapolated states is stable where its companion matrix has no eigenvalue outside the
+    unit circle.
+
+    Parameters
+    ----------
+    A, N : numpy.ndarray
+        The reduced system at the reference flow and its bilinear flow term.
+    dt : float
+        Time step [s].
+    q_ref : float
+        The reference flow (the unit of ``N``'s departure).
+    flows : numpy.ndarray
+        The flows to check.
+
+    Returns
+    -------
+    list of float
+        The unstable flows among ``flows``.
+    """
+    r = A.shape[0]
+    M = la.inv(1.5 / dt * np.eye(r) - A)
+    out = []
+    for q in flows:
+        dN = (q - q_ref) * N
+        step = np.block([[M @ (2 / dt * np.eye(r) + 2 * dN), -M @ (0.5 / dt * np.eye(r) + dN)],
+                         [np.eye(r), np.zeros((r, r))]])
+        if np.max(np.abs(la.eigvals(step))) > 1 + 1e-9:
+            out.append(float(q))
+    return out
 
 
 def _plain(attrs: dict) -> dict:

@@ -3,19 +3,24 @@
  *
  * Parameters: one flat array P, laid out as simulate/rom_c.py's LAYOUT says (sizes first, then
  * the scalars, then the matrices row-major). Work: WORK_SIZE(r, nr) doubles, owned by the caller.
- * Friction: Marklund (2008) Eq. 7.1 with the fit's a1..a9; cooling flow: Eq. A.12.
+ * Friction: Marklund (2008) Eq. 7.1 with the fit's a1..a9; the flow: Eq. A.12 through the
+ * interface (the axisymmetric model's) or Eq. E.12 along the grooves (the sector's,
+ * simulate/rom_sector.py).
  */
 #include <math.h>
 #include <string.h>
 
 #define RPM (60.0 / (2.0 * 3.14159265358979323846))
 
-enum { I_R, I_NR, I_K, I_QREF, I_AREA, I_IFACES, I_TAU, I_HOT, I_FLOW, I_A12, /* a..e, Q_tot */
-       I_MU = I_A12 + 6, I_MATRICES = I_MU + 9 };
+/* I_FLOW: 0 no flow, 1 Eq. A.12, 2 the grooves' Eq. E.12 */
+enum { I_R, I_NR, I_K, I_QREF, I_AREA, I_IFACES, I_COPIES, I_TAU, I_HOT, I_FLOW,
+       I_A12, /* a..e, Q_tot */
+       I_GROOVE = I_A12 + 6, /* depth, r_mid, rho_ref, rho_40, expansion, eta_40, beta */
+       I_MU = I_GROOVE + 7, I_MATRICES = I_MU + 9 };
 
 typedef struct {
     int r, nr, k;
-    const double *A, *B, *N, *Nu, *Cy, *Dy, *doil, *project, *radius, *area, *w;
+    const double *A, *B, *N, *Nu, *Cy, *Dy, *doil, *project, *radius, *area, *w, *cg;
 } Rom;
 
 static Rom rom_view(const double *P) {
@@ -35,7 +40,8 @@ static Rom rom_view(const double *P) {
     m.project = x; x += m.k * nr;
     m.radius = x; x += nr;
     m.area = x; x += nr;
-    m.w = x;
+    m.w = x; x += nr;
+    m.cg = x;
     return m;
 }
 
@@ -100,6 +106,13 @@ static double cooling_flow(const double *c, double slip, double t_mean) {
         + c[4];
     double q = c[5] * share;
     return q < 0.0 ? 0.0 : (q > c[5] ? c[5] : q);
+}
+
+static double groove_flow(const double *g, double slip, double t_groove, double oil) {
+    double rho = g[3] * (1.0 - g[4] * (oil - 40.0));
+    double eta = g[5] * exp(-g[6] * (t_groove - 40.0));
+    double vbar = 0.5 * g[1] * slip;
+    return g[0] * g[0] / (12.0 * eta) * rho * vbar * vbar / g[1] * rho / g[2];
 }
 
 static void outputs(const Rom *m, const double *W, double torque, double *out) {
@@ -183,7 +196,13 @@ int rom_step(const double *P, double *W, double dt, double force, double slip, d
         u[j] = s;
     }
     u[k] = oil;
-    double dq = P[I_FLOW] != 0.0 ? cooling_flow(P + I_A12, slip, t_mean) - P[I_QREF] : 0.0;
+    double dq = 0.0;
+    if (P[I_FLOW] == 1.0) dq = cooling_flow(P + I_A12, slip, t_mean) - P[I_QREF];
+    else if (P[I_FLOW] == 2.0) {
+        double t_groove = 0.0;
+        for (int j = 0; j < r; j++) t_groove += m.cg[j] * z[j];
+        dq = groove_flow(P + I_GROOVE, slip, t_groove, oil) - P[I_QREF];
+    }
     for (int i = 0; i < r; i++) {
         double s = first ? z[i] / dt : (2.0 * z[i] - 0.5 * zp[i]) / dt;
         for (int j = 0; j < k1; j++) s += (m.B[i * k1 + j] + dq * m.Nu[i * k1 + j]) * u[j];
@@ -208,7 +227,7 @@ int rom_step(const double *P, double *W, double dt, double force, double slip, d
         else W[W_READ(m)] += lag * (y - W[W_READ(m)]);
     }
     W[W_STEP(m)] += 1.0;
-    outputs(&m, W, torque * P[I_IFACES], out);
+    outputs(&m, W, torque * P[I_IFACES] * P[I_COPIES], out);
     return 0;
 }
 

@@ -30,13 +30,15 @@ from .rom_step import OUTPUTS
 
 SOURCE = Path(__file__).with_name("rom_c.c")
 A12 = ("a", "b", "c", "d", "e", "Q_tot")
+GROOVE = ("depth", "r_mid", "rho_ref", "rho_40", "expansion", "eta_40", "viscosity_beta")
 MU = tuple(f"a{i}" for i in range(1, 10))
 # the scalars before the matrices, in the order of rom_c.c's enum
-SCALARS = ("r", "nr", "k", "q_ref", "contact_area", "interfaces", "sensor_tau",
-           "temperature_dependent_friction", "cooling_flow_on", *(f"a12_{n}" for n in A12),
-           *(f"mu_{n}" for n in MU))
+SCALARS = ("r", "nr", "k", "q_ref", "contact_area", "interfaces", "copies", "sensor_tau",
+           "temperature_dependent_friction", "flow_law", *(f"a12_{n}" for n in A12),
+           *(f"groove_{n}" for n in GROOVE), *(f"mu_{n}" for n in MU))
+FLOW_LAWS = {"none": 0.0, "a12": 1.0, "groove": 2.0}
 MATRICES = ("A", "B", "N", "N_u", "C_y", "D_y", "D_oil", "input_projection", "radius", "area",
-            "ring_weight")
+            "ring_weight", "C_groove")
 
 
 class CompilerError(RuntimeError):
@@ -69,13 +71,16 @@ def parameters(rom: xr.Dataset) -> tuple[list[str], np.ndarray]:
                          "FMU) evaluate a friction_surface (Eq. 7.1) only")
     a = rom.attrs
     flow = json.loads(a["cooling_flow"]) or {}
+    groove = json.loads(a.get("groove_flow", "null")) or {}
+    law = "a12" if flow else "groove" if groove else "none"
     r, nr, k = rom.sizes["state"], rom.sizes["ring"], rom.sizes["mode"]
-    scalars = [r, nr, k, a["q_ref"], a["contact_area"], a["interfaces"], a["sensor_tau"],
-               a["temperature_dependent_friction"], float(bool(flow)),
-               *(flow.get(n, 0.0) for n in A12), *mu._a]
+    scalars = [r, nr, k, a["q_ref"], a["contact_area"], a["interfaces"], a.get("copies", 1.0),
+               a["sensor_tau"], a["temperature_dependent_friction"], FLOW_LAWS[law],
+               *(flow.get(n, 0.0) for n in A12), *(groove.get(n, 0.0) for n in GROOVE),
+               *mu._a]
     names, values = list(SCALARS), [float(x) for x in scalars]
-    for name in MATRICES:
-        x = np.atleast_1d(rom[name].values)
+    for name in MATRICES:   # an axisymmetric model's groove row is zeros (no grooves)
+        x = np.atleast_1d(rom[name].values if name in rom else np.zeros(r))
         if x.ndim == 2:
             names += [f"{name}[{i},{j}]" for i in range(x.shape[0]) for j in range(x.shape[1])]
         else:

@@ -24,7 +24,8 @@ from .duty import CASES, DutyCycle
 from .rom import envelope_of, friction_of
 from .rom_c import CModel, CompilerError
 from .rom_step import run as run_python
-from .thermal_axisym import simulate as full_model
+from .thermal_axisym import simulate as axisym_model
+from .thermal_sector3d import simulate as sector_model
 
 # (share of the force range, share of the oil temperature range) of the held-out duties
 DUTY_SHARES = ((1 / 3, 1 / 4), (2 / 3, 3 / 4))
@@ -43,6 +44,23 @@ def config_of(rom: xr.Dataset) -> ClutchConfig:
     simulate.config.ClutchConfig
     """
     return from_dict(json.loads(rom.attrs["clutch"]), name=rom.attrs["preset"])
+
+
+def full_model(rom: xr.Dataset):
+    """The full model a reduced model was built from, as ``simulate(cfg, duty, mu)``.
+
+    Parameters
+    ----------
+    rom : xarray.Dataset
+        A reduced model of :func:`simulate.rom.build`.
+
+    Returns
+    -------
+    callable
+        ``simulate.thermal_axisym.simulate`` or ``simulate.thermal_sector3d.simulate`` (its
+        default grid, as the reduction's).
+    """
+    return sector_model if rom.attrs.get("model") == "sector3d" else axisym_model
 
 
 def engine(rom: xr.Dataset):
@@ -125,14 +143,14 @@ def check(rom: xr.Dataset, duties: list[DutyCycle]) -> dict:
         ``engine``, ``duties`` (each duty's figures) and ``warnings`` (a duty outside the
         envelope, the friction outside its fit).
     """
-    cfg, mu = config_of(rom), friction_of(rom)
+    cfg, mu, model = config_of(rom), friction_of(rom), full_model(rom)
     run, name = engine(rom)
     rows, warnings = [], []
     for duty in duties:
         times, _ = time_grid(duty, rom.attrs["time_step"])
         slip, force = duty.at(times)
         oil = np.full(times.size, duty.start_temperature)
-        t_full, full = _best(lambda d=duty: full_model(cfg, d, mu).series)
+        t_full, full = _best(lambda d=duty: model(cfg, d, mu).series)
         t_rom, red = _best(lambda a=(times, force, slip, oil): run(*a))
         dM = red["torque"] - full["torque"]
         rows.append({
@@ -201,7 +219,7 @@ def invert(rom: xr.Dataset, time: np.ndarray, torque: np.ndarray, slip: np.ndarr
                         f"the full model's check holds it at {oil[0]:.4g} degC")
     cfg = config_of(rom)
     duty = DutyCycle(time, slip, force, float(oil[0]), name="inverted")
-    full = full_model(cfg, duty, mu).series
+    full = full_model(rom)(cfg, duty, mu).series
     wanted = np.abs(torque) > 0
     err = (full["torque"] - torque)[wanted]
     rms = float(np.sqrt(np.mean(err ** 2)) / np.mean(np.abs(torque[wanted]))) if wanted.any() \

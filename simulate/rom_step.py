@@ -25,6 +25,7 @@ from .core import time_grid
 from .duty import DutyCycle
 from .effects.interface_cooling_flow import cooling_flow
 from .rom import envelope_of, friction_of
+from .rom_sector import groove_flow
 
 OUTPUTS = ("torque", "temperature", "interface_temperature_max", "interface_temperature_mean")
 
@@ -94,6 +95,9 @@ def run(rom: xr.Dataset, time: np.ndarray, force: np.ndarray | None, slip: np.nd
     nr, r, k = radius.size, A.shape[0], project.shape[0]
     dt = float(time[1] - time[0])
     flow = json.loads(a["cooling_flow"])
+    groove = json.loads(a.get("groove_flow", "null"))
+    c_groove = rom["C_groove"].values if groove else None
+    copies = a.get("copies", 1.0) * a["interfaces"]
     env = envelope_of(rom)
     warnings = [] if target is not None else env.outside(force, slip, oil)
     u = np.zeros(k + 1)
@@ -122,7 +126,7 @@ def run(rom: xr.Dataset, time: np.ndarray, force: np.ndarray | None, slip: np.nd
         omega, T_mu = slip[s], est if hot else cold
         if target is not None:
             pressure[s] = _pressure_for(target[s], value, radius * omega, T_mu, r_area,
-                                        a["interfaces"])
+                                        copies)
             force[s] = pressure[s] * a["contact_area"]
             if force[s] > force_max * (1 + 1e-9):
                 raise InputError(
@@ -136,9 +140,10 @@ def run(rom: xr.Dataset, time: np.ndarray, force: np.ndarray | None, slip: np.nd
         u[:k] = project @ Q
         u[k] = oil[s]
         rhs = B @ u + (z if first else 2 * z - 0.5 * z_prev) / dt
-        if flow:
-            dq = cooling_flow(flow, float(omega), float(w @ est)) - q_ref
-            rhs += dq * (N @ (z if first else 2 * z - z_prev) + Nu @ u)
+        if flow or groove:
+            q = cooling_flow(flow, float(omega), float(w @ est)) if flow else \
+                groove_flow(groove, float(omega), float(c_groove @ z), float(oil[s]))
+            rhs += (q - q_ref) * (N @ (z if first else 2 * z - z_prev) + Nu @ u)
         z_prev, z = z, (first_inv if first else bdf2_inv) @ rhs
         y = Cy @ z + Dy @ Q + d_oil * oil[s]
         contact_prev, contact = contact, y[:nr]
@@ -147,7 +152,7 @@ def run(rom: xr.Dataset, time: np.ndarray, force: np.ndarray | None, slip: np.nd
         out["temperature"][s] = reading
         out["interface_temperature_max"][s] = contact.max()
         out["interface_temperature_mean"][s] = w @ contact
-    out["torque"] *= a["interfaces"]
+    out["torque"] *= copies
     out["torque"][0] = out["torque"][1]    # a rate: the first step's, as the full model's
     # the friction's range, checked where it was evaluated (warned once, as the full model's)
     if target is not None:
@@ -158,12 +163,13 @@ def run(rom: xr.Dataset, time: np.ndarray, force: np.ndarray | None, slip: np.nd
 
 
 def _pressure_for(torque: float, value, v: np.ndarray, T: np.ndarray, r_area: np.ndarray,
-                  interfaces: int) -> float:
+                  copies: float) -> float:
     """The contact pressure [Pa] whose friction torque is ``torque`` (fixed point on p: one
-    pass for a surface, whose friction does not depend on it)."""
+    pass for a surface, whose friction does not depend on it); ``copies`` of the elements
+    (interfaces, sectors) carry it."""
     p = 1e6
     for _ in range(50):
-        new = torque / max(interfaces * float(value(v, T, p) @ r_area), 1e-300)
+        new = torque / max(copies * float(value(v, T, p) @ r_area), 1e-300)
         if abs(new - p) <= 1e-9 * max(abs(new), 1.0):
             return max(new, 0.0)
         p = new

@@ -10,13 +10,14 @@ import xarray as xr
 
 from simulate.config import PRESETS, from_dict, preset
 from simulate.core import time_grid
-from simulate.duty import RPM, case2
+from simulate.duty import RPM, DutyCycle, case2
 from simulate.friction_eval import Friction
 from simulate.rom import Envelope, build
 from simulate.rom_c import CModel
 from simulate.rom_check import check, held_out, invert
 from simulate.rom_step import run as run_python
 from simulate.thermal_axisym import simulate as full_model
+from simulate.thermal_sector3d import simulate as sector_model
 from tests.conftest import roundoff
 
 ENVELOPE = Envelope((5e3, 26e3), (1 * RPM, 100 * RPM), (70.0, 90.0))
@@ -106,7 +107,8 @@ def test_c_runs_the_python_algorithm(roms, friction, states):
         assert c[name] == pytest.approx(py[name], rel=1e-12)
 
 
-def test_fmu_validates_and_matches_the_rom(roms, tmp_path, ledger):
+@pytest.mark.parametrize("which", ["rig", "sector"])
+def test_fmu_validates_and_matches_the_rom(roms, request, tmp_path, ledger, which):
     """FMPy validates the FMU and runs Case 2 in it; the FMU holds each input over its step
     (the value set before fmi2DoStep is the step's end value), so its input table is the
     duty one step ahead. It matches the reduced model in Python to 1e-6 (the issue's limit)
@@ -116,7 +118,7 @@ def test_fmu_validates_and_matches_the_rom(roms, tmp_path, ledger):
 
     from simulate.fmu import export
 
-    rom = roms["rig"]
+    rom = roms["rig"] if which == "rig" else request.getfixturevalue("sector_rom")
     path = export(rom, tmp_path / "rom.fmu")
     assert validate_fmu(str(path)) == []
     t, force, slip, oil = _inputs(case2(20000, 80))
@@ -137,6 +139,8 @@ def test_fmu_validates_and_matches_the_rom(roms, tmp_path, ledger):
     assert torque < 1e-6 and temperature < 1e-6
     with pytest.raises(Exception, match="could not be set: r"):   # the sizes: constants
         simulate_fmu(str(path), stop_time=1.0, step_size=0.1, start_values={"r": 2000})
+    if which == "sector":
+        return
     ledger("rom_fmu", f"FMPy's run of the FMU on Case 2 against the reduced model: torque "
            f"{roundoff(torque, 1e-9)} relative, temperatures {roundoff(temperature, 1e-9)} K "
            "(limits 1e-6)")
@@ -215,7 +219,6 @@ def test_rom_cli_builds_and_checks(friction, pooled_fit_file, cli, tmp_path):
 
 @pytest.mark.parametrize("args, message", [
     (["build", "--preset", "examples/pack/six_disc_pack.toml"], "multi-disc pack"),
-    (["build", "--model", "sector3d"], "the sector model is not reduced"),
     (["build", "--force", "9:1"], "--force '9:1'"),
     (["build", "--states", "0"], "--states 0"),
 ])
@@ -263,3 +266,92 @@ def test_corrupt_or_foreign_rom_files_exit_2(pooled_fit_file, cli, tmp_path):
             code, _, err = cli("rom", action[0], path, *action[1:])
             assert code == 2 and message in err, err
     assert not (tmp_path / "c.json").exists() and not (tmp_path / "r.fmu").exists()
+
+
+def _coarse_sector(name: str = "rig"):
+    """``name`` on a coarse z grid (3 cells a layer), so that the sector's dense Gramians take
+    seconds; the groove pattern, the pads and the effects are the preset's."""
+    raw = copy.deepcopy(PRESETS[name])
+    raw["grid"]["nz"] = {"separator": 3, "lining": 3, "core": 3}
+    return from_dict(raw, name=name)
+
+
+@pytest.fixture(scope="module")
+def sector_rom(friction):
+    """The sector model (grooves, the sump, the axial faces) of the rig, coarse grid."""
+    return build(_coarse_sector(), friction, ENVELOPE, model_name="sector3d")
+
+
+def test_sector_rom_within_the_acceptance(sector_rom):
+    """The grooved sector reduced: the issue's limits on the held-out duties, its A.12
+    interface flow named as dropped (the grooves carry this model's oil)."""
+    report = check(sector_rom, held_out(sector_rom))
+    assert report["torque_rms_rel"] < 0.02 and report["thermocouple_max_abs"] < 1.0
+    assert sector_rom.attrs["model"] == "sector3d" and sector_rom.attrs["sump"] == 1
+    assert "interface_cooling_flow" in json.loads(sector_rom.attrs["dropped_effects"])
+
+
+def test_untruncated_sector_system_is_the_full_model_within_its_time_error(friction):
+    """Every state that carries input-output behaviour kept, the sector's reduced system is its
+    semi-discrete system: the reduced and the full model differ by less than the full model's
+    own time-step error (dt against dt / 2), the pads' heat, the grooves' flow and the sump
+    included."""
+    cfg = _coarse_sector()
+    rom = build(cfg, friction, ENVELOPE, states=10_000, model_name="sector3d")
+    duty = case2(20000, 80)
+    mu = Friction(friction)
+    coarse = sector_model(cfg, duty, mu).series["temperature"]
+    fine = sector_model(cfg, duty, mu, dt=0.05).series["temperature"][::2]
+    reduced = run_python(rom, *_inputs(duty), mu)["temperature"]
+    assert np.max(np.abs(reduced - coarse)) < np.max(np.abs(fine - coarse))
+
+
+def test_sector_c_runs_the_python_algorithm(sector_rom):
+    """The sector's groove flow (Eq. E.12 at the groove oil's temperature) and its sectors'
+    torque in C as in Python."""
+    args = _inputs(case2(20000, 80))
+    py, c = run_python(sector_rom, *args), CModel(sector_rom).run(*args)
+    for name in ("torque", "temperature", "interface_temperature_max"):
+        assert c[name] == pytest.approx(py[name], rel=1e-12)
+
+
+def test_the_groove_flow_term_carries_the_speed_dependence(friction):
+    """Up to 300 rpm the grooves' flow (Eq. E.12, as slip squared) departs far from its
+    reference; its bilinear term keeps the reduced model on the full one, and without it (the
+    flow frozen at the reference) the thermocouple errs several times more."""
+    cfg = _coarse_sector("paper_e")
+    rom = build(cfg, friction, Envelope((1e3, 26e3), (1 * RPM, 300 * RPM), (70.0, 90.0)),
+                model_name="sector3d")
+    t = np.arange(0, 20.0001, 0.1)
+    slip = np.interp(t, [0, 5, 15, 20], [1, 300, 300, 1]) * RPM
+    force, oil = np.full(t.size, 2000.0), np.full(t.size, 80.0)
+    full = sector_model(cfg, DutyCycle(t, slip, force, 80.0), Friction(friction)).series
+    frozen = rom.assign(N=rom["N"] * 0, N_u=rom["N_u"] * 0)
+    err = [np.max(np.abs(run_python(r, t, force, slip, oil)["temperature"]
+                         - full["temperature"])) for r in (rom, frozen)]
+    assert err[0] < 0.5 * err[1] and err[0] < 1.0
+
+
+def test_an_envelope_the_explicit_flow_step_cannot_carry_is_refused(friction):
+    """At 1000 rpm the grooves' flow is a hundred times its reference: the step, with the
+    departure explicit, is unstable there, and the build says so rather than diverge."""
+    from wcdata.errors import InputError
+
+    with pytest.raises(InputError, match="--slip 1:1000: .* is unstable"):
+        build(_coarse_sector("paper_e"), friction,
+              Envelope((1e3, 26e3), (1 * RPM, 1000 * RPM), (70.0, 90.0)), model_name="sector3d")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["paper_e", "rig"])
+def test_sector_rom_on_the_default_grid(friction, name, ledger):
+    """The grooved sector on its default grid (about 1,600-1,900 unknowns), the issue's limits
+    on the held-out duties."""
+    rom = build(preset(name), friction, ENVELOPE, model_name="sector3d")
+    report = check(rom, held_out(rom))
+    assert report["torque_rms_rel"] < 0.02 and report["thermocouple_max_abs"] < 1.0
+    ledger(f"rom_sector_{name}", f"{report['states']} states of {rom.attrs['full_states']}: "
+           f"torque rms {100 * report['torque_rms_rel']:.1g} %, thermocouple within "
+           f"{report['thermocouple_max_abs']:.1g} K of the full sector model on 4 held-out "
+           f"duties (limits 2 %, 1 K)",
+           torque=report["torque_rms_rel"], thermocouple=report["thermocouple_max_abs"])

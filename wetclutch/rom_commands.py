@@ -19,6 +19,7 @@ from wcdata import InputError, open_dataset
 from wcdata.store import write_netcdf_atomic, write_text_atomic
 
 RPM = 60 / (2 * math.pi)   # rpm per rad/s
+MODEL_NAMES = {"axisym": "axisymmetric", "sector3d": "grooved sector"}
 TARGET_COLUMNS = ("time [s]", "torque [N m]", "slip_speed [rpm]", "oil_temperature [degC]")
 
 
@@ -82,7 +83,7 @@ def cmd_rom(args: argparse.Namespace) -> int:
     Raises
     ------
     wcdata.errors.InputError
-        Bad ranges, a pack or the sector model, a corrupt ROM file, a target torque file with
+        Bad ranges, a pack, a corrupt ROM file, a target torque file with
         a missing column or a torque above the clutch's capacity.
     """
     if args.action != "build" and not args.rom:
@@ -102,9 +103,6 @@ def _build(args: argparse.Namespace) -> int:
 
     if not args.friction or not args.out:
         raise InputError("rom build needs --friction FIT.nc and --out ROM.nc")
-    if args.model != "axisym":
-        raise InputError(f"--model {args.model}: the reduced model is built on the "
-                         "axisymmetric model (paper A); the sector model is not reduced")
     if args.states is not None and args.states < 1:
         raise InputError(f"--states {args.states}: keep at least 1 state")
     if not (args.tolerance > 0 and math.isfinite(args.tolerance)):
@@ -114,7 +112,13 @@ def _build(args: argparse.Namespace) -> int:
                         _range(args.start_temperature, "--start-temperature"))
     friction = open_dataset(args.friction, FRICTION_KINDS, option="--friction")
     cfg = clutch.load(args.preset) if args.preset.endswith(".toml") else clutch.preset(args.preset)
-    rom = build(cfg, friction, envelope, states=args.states, tolerance=args.tolerance)
+    if args.model == "sector3d":
+        print("reducing the sector model (paper E; dense Gramians of about 2,000 states: a "
+              "minute or two)...", file=sys.stderr, flush=True)
+    rom = build(cfg, friction, envelope, states=args.states, tolerance=args.tolerance,
+                model_name=args.model)
+    print(f"{rom.attrs['states']} states kept; checking against the full model on the "
+          "held-out duties...", file=sys.stderr, flush=True)
     if args.flow_factors:   # the film on the lining's flow factors is not reduced: say so
         open_dataset(args.flow_factors, "flow_factors", option="--flow-factors")
         rom.attrs["dropped_effects"] = json.dumps(
@@ -126,7 +130,7 @@ def _build(args: argparse.Namespace) -> int:
     write_netcdf_atomic(rom, args.out)
     dropped = json.loads(rom.attrs["dropped_effects"])
     print(f"{args.out}: {rom.attrs['states']} states of {rom.attrs['full_states']} "
-          f"({cfg.name}, axisymmetric); a-priori bound of the frozen linear part "
+          f"({cfg.name}, {MODEL_NAMES[args.model]}); a-priori bound of the frozen linear part "
           f"{rom.attrs['bound']:.3g} K (per unit scaled input); on {len(measured['duties'])} "
           f"held-out duties: torque rms {100 * measured['torque_rms_rel']:.3f} %, thermocouple "
           f"within {measured['thermocouple_max_abs']:.3f} K, {measured['speedup_vs_full']:.0f}x "
@@ -264,7 +268,8 @@ def add_parser(sub) -> None:
                    "factors (hydrodynamic_torque on in the full model; the reduced model drops "
                    "it and says so)")
     p.add_argument("--model", default="axisym", choices=["axisym", "sector3d"],
-                   help="build: the full model to reduce (axisym only)")
+                   help="build: the full model to reduce: paper A's axisymmetric one "
+                   "(default) or paper E's grooved sector")
     p.add_argument("--force", default="5000:26000", metavar="MIN:MAX",
                    help="build: axial force envelope [N] (default %(default)s)")
     p.add_argument("--slip", default="1:100", metavar="MIN:MAX",
