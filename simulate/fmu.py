@@ -10,10 +10,11 @@ compile it (``fmpy`` is needed to export, not to run the FMU).
 
 Inputs: ``axial_force`` [N], ``slip_speed`` [rad/s], ``oil_temperature`` [degC], held over each
 communication step. Outputs: ``torque`` [N m], ``thermocouple_temperature``,
-``interface_temperature_max`` and ``interface_temperature_mean`` [degC]. One ``fmi2DoStep`` of
-size h is one step of the reduced model (BDF2, the inputs those of the step's end); every step
-has the first one's size. The FMU does not check its envelope: the Python model warns outside
-it.
+``interface_temperature_max`` and ``interface_temperature_mean`` [degC], and
+``envelope_exceeded``: 1 from the first step whose inputs leave the envelope (that step returns
+``fmi2Warning`` and logs which input, when and the envelope), else 0. One ``fmi2DoStep`` of size
+h is one step of the reduced model (BDF2, the inputs those of the step's end); every step has
+the first one's size.
 """
 
 from __future__ import annotations
@@ -46,7 +47,9 @@ SIZES = 3   # r, nr, k: constants (they size the FMU's memory)
 OUTPUTS = (("torque", "N.m", "torque of the clutch"),
            ("thermocouple_temperature", "degC", "thermocouple reading"),
            ("interface_temperature_max", "degC", "hottest interface temperature"),
-           ("interface_temperature_mean", "degC", "area-mean interface temperature"))
+           ("interface_temperature_mean", "degC", "area-mean interface temperature"),
+           ("envelope_exceeded", "1", "1 once an input has left the reduced model's envelope "
+            "(logged as a warning), else 0"))
 VR_PARAM = 100
 
 
@@ -148,8 +151,10 @@ def export(rom: xr.Dataset, out: str | Path) -> Path:
     guid = "{" + str(uuid.UUID(digest.hexdigest()[:32])) + "}"
     headers = _headers()
     a = rom.attrs
-    description = (f"wetclutch reduced model of the {a['preset']} clutch's axisymmetric model, "
-                   f"{a['states']} states (Marklund 2008, paper A)")
+    of = ("grooved sector model, Marklund 2008, paper E" if a.get("model") == "sector3d"
+          else "axisymmetric model, Marklund 2008, paper A")
+    description = (f"wetclutch reduced model of the {a['preset']} clutch's {of}: "
+                   f"{a['states']} states")
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
         sources = root / "sources"
@@ -157,10 +162,13 @@ def export(rom: xr.Dataset, out: str | Path) -> Path:
         shutil.copy(SOURCE, sources / SOURCE.name)
         shutil.copy(WRAPPER, sources / WRAPPER.name)
         body = ",\n".join(f"  {float(v)!r}" for v in values)
-        oil = float(np.mean(envelope_of(rom).start_temperature))
+        env = envelope_of(rom)
+        oil = float(np.mean(env.start_temperature))
+        bounds = [*env.force, *env.slip, *env.start_temperature]
         (sources / "rom_params.h").write_text(
             f"#define NP {values.size}\n#define ROM_GUID \"{guid}\"\n"
             f"#define OIL_START {oil!r}\n"
+            f"#define ENVELOPE {{{', '.join(repr(float(x)) for x in bounds)}}}\n"
             f"static const double P_DEFAULT[NP] = {{\n{body}\n}};\n")
         binary = root / "binaries" / _platform() / f"{IDENTIFIER}.so"
         try:

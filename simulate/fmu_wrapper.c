@@ -2,7 +2,8 @@
  * rom_params.h (NP, the parameter vector's default values) and compiles this file with the FMI
  * headers. Value references: 0 axial_force [N], 1 slip_speed [rad/s], 2 oil_temperature [degC]
  * (inputs, held over each step); 3 torque [N m], 4 thermocouple_temperature, 5
- * interface_temperature_max, 6 interface_temperature_mean [degC] (outputs); 100 + i the i-th
+ * interface_temperature_max, 6 interface_temperature_mean [degC], 7 envelope_exceeded (1 once an
+ * input has left the envelope ENVELOPE of rom_params.h, logged as a warning) (outputs); 100 + i the i-th
  * parameter (the first three, the sizes, are constants). fmi2DoStep(t, h) is one step of the
  * reduced model of length h with the inputs set before it (their values at the end of the step,
  * as the Python model takes them); every step has the first step's size.
@@ -15,7 +16,7 @@
 #include "rom_c.c"
 
 #define N_IN 3
-#define N_OUT 4
+#define N_OUT 5   /* rom_step's four, and envelope_exceeded */
 #define VR_PARAM 100
 #define N_SIZES 3   /* r, nr, k: the work array's sizes, constants of this FMU */
 
@@ -34,6 +35,26 @@ typedef struct {
 static void log_error(Comp *c, const char *msg) {
     if (c->cb.logger)
         c->cb.logger(c->cb.componentEnvironment, c->name, fmi2Error, "error", "%s", msg);
+}
+
+/* fmi2Warning (logged, and the sticky output set) the first time the step's inputs leave the
+ * envelope, with the tolerance of simulate.rom.Envelope.outside */
+static fmi2Status check_envelope(Comp *c, double t) {
+    static const double env[6] = ENVELOPE;
+    static const char *what[3] = {"axial_force [N]", "slip_speed [rad/s]",
+                                  "oil_temperature [degC]"};
+    for (int i = 0; i < N_IN; i++) {
+        double lo = env[2 * i], hi = env[2 * i + 1], x = c->in[i];
+        if (x >= lo * (1 - 1e-9) && x <= hi * (1 + 1e-9)) continue;
+        if (c->out[4] != 0.0) return fmi2OK;
+        c->out[4] = 1.0;
+        if (c->cb.logger)
+            c->cb.logger(c->cb.componentEnvironment, c->name, fmi2Warning, "logStatusWarning",
+                         "%s = %g at t = %g s is outside the reduced model's envelope %g..%g",
+                         what[i], x, t, lo, hi);
+        return fmi2Warning;
+    }
+    return fmi2OK;
 }
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
@@ -136,7 +157,7 @@ fmi2Status fmi2DoStep(fmi2Component comp, fmi2Real t, fmi2Real h, fmi2Boolean di
         return fmi2Error;
     }
     c->time = t + h;
-    return fmi2OK;
+    return check_envelope(c, t + h);
 }
 
 /* what this FMU does not have: integers, booleans, strings, states, derivatives */

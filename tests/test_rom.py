@@ -130,7 +130,8 @@ def test_fmu_validates_and_matches_the_rom(roms, request, tmp_path, ledger, whic
     res = simulate_fmu(str(path), start_time=0.0, stop_time=float(t[-1]), step_size=0.1,
                        output_interval=0.1, input=table,
                        output=["torque", "thermocouple_temperature",
-                               "interface_temperature_max"])
+                               "interface_temperature_max", "envelope_exceeded"])
+    assert np.all(res["envelope_exceeded"] == 0)
     assert res["time"] == pytest.approx(t)
     torque = np.max(np.abs(res["torque"][1:] / ref["torque"][1:] - 1))
     temperature = max(np.max(np.abs(res["thermocouple_temperature"] - ref["temperature"])),
@@ -139,6 +140,15 @@ def test_fmu_validates_and_matches_the_rom(roms, request, tmp_path, ledger, whic
     assert torque < 1e-6 and temperature < 1e-6
     with pytest.raises(Exception, match="could not be set: r"):   # the sizes: constants
         simulate_fmu(str(path), stop_time=1.0, step_size=0.1, start_values={"r": 2000})
+    # above the envelope's force from 10 s on: flagged from that step, and kept
+    table["axial_force"][t[:-1] >= 10.0 - 1e-9] = 1.2 * ENVELOPE.force[1]
+    messages = []
+    res = simulate_fmu(str(path), stop_time=float(t[-1]), step_size=0.1, output_interval=0.1,
+                       input=table, output=["envelope_exceeded"],
+                       logger=lambda *args: messages.append(args[-1].decode()))
+    assert np.all(res["envelope_exceeded"][res["time"] > 10.05] == 1)
+    assert np.all(res["envelope_exceeded"][res["time"] < 9.95] == 0)
+    assert any("axial_force [N] = 31200 at t = 10.1 s is outside" in m for m in messages)
     if which == "sector":
         return
     ledger("rom_fmu", f"FMPy's run of the FMU on Case 2 against the reduced model: torque "
