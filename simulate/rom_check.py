@@ -21,6 +21,7 @@ from wcdata.errors import InputError
 from .config import ClutchConfig, from_dict
 from .core import time_grid
 from .duty import CASES, DutyCycle
+from .flow_factors import FlowFactors
 from .rom import envelope_of, friction_of
 from .rom_c import CModel, CompilerError
 from .rom_step import run as run_python
@@ -124,7 +125,8 @@ def _best(func, repeats: int = 3):
     return best, out
 
 
-def check(rom: xr.Dataset, duties: list[DutyCycle]) -> dict:
+def check(rom: xr.Dataset, duties: list[DutyCycle], flow_factors: xr.Dataset | None = None
+          ) -> dict:
     """Torque and thermocouple errors of the reduced model against the full model.
 
     Parameters
@@ -133,6 +135,9 @@ def check(rom: xr.Dataset, duties: list[DutyCycle]) -> dict:
         A reduced model of :func:`simulate.rom.build`.
     duties : list of simulate.duty.DutyCycle
         The duties (:func:`held_out`).
+    flow_factors : xarray.Dataset, optional
+        The lining's flow factors: the full model then runs with ``hydrodynamic_torque`` on
+        them (the film the reduced model drops), so that the errors include what it drops.
 
     Returns
     -------
@@ -144,13 +149,18 @@ def check(rom: xr.Dataset, duties: list[DutyCycle]) -> dict:
         envelope, the friction outside its fit).
     """
     cfg, mu, model = config_of(rom), friction_of(rom), full_model(rom)
+    film = None
+    if flow_factors is not None:
+        film = FlowFactors(flow_factors)
+        cfg = cfg.with_effects({**cfg.effects, "hydrodynamic_torque":
+                                cfg.effects.get("hydrodynamic_torque", {})})
     run, name = engine(rom)
     rows, warnings = [], []
     for duty in duties:
         times, _ = time_grid(duty, rom.attrs["time_step"])
         slip, force = duty.at(times)
         oil = np.full(times.size, duty.start_temperature)
-        t_full, full = _best(lambda d=duty: model(cfg, d, mu).series)
+        t_full, full = _best(lambda d=duty: model(cfg, d, mu, flow_factors=film).series)
         t_rom, red = _best(lambda a=(times, force, slip, oil): run(*a))
         dM = red["torque"] - full["torque"]
         rows.append({

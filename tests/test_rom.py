@@ -365,3 +365,19 @@ def test_sector_rom_on_the_default_grid(friction, name, ledger):
            f"{report['thermocouple_max_abs']:.1g} K of the full sector model on 4 held-out "
            f"duties (limits 2 %, 1 K)",
            torque=report["torque_rms_rel"], thermocouple=report["thermocouple_max_abs"])
+
+
+def test_the_dropped_film_is_measured(roms, bronze, ledger):
+    """With the lining's flow factors the check runs the full model with its film
+    (``hydrodynamic_torque``), which the reduced model drops: the torque error then is the
+    film's share of the torque, far above the reduction's own error."""
+    rom = roms["rig"]
+    duties = held_out(rom, ("case2",))
+    alone, film = check(rom, duties), check(rom, duties, bronze)
+    assert film["torque_rms_rel"] > 10 * alone["torque_rms_rel"]
+    assert film["torque_rms_rel"] < 0.02
+    ledger("rom_film_dropped", f"with the film on the bronze_normal flow factors in the full "
+           f"model: torque rms {100 * film['torque_rms_rel']:.2g} % (the reduction alone "
+           f"{100 * alone['torque_rms_rel']:.1g} %), thermocouple within "
+           f"{film['thermocouple_max_abs']:.1g} K (limits 2 %, 1 K)",
+           torque=film["torque_rms_rel"])

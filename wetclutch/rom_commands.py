@@ -119,12 +119,12 @@ def _build(args: argparse.Namespace) -> int:
                 model_name=args.model)
     print(f"{rom.attrs['states']} states kept; checking against the full model on the "
           "held-out duties...", file=sys.stderr, flush=True)
-    if args.flow_factors:   # the film on the lining's flow factors is not reduced: say so
-        open_dataset(args.flow_factors, "flow_factors", option="--flow-factors")
+    flow_factors = _flow_factors(args)
+    if flow_factors is not None:   # the film is not reduced: say so, and measure what it costs
         rom.attrs["dropped_effects"] = json.dumps(
             [*json.loads(rom.attrs["dropped_effects"]),
              f"hydrodynamic_torque (flow factors {args.flow_factors})"])
-    measured = check(rom, held_out(rom))
+    measured = check(rom, held_out(rom), flow_factors)
     rom.attrs["build_check"] = json.dumps({k: v for k, v in measured.items()
                                            if k != "duties"})
     write_netcdf_atomic(rom, args.out)
@@ -139,6 +139,13 @@ def _build(args: argparse.Namespace) -> int:
     return 0
 
 
+def _flow_factors(args: argparse.Namespace):
+    """The ``--flow-factors`` dataset, or None."""
+    if not args.flow_factors:
+        return None
+    return open_dataset(args.flow_factors, "flow_factors", option="--flow-factors")
+
+
 def _check(args: argparse.Namespace) -> int:
     from simulate.rom_check import check, held_out  # start-up time
 
@@ -146,7 +153,8 @@ def _check(args: argparse.Namespace) -> int:
         raise InputError("rom check needs --json OUT.json")
     _writable(args.json, "--json", ".json")
     rom = open_rom(args.rom)
-    report = check(rom, held_out(rom, tuple(d for d in args.duties.split(",") if d)))
+    report = check(rom, held_out(rom, tuple(d for d in args.duties.split(",") if d)),
+                   _flow_factors(args))
     write_text_atomic(json.dumps(report, indent=1) + "\n", args.json)
     for w in report["warnings"]:
         print(f"warning: {w}", file=sys.stderr)
@@ -264,9 +272,10 @@ def add_parser(sub) -> None:
     p.add_argument("--friction", metavar="FIT.nc", help="build: the fitted friction")
     p.add_argument("--preset", default="rig", help="build: clutch preset or CLUTCH.toml "
                    "(default %(default)s)")
-    p.add_argument("--flow-factors", metavar="FLOW.nc", help="build: the lining's flow "
-                   "factors (hydrodynamic_torque on in the full model; the reduced model drops "
-                   "it and says so)")
+    p.add_argument("--flow-factors", metavar="FLOW.nc", help="build, check: the lining's "
+                   "flow factors (hydrodynamic_torque on in the full model; the reduced model "
+                   "drops it, says so, and the check measures it against the full model with "
+                   "it)")
     p.add_argument("--model", default="axisym", choices=["axisym", "sector3d"],
                    help="build: the full model to reduce: paper A's axisymmetric one "
                    "(default) or paper E's grooved sector")
