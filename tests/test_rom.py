@@ -381,3 +381,25 @@ def test_the_dropped_film_is_measured(roms, bronze, ledger):
            f"{100 * alone['torque_rms_rel']:.1g} %), thermocouple within "
            f"{film['thermocouple_max_abs']:.1g} K (limits 2 %, 1 K)",
            torque=film["torque_rms_rel"])
+
+
+def _toml(table: dict, prefix: str = "") -> str:
+    """A configuration dict as TOML (scalars, and tables of them, nested)."""
+    scalars = [f"{k} = {json.dumps(v)}" for k, v in table.items() if not isinstance(v, dict)]
+    text = (f"[{prefix}]\n" if prefix else "") + "".join(f"{line}\n" for line in scalars)
+    for k, v in table.items():
+        if isinstance(v, dict):
+            text += _toml(v, f"{prefix}.{k}" if prefix else k)
+    return text
+
+
+def test_rom_cli_builds_the_sector(pooled_fit_file, cli, tmp_path):
+    clutch = tmp_path / "coarse.toml"
+    clutch.write_text(_toml(_coarse_sector().raw))
+    out = tmp_path / "rom.nc"
+    code, stdout, err = cli("rom", "build", "--friction", pooled_fit_file, "--preset", clutch,
+                            "--model", "sector3d", "--states", "12", "--out", out)
+    assert code == 0, err
+    assert "12 states of" in stdout and "grooved sector" in stdout
+    assert "dropped: interface_cooling_flow" in stdout
+    assert xr.load_dataset(out).attrs["model"] == "sector3d"
