@@ -276,9 +276,12 @@ def build(cfg: ClutchConfig, friction: xr.Dataset, envelope: Envelope, *,
         raise InputError(f"clutch configuration {cfg.name!r}: the reduced model is built on "
                          "one interface (N smeared); a multi-disc pack (field 'pack') is not "
                          "reduced")
-    for name, (lo, hi) in (("--force", envelope.force), ("--slip", envelope.slip)):
+    rpm = 60 / (2 * math.pi)
+    for name, (lo, hi), show in (("--force", envelope.force, 1.0),
+                                 ("--slip", envelope.slip, rpm)):
         if not (0 <= lo <= hi and hi > 0 and math.isfinite(hi)):
-            raise InputError(f"{name} {lo:g}:{hi:g}: the range must be 0 <= MIN <= MAX, MAX > 0")
+            raise InputError(f"{name} {lo * show:g}:{hi * show:g}: the range must be "
+                             "0 <= MIN <= MAX, MAX > 0")
     T0 = float(np.mean(envelope.start_temperature))
     model, eff, params, dropped = _operators(cfg, T0, model_name)
     if params.get("axial_heat_loss", {}).get("T_amb") is not None:
@@ -323,9 +326,9 @@ def build(cfg: ClutchConfig, friction: xr.Dataset, envelope: Envelope, *,
     if unstable:
         unit = "m3/s" if flow else "m/s"
         raise InputError(
-            f"--slip {envelope.slip[0] * 60 / (2 * math.pi):g}:"
-            f"{envelope.slip[1] * 60 / (2 * math.pi):g}: the reduced model steps the flow's "
-            f"departure from its reference explicitly, and at a flow of {unstable[0]:.3g} {unit} "
+            f"--slip {envelope.slip[0] * rpm:g}:{envelope.slip[1] * rpm:g}: the reduced model "
+            f"steps the flow's departure from its reference explicitly, and at a flow of "
+            f"{unstable[0]:.3g} {unit} "
             f"(the envelope reaches {q_top:.3g}, the reference is {q_ref:.3g}) its step of "
             f"{float(cfg.dt):g} s is unstable; narrow the slip envelope")
     labels = [f"radial heat mode {i}" for i in range(basis)] + ["oil temperature"]
@@ -486,6 +489,24 @@ def problems(rom: xr.Dataset) -> list[str]:
             if not np.all(np.isfinite(rom[n].values))]
     if int(rom.attrs["states"]) != r:
         out.append(f"attribute 'states' is {rom.attrs['states']}, the matrices have {r}")
+    for a in ("envelope", "clutch", "friction_attrs", "cooling_flow", "groove_flow"):
+        try:
+            json.loads(rom.attrs.get(a, "null"))
+        except (TypeError, ValueError):
+            out.append(f"attribute {a!r} is not JSON")
+    if rom.attrs.get("model", "axisym") not in ("axisym", "sector3d"):
+        out.append(f"attribute 'model' is {rom.attrs['model']!r}, not axisym or sector3d")
+    elif rom.attrs.get("model") == "sector3d":   # written by every sector build
+        out += [f"attribute {a!r} is missing" for a in ("copies", "groove_flow")
+                if a not in rom.attrs]
+        if "groove_flow" in rom.attrs and rom.attrs["groove_flow"] != "null":
+            if "C_groove" not in rom:
+                out.append("variable 'C_groove' is missing")
+            elif rom["C_groove"].shape != (r,) or not np.all(np.isfinite(rom["C_groove"])):
+                out.append(f"variable 'C_groove' has the shape {rom['C_groove'].shape} or is "
+                           f"not finite, expected ({r},) finite")
+    if not float(rom.attrs.get("copies", 1.0)) > 0:
+        out.append("attribute 'copies' must be positive")
     if not float(rom.attrs["time_step"]) > 0:
         out.append("attribute 'time_step' must be positive")
     if not out:

@@ -109,6 +109,8 @@ def held_out(rom: xr.Dataset, names: tuple[str, ...] = ("case1", "case2")) -> li
     """
     env = envelope_of(rom)
     unknown = [n for n in names if n not in CASES]
+    if not names:
+        raise InputError(f"--duties: no duty given (duties: {', '.join(CASES)})")
     if unknown:
         raise InputError(f"--duties: unknown duty {unknown[0]!r} (duties: {', '.join(CASES)})")
     (f0, f1), (t0, t1) = env.force, env.start_temperature

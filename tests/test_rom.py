@@ -200,6 +200,8 @@ def test_outside_the_envelope_is_recorded(roms):
     warnings = CModel(rom).run(t, force, slip, oil)["warnings"]
     assert any("force" in w and "outside the reduced model's envelope" in w for w in warnings)
     assert any("oil temperature" in w for w in warnings)
+    recorded = check(rom, [case2(30000, 95)])["warnings"]   # what rom check's JSON holds
+    assert any("force" in w and "outside the reduced model's envelope" in w for w in recorded)
 
 
 def test_inverse_with_a_slip_outside_records_it(roms, tmp_path):
@@ -217,7 +219,8 @@ def test_rom_cli_builds_and_checks(friction, pooled_fit_file, cli, tmp_path):
     assert code == 0, err
     assert "12 states of" in stdout
     stored = json.loads(xr.load_dataset(out).attrs["build_check"])
-    assert stored["states"] == 12 and stored["torque_rms_rel"] > 0
+    assert stored["states"] == 12 and stored["torque_rms_rel"] < 0.02
+    assert stored["speedup_vs_full"] > 1 and stored["realtime_factor"] > 1
     code, stdout, err = cli("rom", "check", out, "--duties", "case2", "--json",
                             tmp_path / "c.json")
     assert code == 0, err
@@ -231,6 +234,7 @@ def test_rom_cli_builds_and_checks(friction, pooled_fit_file, cli, tmp_path):
     (["build", "--preset", "examples/pack/six_disc_pack.toml"], "multi-disc pack"),
     (["build", "--force", "9:1"], "--force '9:1'"),
     (["build", "--states", "0"], "--states 0"),
+    (["build", "--slip", "-5:100"], "--slip -5:100: the range"),
 ])
 def test_bad_builds_exit_2(pooled_fit_file, cli, tmp_path, args, message):
     from tests.conftest import ROOT
@@ -343,8 +347,9 @@ def test_the_groove_flow_term_carries_the_speed_dependence(friction):
 
 
 def test_an_envelope_the_explicit_flow_step_cannot_carry_is_refused(friction):
-    """At 1000 rpm the grooves' flow is a hundred times its reference: the step, with the
-    departure explicit, is unstable there, and the build says so rather than diverge."""
+    """At 1000 rpm the grooves' flow departs from its reference (at the mean slip) by more than
+    the explicit step carries: the step is unstable there, and the build says so rather than
+    diverge."""
     from wcdata.errors import InputError
 
     with pytest.raises(InputError, match="--slip 1:1000: .* is unstable"):
@@ -367,15 +372,22 @@ def test_sector_rom_on_the_default_grid(friction, name, ledger):
            torque=report["torque_rms_rel"], thermocouple=report["thermocouple_max_abs"])
 
 
-def test_the_dropped_film_is_measured(roms, bronze, ledger):
-    """With the lining's flow factors the check runs the full model with its film
-    (``hydrodynamic_torque``), which the reduced model drops: the torque error then is the
-    film's share of the torque, far above the reduction's own error."""
-    rom = roms["rig"]
-    duties = held_out(rom, ("case2",))
-    alone, film = check(rom, duties), check(rom, duties, bronze)
-    assert film["torque_rms_rel"] > 10 * alone["torque_rms_rel"]
-    assert film["torque_rms_rel"] < 0.02
+def test_the_dropped_film_is_measured(roms, bronze, cli, tmp_path, ledger):
+    """With the lining's flow factors ``rom check`` runs the full model with its film
+    (``hydrodynamic_torque``), which the reduced model drops: the torque error grows by what
+    the film carries, and stays within paper E's bound on the film's torque (less than 3 % of
+    the total)."""
+    rom_file, flow = tmp_path / "rom.nc", tmp_path / "flow.nc"
+    roms["rig"].to_netcdf(rom_file)
+    bronze.to_netcdf(flow)
+    reports = []
+    for extra in ((), ("--flow-factors", flow)):
+        out = tmp_path / f"check{len(extra)}.json"
+        code, _, err = cli("rom", "check", rom_file, "--duties", "case2", "--json", out, *extra)
+        assert code == 0, err
+        reports.append(json.loads(out.read_text()))
+    alone, film = reports
+    assert alone["torque_rms_rel"] < film["torque_rms_rel"] < 0.03
     ledger("rom_film_dropped", f"with the film on the bronze_normal flow factors in the full "
            f"model: torque rms {100 * film['torque_rms_rel']:.2g} % (the reduction alone "
            f"{100 * alone['torque_rms_rel']:.1g} %), thermocouple within "
@@ -403,3 +415,23 @@ def test_rom_cli_builds_the_sector(pooled_fit_file, cli, tmp_path):
     assert "12 states of" in stdout and "grooved sector" in stdout
     assert "dropped: interface_cooling_flow" in stdout
     assert xr.load_dataset(out).attrs["model"] == "sector3d"
+
+
+@pytest.mark.parametrize("damage, message", [
+    (lambda r: r.drop_vars("C_groove"), "variable 'C_groove' is missing"),
+    (lambda r: r.drop_attrs(deep=False).assign_attrs(
+        {k: v for k, v in r.attrs.items() if k != "copies"}), "attribute 'copies' is missing"),
+    (lambda r: r.assign_attrs(groove_flow="{broken"), "attribute 'groove_flow' is not JSON"),
+])
+def test_malformed_sector_roms_exit_2(sector_rom, cli, tmp_path, damage, message):
+    path = tmp_path / "bad.nc"
+    damage(sector_rom.copy()).to_netcdf(path)
+    code, _, err = cli("rom", "check", path, "--json", tmp_path / "c.json")
+    assert code == 2 and message in err, err
+
+
+def test_no_duties_exit_2(roms, cli, tmp_path):
+    rom_file = tmp_path / "rom.nc"
+    roms["rig"].to_netcdf(rom_file)
+    code, _, err = cli("rom", "check", rom_file, "--duties", ",", "--json", tmp_path / "c.json")
+    assert code == 2 and "--duties: no duty given" in err

@@ -671,8 +671,8 @@ def cmd_report(args: argparse.Namespace) -> int:
     Parameters
     ----------
     args : argparse.Namespace
-        The parsed command line: ``store``, ``material``, ``fluid``, ``all``, ``out`` and
-        ``quiet``.
+        The parsed command line: ``store``, ``material``, ``fluid``, ``all``, ``rank_by``,
+        ``pdf``, ``out`` and ``quiet``.
 
     Returns
     -------
@@ -682,22 +682,33 @@ def cmd_report(args: argparse.Namespace) -> int:
     Raises
     ------
     wcdata.errors.InputError
-        Neither ``--material`` and ``--fluid`` nor ``--all``.
+        Neither ``--material`` and ``--fluid`` nor ``--all``, an unknown ranking criterion,
+        ``--rank-by`` without ``--all``, or ``--pdf`` without Chromium.
     """
     # start-up time: papermill and the report's plotting load only for this command
+    from workflows.report.pdf import chromium, to_pdf
     from workflows.report.render import ReportError, render, render_all
 
+    say = (lambda _: None) if args.quiet else print
+    if args.pdf:
+        chromium()   # bad input before minutes of rendering
+    if args.rank_by and not args.all:
+        raise InputError("--rank-by ranks the pairs of --all")
     try:
         if args.all:
-            render_all(args.store, args.out, progress=(lambda _: None) if args.quiet else print)
+            done = render_all(args.store, args.out, progress=say, rank_by=args.rank_by)
+            pages = [Path(args.out) / "index.html"] + [Path(r["html"]) for r in done]
         else:
             if not (args.material and args.fluid):
                 raise InputError("give --material and --fluid, or --all")
             r = render(args.store, args.material, args.fluid, args.out)
             print(f"report {args.material}/{args.fluid}: {r['html']} ({r['seconds']:.1f} s)")
+            pages = [Path(r["html"])]
     except ReportError as err:
         print(f"wetclutch report: {err}", file=sys.stderr)
         return EXIT_BUG
+    for page in pages if args.pdf else []:
+        say(f"pdf: {to_pdf(page, page.with_suffix('.pdf'))}")
     return 0
 
 
@@ -1035,7 +1046,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--store", required=True, metavar="DIR")
     p.add_argument("--material")
     p.add_argument("--fluid")
-    p.add_argument("--all", action="store_true", help="every pair in the store, and index.html")
+    p.add_argument("--all", action="store_true", help="every pair in the store, and index.html "
+                   "(the page that compares them)")
+    p.add_argument("--rank-by", metavar="CRITERIA", help="--all: the comparison page's ranking, "
+                   "comma-separated, the first deciding first (default "
+                   "positive_slope,friction,fade; also temperature, gap)")
+    p.add_argument("--pdf", action="store_true", help="also print each page to PDF (A4) with "
+                   "headless Chromium")
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_report)

@@ -108,6 +108,7 @@ def _build(args: argparse.Namespace) -> int:
     if not (args.tolerance > 0 and math.isfinite(args.tolerance)):
         raise InputError(f"--tolerance {args.tolerance:g}: must be a positive number of K")
     _writable(args.out, "--out", ".nc")
+    flow_factors = _flow_factors(args)   # a bad file is named before the reduction's minutes
     envelope = Envelope(_range(args.force, "--force"), _range(args.slip, "--slip", 1 / RPM),
                         _range(args.start_temperature, "--start-temperature"))
     friction = open_dataset(args.friction, FRICTION_KINDS, option="--friction")
@@ -119,7 +120,6 @@ def _build(args: argparse.Namespace) -> int:
                 model_name=args.model)
     print(f"{rom.attrs['states']} states kept; checking against the full model on the "
           "held-out duties...", file=sys.stderr, flush=True)
-    flow_factors = _flow_factors(args)
     if flow_factors is not None:   # the film is not reduced: say so, and measure what it costs
         rom.attrs["dropped_effects"] = json.dumps(
             [*json.loads(rom.attrs["dropped_effects"]),

@@ -16,7 +16,7 @@ from simulate.config import PRESETS, preset
 from simulate.drag import ML_MIN, DragFactors
 from simulate.duty import RPM
 
-from .registry import Context, section
+from .registry import Context, compare_column, section
 
 
 def _factors(fit, cfg, curves) -> tuple[DragFactors, dict, str]:
@@ -94,3 +94,8 @@ def drag(ctx: Context) -> None:
     ctx.numbers["drag"] = {"factors": v, "stderr": e, "rms_residual": total,
                            "curves": len(curves)}
     ctx.verdict(f"drag: {len(curves)} curves, rms residual {total:.3f} N m")
+
+
+compare_column("drag_residual", "drag: rms residual of the fit", section="drag", unit="N m",
+               fmt=".3g", value=lambda n: n["drag"]["rms_residual"],
+               note="calibrate drag's fit to the pair's drag curves")

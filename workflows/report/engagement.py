@@ -17,7 +17,7 @@ from simulate.duty import RPM
 from simulate.engage import bulk_permeability
 
 from ..engagement_gap import simulate_trace, trace_gap
-from .registry import Context, section
+from .registry import Context, compare_column, section
 
 
 def _friction(ctx: Context):
@@ -95,3 +95,8 @@ def engagement(ctx: Context) -> None:
        "the shipped traces, which the same model generated).")
     ctx.numbers["engagement"] = {"traces": numbers, "gap": total}
     ctx.verdict(f"engagement gap {total:.3f}")
+
+
+compare_column("engagement_gap", "engagement gap", section="engagement", fmt=".3g",
+               value=lambda n: n["engagement"]["gap"],
+               note="the engagement model against the pair's engagement traces")

@@ -13,7 +13,7 @@ import json
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .registry import Context, section
+from .registry import Context, compare_column, section
 
 
 @section("pack", "Multi-disc pack: temperature and torque per interface", needs=("simulation",),
@@ -76,3 +76,8 @@ def pack(ctx: Context) -> None:
     ctx.numbers["pack"] = numbers
     ctx.verdict(f"pack: interface {worst['hottest_interface']} hottest at "
                 f"{max(worst['peaks']):.1f} degC, +{worst['spread']:.1f} K")
+
+
+compare_column("pack_peak", "pack: hottest interface's peak", section="pack", unit="degC",
+               fmt=".1f", value=lambda n: max(max(p["peaks"]) for p in n["pack"]),
+               note="of the pair's stored pack results (simulate --pack --record)")

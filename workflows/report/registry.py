@@ -166,8 +166,75 @@ class Section:
     missing: str = ""
 
 
+@dataclass(frozen=True)
+class Column:
+    """One column of the comparison page: a number (or a word) a section writes to its
+    pair's sidecar.
+
+    Parameters
+    ----------
+    name : str
+        Its identifier (``data-column`` on the page, the key of ``comparison.json``).
+    label : str
+        The column's header.
+    section : str
+        The section whose number it is (the page links each value to it).
+    value : callable
+        ``value(sidecar) -> float, str or None``: the number, in SI units, from the sidecar
+        (a missing key means the pair has none).
+    unit : str, optional
+        The unit shown (after ``scale``).
+    scale : float, optional
+        Factor from the SI value to the shown one (1e6 for um, 100 for %).
+    fmt : str, optional
+        Format of the shown number.
+    note : str, optional
+        What the number is, under the table.
+    order : float or None, optional
+        Its place among the columns; None: its section's order.
+    """
+
+    name: str
+    label: str
+    section: str
+    value: Callable[[dict], object]
+    unit: str = ""
+    scale: float = 1.0
+    fmt: str = ".3g"
+    note: str = ""
+    order: float | None = None
+
+
 _SECTIONS: dict[str, Section] = {}
+_COLUMNS: dict[str, Column] = {}
 _plugins_loaded = False
+
+
+def compare_column(name: str, label: str, *, section: str, value: Callable[[dict], object],
+                   unit: str = "", scale: float = 1.0, fmt: str = ".3g", note: str = "",
+                   order: float | None = None) -> None:
+    """Register a column of the comparison page (beside the section that writes its number).
+
+    Parameters
+    ----------
+    name, label, section, value, unit, scale, fmt, note, order
+        As :class:`Column`; registering a name again replaces the earlier column.
+    """
+    _COLUMNS[name] = Column(name, label, section, value, unit, scale, fmt, note, order)
+
+
+def columns() -> list[Column]:
+    """Every registered column, in the report order of their sections.
+
+    Returns
+    -------
+    list of Column
+    """
+    order = {s.name: s.order for s in registered()}
+    names = list(_COLUMNS)
+    return sorted(_COLUMNS.values(), key=lambda c: (
+        c.order if c.order is not None else order.get(c.section, float("inf")),
+        names.index(c.name)))
 
 
 def section(name: str, title: str, *, needs: tuple[str, ...] = (), order: float = 100.0,
@@ -268,7 +335,7 @@ def show(ctx: Context, name: str) -> None:
     """
     s = get(name)
     ctx.current = name
-    ctx.markdown(f"## {s.title}")
+    ctx.markdown(f"<a id='section-{name}'></a>\n\n## {s.title}")
     if s.needs and not any(ctx.records(kind) for kind in s.needs):
         ctx.markdown(s.missing or f"No {' or '.join(s.needs)} data for this pair in the store.")
         return

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import html
 import json
+import re
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -22,7 +23,9 @@ from nbconvert import HTMLExporter
 from wcdata.errors import InputError
 from wcdata.store import Store
 
+from .compare import criteria, write
 from .registry import registered
+from .style import REPORT_CSS
 
 TEMPLATE = Path(__file__).resolve().with_name("template.ipynb")
 KERNEL = "python3"
@@ -107,10 +110,38 @@ def render(store: str | Path, material: str, fluid: str, out: str | Path,
     exporter.exclude_output_prompt = True
     body, _ = exporter.from_notebook_node(nbformat.read(executed, as_version=4))
     page = out / f"{stem}.html"
-    page.write_text(body, encoding="utf-8")
+    page.write_text(printable(body), encoding="utf-8")
     sidecar = json.loads((out / f"{stem}.json").read_text())
     return {"material": material, "fluid": fluid, "html": page, "ipynb": executed,
             "sidecar": sidecar, "seconds": time.monotonic() - start}
+
+
+def printable(page: str) -> str:
+    """A report's HTML with its print style (A4, a section a page) and every figure numbered,
+    the number naming the section it is in.
+
+    Parameters
+    ----------
+    page : str
+        The HTML nbconvert wrote.
+
+    Returns
+    -------
+    str
+        The HTML with ``REPORT_CSS`` in its head and a ``Figure N (section)`` line after each
+        figure.
+    """
+    parts, n, title, last = [], 0, "", 0
+    for m in re.finditer(r"<h2[^>]*>(.*?)</h2>|<img [^>]*>", page, flags=re.S):
+        if m.group(0).startswith("<h2"):
+            title = re.sub(r"<[^>]+>|¶", "", m.group(1)).strip()
+            continue
+        n += 1
+        parts += [page[last:m.end()], f"<p class='figure-number'>Figure {n} "
+                  f"({html.escape(title)})</p>"]
+        last = m.end()
+    page = "".join(parts) + page[last:]
+    return page.replace("</head>", f"<style>{REPORT_CSS}</style></head>", 1)
 
 
 def _section_of(executed: Path, count: int | None) -> str:
@@ -126,21 +157,11 @@ def _section_of(executed: Path, count: int | None) -> str:
     return ""
 
 
-def verdict(sidecar: dict) -> str:
-    """One line on a pair for the index: every section's verdict, in report order.
-
-    Parameters
-    ----------
-    sidecar : dict
-        The numbers a report wrote (``report_MATERIAL_FLUID.json``).
-    """
-    return "; ".join(sidecar.get("verdicts", {}).values()) or "no fitted friction yet"
-
-
 def render_all(store: str | Path, out: str | Path, pairs: list[tuple[str, str]] | None = None,
-               progress: Callable[[str], object] = print) -> list[dict]:
-    """One report per material/fluid pair in the store, and ``index.html`` with each pair's
-    verdicts and the sections that had data.
+               progress: Callable[[str], object] = print, rank_by: str | None = None
+               ) -> list[dict]:
+    """One report per material/fluid pair in the store, and ``index.html``, the page that
+    compares them (:mod:`workflows.report.compare`).
 
     Parameters
     ----------
@@ -152,12 +173,20 @@ def render_all(store: str | Path, out: str | Path, pairs: list[tuple[str, str]] 
         ``(material, fluid)`` pairs (default: every pair with pin-on-disc or rig data).
     progress : callable, optional
         Called with one line per finished report.
+    rank_by : str, optional
+        The comparison page's ranking criteria (:func:`workflows.report.compare.criteria`).
 
     Returns
     -------
     list of dict
         What :func:`render` returned for each pair.
+
+    Raises
+    ------
+    wcdata.errors.InputError
+        No pair in the store, or an unknown ranking criterion (before anything renders).
     """
+    criteria(rank_by)
     db = Store(store)
     if pairs is None:
         pairs = sorted({(r.material, r.fluid) for r in db.records()
@@ -170,17 +199,6 @@ def render_all(store: str | Path, out: str | Path, pairs: list[tuple[str, str]] 
         result = render(store, material, fluid, out)
         progress(f"report {material}/{fluid}: {result['html']} ({result['seconds']:.1f} s)")
         done.append(result)
-    rows = "\n".join(
-        f"<tr><td><a href='{html.escape(r['html'].name)}'>{html.escape(r['material'])}</a></td>"
-        f"<td>{html.escape(r['fluid'])}</td><td>{html.escape(verdict(r['sidecar']))}</td>"
-        f"<td>{html.escape(', '.join(r['sidecar'].get('sections', {}).values()))}</td></tr>"
-        for r in done)
-    index = Path(out) / "index.html"
-    index.write_text("<!doctype html><html><head><meta charset='utf-8'><title>wetclutch "
-                     "reports</title><style>body{font-family:sans-serif;margin:2em}td,th"
-                     "{padding:.3em .8em;border-bottom:1px solid #ccc}</style></head><body>"
-                     "<h1>wetclutch reports</h1><table><tr><th>material</th><th>fluid</th>"
-                     f"<th>verdict</th><th>sections with data</th></tr>{rows}</table></body>"
-                     "</html>", encoding="utf-8")
+    index = write(out, done, rank_by)
     progress(f"index: {index}")
     return done

@@ -296,6 +296,11 @@ def permeability(ctx: Context) -> None:
     md(text + ".")
     ctx.numbers["permeability"] = dict(zip(names, map(float, ds["permeability"].values),
                                            strict=True))
+    sealed = [float(k) for k, g, steel in zip(ds["permeability"].values, ds["grooved"].values,
+                                              ds["counter_surface_steel"].values, strict=True)
+              if not g and not steel]
+    ctx.numbers["permeability_summary"] = {"bulk": sealed[0] if sealed else None,
+                                           "surface_layer": layer}
 
 
 @section("roughness", "Roughness and bearing ratio", needs=("roughness",),
