@@ -6,6 +6,7 @@ import re
 import shutil
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -19,7 +20,8 @@ from .conftest import DATASETS, install
 SECTIONS = ("Data inventory", "Friction surface (Eq. 7.1)", "Parameters with uncertainties",
             "Load dependence", "Anti-shudder map", "Starved-run endurance", "Permeability",
             "Roughness and bearing ratio", "Young's modulus", "Flow factors of the lining",
-            "Simulation against the rig traces", "Axisymmetric and sector models on the rig traces",
+            "Reference numbers for comparing pairs", "Simulation against the rig traces",
+            "Axisymmetric and sector models on the rig traces",
             "Engagement (squeeze film, contact and drive line)", "Drag of the open clutch",
             "Multi-disc pack: temperature and torque per interface", "What the model misses")
 
@@ -69,18 +71,30 @@ def _recorded_pack(store, friction):
     return store.open(record.id)
 
 
-def test_report_renders_with_every_section_and_figure(pair_store, cli):
-    store, fits, root = pair_store
-    out = root / "out"
-    code, stdout, err = cli("report", "--store", store.root, "--all", "--out", out)
-    assert code == 0, err
+@pytest.fixture(scope="module")
+def rendered(pair_store):
+    """``report --all`` of the pair store, once: its report folder."""
+    from wetclutch.cli import main
+
+    store, _, root = pair_store
+    assert main(["report", "--store", str(store.root), "--all", "--out",
+                 str(root / "out"), "--quiet"]) == 0
+    return root / "out"
+
+
+def test_report_renders_with_every_section_and_figure(rendered):
+    out = rendered
     page = (out / "report_bronze_high_atf.html").read_text()
     for section in SECTIONS:
         assert section in page, section
-    # friction, correlations, load, shudder, permeability, roughness, modulus, flow factors, rig
-    # traces, the two models, engagement, drag, the pack (the atf pair has no starved runs: that
-    # section says so instead)
-    assert len(re.findall(r'<img [^>]*src="data:image/png;base64,', page)) == 13
+    # friction, correlations, load, shudder, permeability, roughness, modulus, flow factors, the
+    # reference duty, rig traces, the two models, engagement, drag, the pack (the atf pair has no
+    # starved runs: that section says so instead), each numbered in the order of the page
+    images = re.findall(r'<img [^>]*src="data:image/png;base64,[^>]*>\s*<p class=\'figure-number\'>'
+                        r"Figure (\d+) \((.*?)\)</p>", page)
+    assert [int(n) for n, _ in images] == list(range(1, 15))
+    assert len(re.findall(r'<img [^>]*src="data:image/png;base64,', page)) == 14
+    assert images[0][1] == "Friction surface (Eq. 7.1)"
     assert "fitted here to the curves below (not stored" in page
     assert "Friction: the high-speed fit" in page
     assert "No starved runs for this pair." in page
@@ -90,7 +104,7 @@ def test_report_renders_with_every_section_and_figure(pair_store, cli):
     assert "anti-shudder: positive at low speed only" in index
 
 
-def test_sidecar_numbers_equal_the_calibration(pair_store, ledger):
+def test_sidecar_numbers_equal_the_calibration(pair_store, rendered, ledger):
     store, fits, root = pair_store
     side = json.loads((root / "out" / "report_bronze_high_atf.json").read_text())
     fr = fits["friction"].dataset
@@ -140,7 +154,7 @@ def test_sidecar_numbers_equal_the_calibration(pair_store, ledger):
     assert all(rms[t, "sector3d"] < rms[t, "axisym"] for t, _ in rms)
 
 
-def test_a_pair_with_only_pin_on_disc_data_renders(pair_store):
+def test_a_pair_with_only_pin_on_disc_data_renders(pair_store, rendered):
     store, fits, root = pair_store
     page = (root / "out" / "report_pod_only_lsc_fluid.html").read_text()
     assert "Friction surface (Eq. 7.1)" in page
@@ -178,7 +192,7 @@ def test_a_missing_store_is_bad_input_and_writes_nothing(tmp_path, cli, which):
     assert sorted(p.name for p in tmp_path.iterdir()) == []
 
 
-def test_report_in_a_real_headless_browser(pair_store, tmp_path):
+def test_report_in_a_real_headless_browser(pair_store, rendered, tmp_path):
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")
     if chromium is None:
         pytest.skip("Chromium is not installed (.ci/run installs Debian's chromium when apt "
@@ -286,3 +300,209 @@ def test_a_section_defined_in_a_script_is_refused_before_rendering(pair_store, t
     with pytest.raises(ReportError, match="'scripted' is defined in a script"):
         render(store.root, "pod_only", "lsc_fluid", tmp_path / "o")
     assert not (tmp_path / "o" / "report_pod_only_lsc_fluid.ipynb").exists()
+
+
+# Each comparison column and where its pair report's sidecar holds the number (written out here,
+# not taken from the columns' own getters, so that the page is checked against the sidecar).
+SIDECAR_PATHS = {"mu_40": ("reference", "mu_40"), "fade": ("reference", "fade"),
+                 "load_exponent": ("load_exponent_n",), "shudder": ("shudder",),
+                 "slope_min": ("reference", "slope_min"),
+                 "permeability_bulk": ("permeability_summary", "bulk"),
+                 "permeability_layer": ("permeability_summary", "surface_layer"),
+                 "Sa": ("roughness", "Sa"), "modulus": ("youngs_modulus", 0),
+                 "reference_peak": ("reference", "peak_temperature_fade_force"),
+                 "torque_fade": ("reference", "torque_fade"), "trace_gap": ("simulation_gap",),
+                 "engagement_gap": ("engagement", "gap"),
+                 "drag_residual": ("drag", "rms_residual")}
+
+
+def _cells(index: str) -> dict:
+    """(material, fluid) -> {column: (data-value, shown text, href)} of the comparison table."""
+    table = index[index.index("<table class='sortable' id='pairs'>"):]
+    table = table[:table.index("</table>")]
+    rows = {}
+    for row in re.findall(r"<tr>(.*?)</tr>", table.split("<tbody>")[1], flags=re.S):
+        material, fluid = re.findall(r"<td data-value='([^']*)'>", row)[:2]
+        rows[material, fluid] = {
+            c: (v, re.sub(r"<[^>]+>", "", shown), (re.findall(r"href='([^']*)'", shown)
+                                                    or [None])[0])
+            for c, v, shown in re.findall(
+                r"<td data-column='([^']*)' data-value='([^']*)'>(.*?)</td>", row)}
+    return rows
+
+
+def test_comparison_numbers_equal_the_sidecars(rendered):
+    """Every number of the comparison page is its pair report's sidecar value (to the last
+    digit in the cell's data, as shown in its text), a pair without it shows a dash, and
+    every value links to the section of its report that shows it."""
+    import html as html_lib
+
+    from workflows.report.registry import columns
+
+    cols = {c.name: c for c in columns()}
+    assert set(SIDECAR_PATHS) | {"pack_peak", "gap_added"} == set(cols)
+    rows = _cells((rendered / "index.html").read_text())
+    assert set(rows) == {("bronze_high", "atf"), ("pod_only", "lsc_fluid")}
+    checked = 0
+    for (material, fluid), cells in rows.items():
+        side = json.loads((rendered / f"report_{material}_{fluid}.json").read_text())
+        for name, path in SIDECAR_PATHS.items():
+            value, shown, href = cells[name]
+            expected = side
+            try:
+                for key in path:
+                    expected = expected[key]
+            except (KeyError, IndexError):
+                expected = None
+            if expected is None:
+                assert (value, shown, href) == ("", "-", None), (material, name)
+                continue
+            if isinstance(expected, str):
+                assert html_lib.unescape(value) == expected == shown
+            else:
+                assert float(value) == expected
+                assert shown == format(expected * cols[name].scale, cols[name].fmt)
+            page, anchor = href.split("#")
+            assert page == f"report_{material}_{fluid}.html"
+            assert f'<a id="{anchor}">' in (rendered / page).read_text()
+            checked += 1
+        pack = side.get("pack")
+        assert float(cells["pack_peak"][0] or "nan") == pytest.approx(
+            max(max(p["peaks"]) for p in pack) if pack else float("nan"), nan_ok=True)
+    assert checked >= 17   # bronze_high/atf has every number, pod_only/lsc_fluid its friction's
+
+
+def test_ranking_follows_the_stated_criteria(rendered):
+    """pod_only/lsc_fluid's slope is positive everywhere, bronze_high/atf's is not, but the
+    latter has the higher friction: the default ranking puts the first first, ranking by
+    friction the second; the page states the criteria it ranked by."""
+    from workflows.report.compare import page
+
+    sidecars = [json.loads((rendered / f"report_{p}.json").read_text())
+                for p in ("bronze_high_atf", "pod_only_lsc_fluid")]
+    pages = ["report_bronze_high_atf.html", "report_pod_only_lsc_fluid.html"]
+    assert sidecars[0]["reference"]["slope_min"] < 0 < sidecars[1]["reference"]["slope_min"]
+    assert sidecars[0]["reference"]["mu_40"] > sidecars[1]["reference"]["mu_40"]
+
+    def first(rank_by):
+        text = page(sidecars, pages, rank_by)
+        ranked = text[text.index("<ol id='ranked'>"):]
+        return re.findall(r"<li><a href='report_([a-z_]+?)_(?:atf|lsc_fluid)\.html'>", ranked)
+    assert first(None) == ["pod_only", "bronze_high"]
+    assert first("friction") == ["bronze_high", "pod_only"]
+    assert first("fade,friction") == ["pod_only", "bronze_high"]   # 7.2 % against 9.4 %
+    text = page(sidecars, pages, "friction")
+    assert "highest friction (mu at 0.2 m/s and 40 degC)" in text
+    assert "--rank-by\nfriction" in text
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--all", "--rank-by", "cheapest"], "--rank-by 'cheapest': unknown criterion 'cheapest'"),
+    (["--material", "pod_only", "--fluid", "lsc_fluid", "--rank-by", "friction"],
+     "--rank-by ranks the pairs of --all"),
+])
+def test_bad_ranking_is_bad_input_before_rendering(pair_store, cli, tmp_path, args, message):
+    store, _, _ = pair_store
+    code, _, err = cli("report", "--store", store.root, *args, "--out", tmp_path / "o")
+    assert code == 2 and message in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_pdf_without_chromium_is_bad_input(pair_store, cli, tmp_path, monkeypatch):
+    store, _, _ = pair_store
+    monkeypatch.delenv("CHROMIUM", raising=False)
+    monkeypatch.setenv("PATH", str(tmp_path))
+    code, _, err = cli("report", "--store", store.root, "--all", "--pdf", "--out", tmp_path / "o")
+    assert code == 2 and "--pdf needs Chromium" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_comparison_page_sorts_and_links_in_chromium(rendered, tmp_path):
+    """In headless Chromium: a click on the friction column's header sorts the pairs by it
+    (lowest first, a second click highest first), and a click on a number opens its pair's
+    report at the section it comes from."""
+    from tests.browser import Browser, chromium_or_skip
+
+    browser = Browser(chromium_or_skip())
+    try:
+        browser.open((rendered / "index.html").as_uri())
+        header = ("Array.from(document.querySelectorAll('#pairs th'))"
+                  ".find(h => h.textContent.startsWith('mu at 0.2 m/s'))")
+        first = "document.querySelector('#pairs tbody tr td').dataset.value"
+        browser.eval(f"{header}.click()")
+        assert browser.eval(first) == "pod_only"      # mu 0.093 < 0.130
+        browser.eval(f"{header}.click()")
+        assert browser.eval(first) == "bronze_high"
+        assert browser.eval(f"{header}.getAttribute('aria-sort')") == "descending"
+        browser.screenshot(tmp_path / "comparison.png")
+        browser.eval("document.querySelector(\"td[data-column='mu_40'] a\").click()")
+        for _ in range(100):
+            if browser.eval("location.hash") == "#section-reference":
+                break
+            time.sleep(0.1)
+        assert browser.eval("location.pathname").endswith("report_bronze_high_atf.html")
+        assert browser.eval("location.hash") == "#section-reference"
+        assert browser.eval("!!document.getElementById('section-reference')")
+    finally:
+        browser.close()
+
+
+def test_comparison_page_opens_offline_with_its_interactive_figures(rendered):
+    """With every host name unresolvable and the network offline, the page loads nothing but
+    itself and its inline data, and its three Plotly figures draw (their SVG is there)."""
+    from tests.browser import Browser, chromium_or_skip
+
+    browser = Browser(chromium_or_skip(), offline=True)
+    try:
+        browser.open((rendered / "index.html").as_uri())
+        drawn = browser.eval("Array.from(document.querySelectorAll('.js-plotly-plot'))"
+                             ".map(p => p.querySelectorAll('svg.main-svg').length)")
+        assert len(drawn) == 3 and all(n > 0 for n in drawn)
+        assert browser.eval("document.querySelectorAll('.js-plotly-plot .trace').length") >= 4
+        assert browser.requests and all(u.split(":")[0] in ("file", "data")
+                                        for u in browser.requests)
+    finally:
+        browser.close()
+
+
+A4_CONTENT_PX = {"landscape": (297 - 20) / 25.4 * 96, "portrait": (210 - 24) / 25.4 * 96}
+
+
+def test_printed_pages_hold_every_section_and_figure(rendered, tmp_path):
+    """The comparison page and a pair's report as headless Chromium prints them (the path of
+    report --pdf): in the print layout at the A4 page's content width no table is wider than
+    the page; the PDF's text has every section and every figure's number, and every number of
+    the comparison table (none cut off); its pages render to PNG and are not blank."""
+    import pypdfium2
+    from pypdf import PdfReader
+
+    from tests.browser import Browser, chromium_or_skip
+    from workflows.report.pdf import to_pdf
+
+    exe = chromium_or_skip()
+    pages = {"index.html": ("landscape", ["The numbers that decide", "Ranking", "Figure 1:",
+                                          "Figure 2:", "Figure 3:", "Each pair in one line"]),
+             "report_bronze_high_atf.html": ("portrait", [*SECTIONS, *(
+                 f"Figure {n} (" for n in range(1, 15))])}
+    for name, (orientation, wanted) in pages.items():
+        browser = Browser(exe, width=round(A4_CONTENT_PX[orientation]), height=1100)
+        try:
+            browser.open((rendered / name).as_uri())
+            browser.send("Emulation.setEmulatedMedia", media="print")
+            widest = browser.eval("Math.max(...Array.from(document.querySelectorAll('table'))"
+                                  ".map(t => t.getBoundingClientRect().right))")
+            assert widest <= browser.eval("document.documentElement.clientWidth") + 1, name
+        finally:
+            browser.close()
+        pdf = to_pdf(rendered / name, tmp_path / name.replace(".html", ".pdf"))
+        text = " ".join(" ".join(p.extract_text() for p in PdfReader(pdf).pages).split())
+        for w in wanted:
+            assert w in text, (name, w)
+        if name == "index.html":
+            for cells in _cells((rendered / name).read_text()).values():
+                for _, shown, _ in cells.values():
+                    assert " ".join(shown.split()) in text, shown
+        doc = pypdfium2.PdfDocument(str(pdf))
+        image = doc[0].render(scale=1).to_pil().convert("L")
+        dark = sum(image.histogram()[:128]) / (image.width * image.height)
+        assert 0.001 < dark < 0.5, (name, dark)

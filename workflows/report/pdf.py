@@ -34,7 +34,7 @@ def chromium() -> str:
     """
     found = os.environ.get("CHROMIUM") or shutil.which("chromium") or \
         shutil.which("chromium-browser")
-    if not found:
+    if not found or not os.access(found, os.X_OK):
         raise InputError("--pdf needs Chromium (Debian: apt install chromium; or set "
                          "CHROMIUM); the HTML pages print to A4 from any browser as they are")
     return found

@@ -39,7 +39,7 @@ REPORT_CSS = """
   body { margin: 0; }
   h2 { break-before: page; }
   img { max-width: 100% !important; height: auto; break-inside: avoid; }
-  table { font-size: 7pt; max-width: 100%; table-layout: auto; }
+  table { font-size: 7pt; width: 100%; table-layout: fixed; }
   td, th { padding: 1px 3px; overflow-wrap: break-word; }
   .jp-Cell, .jp-OutputArea-output { overflow: visible !important; }
 }
