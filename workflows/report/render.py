@@ -24,6 +24,7 @@ from wcdata.errors import InputError
 from wcdata.store import Store
 
 from .compare import criteria, write
+from .compare import verdict as verdict  # its old home: the name resolves here too
 from .registry import registered
 from .style import REPORT_CSS
 
