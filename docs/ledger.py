@@ -142,6 +142,8 @@ CLAIMS = [
      "held-out Cases 1 and 2 against the full sector model", "full model"),
     ("rom_sector_rig", "reduced model of the grooved sector (`rig`: the sump, the grooves' "
      "oil; default grid): held-out Cases 1 and 2 against the full sector model", "full model"),
+    ("rom_sector_groove_flow", "reduced sector model: the grooves' flow (Eq. E.12) as a "
+     "bilinear term, up to 300 rpm, against the flow frozen at its reference", "full model"),
     ("rom_film_dropped", "reduced model of `rig` against the full model with the film it "
      "drops (`--flow-factors`, Case 2 held out)", "full model"),
     ("rom_inverse", "the full model driven by the reduced model's inverted force follows the "

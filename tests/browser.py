@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import base64
 import json
-import shutil
+import os
+import signal
 import subprocess
 import tempfile
 import time
@@ -19,17 +20,18 @@ from pathlib import Path
 
 import pytest
 
-FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync")
+from wcdata.errors import InputError
+from workflows.report.pdf import FLAGS, chromium
 
 
 def chromium_or_skip() -> str:
-    """Chromium's path; skip (with the reason) only where it is not installed."""
-    exe = shutil.which("chromium") or shutil.which("chromium-browser")
-    if exe is None:
+    """Chromium's path (as ``report --pdf`` finds it); skip, with the reason, only where it is
+    not installed."""
+    try:
+        return chromium()
+    except InputError:
         pytest.skip("Chromium is not installed (.ci/run installs Debian's chromium where apt "
                     "can)")
-    return exe
 
 
 class Browser:
@@ -44,7 +46,7 @@ class Browser:
         self.proc = subprocess.Popen(
             [exe, *FLAGS, *extra, f"--user-data-dir={self.profile.name}",
              "--remote-debugging-port=0", f"--window-size={width},{height}", "about:blank"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         port_file = Path(self.profile.name) / "DevToolsActivePort"
         deadline = time.monotonic() + 60
         while not (port_file.is_file() and port_file.read_text().strip()):
@@ -53,9 +55,17 @@ class Browser:
                 raise RuntimeError("Chromium did not start its DevTools endpoint")
             time.sleep(0.1)
         port = port_file.read_text().split()[0]
-        with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list") as r:
-            page = next(t for t in json.load(r) if t["type"] == "page")
+        page = None
+        while page is None:   # the page target is listed a moment after the endpoint opens
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list") as r:
+                page = next((t for t in json.load(r) if t["type"] == "page"), None)
+            if page is None:
+                if time.monotonic() > deadline:
+                    self.close()
+                    raise RuntimeError("Chromium opened no page")
+                time.sleep(0.1)
         self.ws = connect(page["webSocketDebuggerUrl"], max_size=None, open_timeout=30)
+        self.ws.__enter__()   # as ``with connect(...)`` opens it; closed in ``close``
         self.n, self.events, self.requests = 0, [], []
         self.send("Page.enable")
         self.send("Network.enable")
@@ -98,13 +108,6 @@ class Browser:
             raise RuntimeError(f"{script}: {r['exceptionDetails']}")
         return r["result"].get("value")
 
-    def pdf(self, out: Path) -> Path:
-        """Print the page (its CSS page size) to ``out``."""
-        data = self.send("Page.printToPDF", preferCSSPageSize=True, printBackground=False,
-                         displayHeaderFooter=False)["data"]
-        out.write_bytes(base64.b64decode(data))
-        return out
-
     def screenshot(self, out: Path) -> Path:
         """The viewport as a PNG."""
         out.write_bytes(base64.b64decode(self.send("Page.captureScreenshot",
@@ -112,11 +115,17 @@ class Browser:
         return out
 
     def close(self) -> None:
+        """Close the page and end Chromium."""
         if getattr(self, "ws", None) is not None:
-            self.ws.close()
-        self.proc.terminate()
-        try:
-            self.proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
+            self.ws.__exit__(None, None, None)
+        # /usr/bin/chromium is a wrapper script: end its whole process group, the browser too
+        for sig, wait in ((signal.SIGTERM, 20), (signal.SIGKILL, 5)):
+            try:
+                os.killpg(self.proc.pid, sig)
+                self.proc.wait(timeout=wait)
+                break
+            except ProcessLookupError:
+                break
+            except subprocess.TimeoutExpired:
+                continue
         self.profile.cleanup()

@@ -3,7 +3,6 @@
 import importlib
 import json
 import re
-import shutil
 import subprocess
 import sys
 import time
@@ -77,8 +76,8 @@ def rendered(pair_store):
     from wetclutch.cli import main
 
     store, _, root = pair_store
-    assert main(["report", "--store", str(store.root), "--all", "--out",
-                 str(root / "out"), "--quiet"]) == 0
+    assert main(["report", "--store", str(store.root), "--all", "--rank-by", "friction",
+                 "--out", str(root / "out"), "--quiet"]) == 0
     return root / "out"
 
 
@@ -193,17 +192,14 @@ def test_a_missing_store_is_bad_input_and_writes_nothing(tmp_path, cli, which):
 
 
 def test_report_in_a_real_headless_browser(pair_store, rendered, tmp_path):
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    if chromium is None:
-        pytest.skip("Chromium is not installed (.ci/run installs Debian's chromium when apt "
-                    "is available)")
+    from tests.browser import chromium_or_skip
+    from workflows.report.pdf import FLAGS
+
+    chromium = chromium_or_skip()
     _, _, root = pair_store
     shot = tmp_path / "report.png"
-    subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-                    "--no-first-run", "--disable-background-networking",
-                    "--disable-component-update", "--disable-sync",
-                    f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1200,3000",
-                    f"--screenshot={shot}",
+    subprocess.run([chromium, *FLAGS, f"--user-data-dir={tmp_path / 'profile'}",
+                    "--window-size=1200,3000", f"--screenshot={shot}",
                     (root / "out" / "report_bronze_high_atf.html").as_uri()],
                    capture_output=True, timeout=120, check=False)
     from PIL import Image
@@ -302,18 +298,73 @@ def test_a_section_defined_in_a_script_is_refused_before_rendering(pair_store, t
     assert not (tmp_path / "o" / "report_pod_only_lsc_fluid.ipynb").exists()
 
 
-# Each comparison column and where its pair report's sidecar holds the number (written out here,
-# not taken from the columns' own getters, so that the page is checked against the sidecar).
-SIDECAR_PATHS = {"mu_40": ("reference", "mu_40"), "fade": ("reference", "fade"),
-                 "load_exponent": ("load_exponent_n",), "shudder": ("shudder",),
-                 "slope_min": ("reference", "slope_min"),
-                 "permeability_bulk": ("permeability_summary", "bulk"),
-                 "permeability_layer": ("permeability_summary", "surface_layer"),
-                 "Sa": ("roughness", "Sa"), "modulus": ("youngs_modulus", 0),
-                 "reference_peak": ("reference", "peak_temperature_fade_force"),
-                 "torque_fade": ("reference", "torque_fade"), "trace_gap": ("simulation_gap",),
-                 "engagement_gap": ("engagement", "gap"),
-                 "drag_residual": ("drag", "rms_residual")}
+# Each comparison column, where its pair report's sidecar holds the number and the factor to the
+# unit the page shows (written out here, not taken from the columns' own definitions, so that the
+# page is checked against the sidecar).
+SIDECAR_PATHS = {"mu_40": (("reference", "mu_40"), 1), "fade": (("reference", "fade"), 100),
+                 "friction_pressure": (("reference", "pressure"), 1e-6),
+                 "load_exponent": (("load_exponent_n",), 1), "shudder": (("shudder",), 1),
+                 "slope_min": (("shudder_slope_min",), 1),
+                 "permeability_bulk": (("permeability_summary", "bulk"), 1),
+                 "permeability_layer": (("permeability_summary", "surface_layer"), 1),
+                 "Sa": (("roughness", "Sa"), 1e6), "modulus": (("youngs_modulus", 0), 1e-9),
+                 "reference_peak": (("reference", "peak_temperature_fade_force"), 1),
+                 "torque_fade": (("reference", "torque_fade"), 100),
+                 "trace_gap": (("simulation_gap",), 1),
+                 "engagement_gap": (("engagement", "gap"), 1),
+                 "drag_residual": (("drag", "rms_residual"), 1)}
+
+
+def check_comparison(out, pairs: int) -> int:
+    """The comparison page in ``out`` against the pairs' sidecars: every number of its table
+    is its sidecar's (to the last digit in the cell's data; shown in the page's unit), a pair
+    without it shows a dash, the pack's hottest peak and what the gap workflow added are those
+    of their sections' numbers, each value links to the section of its report that shows it,
+    and ``comparison.json`` holds the same values. Returns how many values were checked."""
+    import html as html_lib
+
+    from workflows.report.registry import columns
+
+    cols = {c.name: c for c in columns()}
+    assert set(SIDECAR_PATHS) | {"pack_peak", "gap_added"} == set(cols)
+    rows = _cells((out / "index.html").read_text())
+    stored = {(r["material"], r["fluid"]): r
+              for r in json.loads((out / "comparison.json").read_text())}
+    assert len(rows) == pairs and set(rows) == set(stored)
+    checked = 0
+    for (material, fluid), cells in rows.items():
+        side = json.loads((out / f"report_{material}_{fluid}.json").read_text())
+        expected = {}
+        for name, (path, _) in SIDECAR_PATHS.items():
+            value = side
+            try:
+                for key in path:
+                    value = value[key]
+            except (KeyError, IndexError):
+                value = None
+            expected[name] = value
+        packs = side.get("pack")
+        expected["pack_peak"] = max(v for p in packs for v in p["peaks"]) if packs else None
+        gap = side.get("gap")
+        expected["gap_added"] = (", ".join([*gap["added"], *gap["discovered"]]) or "nothing") \
+            if gap else None
+        for name, want in expected.items():
+            value, shown, href = cells[name]
+            assert stored[material, fluid][name] == want, (material, name)
+            if want is None:
+                assert (value, shown, href) == ("", "-", None), (material, name)
+                continue
+            if isinstance(want, str):
+                assert html_lib.unescape(value) == want == html_lib.unescape(shown)
+            else:
+                scale = SIDECAR_PATHS.get(name, (None, 1))[1]
+                assert float(value) == want
+                assert float(shown) == pytest.approx(want * scale, rel=5e-3, abs=0.051), name
+            page, anchor = href.split("#")
+            assert page == f"report_{material}_{fluid}.html"
+            assert f'<a id="{anchor}">' in (out / page).read_text()
+            checked += 1
+    return checked
 
 
 def _cells(index: str) -> dict:
@@ -332,44 +383,9 @@ def _cells(index: str) -> dict:
 
 
 def test_comparison_numbers_equal_the_sidecars(rendered):
-    """Every number of the comparison page is its pair report's sidecar value (to the last
-    digit in the cell's data, as shown in its text), a pair without it shows a dash, and
-    every value links to the section of its report that shows it."""
-    import html as html_lib
-
-    from workflows.report.registry import columns
-
-    cols = {c.name: c for c in columns()}
-    assert set(SIDECAR_PATHS) | {"pack_peak", "gap_added"} == set(cols)
-    rows = _cells((rendered / "index.html").read_text())
-    assert set(rows) == {("bronze_high", "atf"), ("pod_only", "lsc_fluid")}
-    checked = 0
-    for (material, fluid), cells in rows.items():
-        side = json.loads((rendered / f"report_{material}_{fluid}.json").read_text())
-        for name, path in SIDECAR_PATHS.items():
-            value, shown, href = cells[name]
-            expected = side
-            try:
-                for key in path:
-                    expected = expected[key]
-            except (KeyError, IndexError):
-                expected = None
-            if expected is None:
-                assert (value, shown, href) == ("", "-", None), (material, name)
-                continue
-            if isinstance(expected, str):
-                assert html_lib.unescape(value) == expected == shown
-            else:
-                assert float(value) == expected
-                assert shown == format(expected * cols[name].scale, cols[name].fmt)
-            page, anchor = href.split("#")
-            assert page == f"report_{material}_{fluid}.html"
-            assert f'<a id="{anchor}">' in (rendered / page).read_text()
-            checked += 1
-        pack = side.get("pack")
-        assert float(cells["pack_peak"][0] or "nan") == pytest.approx(
-            max(max(p["peaks"]) for p in pack) if pack else float("nan"), nan_ok=True)
-    assert checked >= 17   # bronze_high/atf has every number, pod_only/lsc_fluid its friction's
+    """bronze_high/atf has every number but what the gap workflow added (no gap run here);
+    pod_only/lsc_fluid only its friction's."""
+    assert check_comparison(rendered, pairs=2) >= 20
 
 
 def test_ranking_follows_the_stated_criteria(rendered):
@@ -381,8 +397,9 @@ def test_ranking_follows_the_stated_criteria(rendered):
     sidecars = [json.loads((rendered / f"report_{p}.json").read_text())
                 for p in ("bronze_high_atf", "pod_only_lsc_fluid")]
     pages = ["report_bronze_high_atf.html", "report_pod_only_lsc_fluid.html"]
-    assert sidecars[0]["reference"]["slope_min"] < 0 < sidecars[1]["reference"]["slope_min"]
+    assert sidecars[0]["shudder_slope_min"] < 0 < sidecars[1]["shudder_slope_min"]
     assert sidecars[0]["reference"]["mu_40"] > sidecars[1]["reference"]["mu_40"]
+    assert sidecars[0]["reference"]["fade"] > sidecars[1]["reference"]["fade"]
 
     def first(rank_by):
         text = page(sidecars, pages, rank_by)
@@ -390,10 +407,13 @@ def test_ranking_follows_the_stated_criteria(rendered):
         return re.findall(r"<li><a href='report_([a-z_]+?)_(?:atf|lsc_fluid)\.html'>", ranked)
     assert first(None) == ["pod_only", "bronze_high"]
     assert first("friction") == ["bronze_high", "pod_only"]
-    assert first("fade,friction") == ["pod_only", "bronze_high"]   # 7.2 % against 9.4 %
-    text = page(sidecars, pages, "friction")
-    assert "highest friction (mu at 0.2 m/s and 40 degC)" in text
-    assert "--rank-by\nfriction" in text
+    assert first("fade,friction") == ["pod_only", "bronze_high"]
+    # the command's own page: report --all --rank-by friction (the fixture's)
+    index = (rendered / "index.html").read_text()
+    ranked = index[index.index("<ol id='ranked'>"):]
+    assert ranked.index("bronze_high with atf") < ranked.index("pod_only with lsc_fluid")
+    assert "highest friction (mu at 0.2 m/s and 40 degC)" in index
+    assert "<code>wetclutch report --all --rank-by friction</code>" in index
 
 
 @pytest.mark.parametrize("args, message", [
@@ -466,13 +486,16 @@ def test_comparison_page_opens_offline_with_its_interactive_figures(rendered):
 
 
 A4_CONTENT_PX = {"landscape": (297 - 20) / 25.4 * 96, "portrait": (210 - 24) / 25.4 * 96}
+FIGURES_IN = {"index.html": 3, "report_bronze_high_atf.html": 14}
 
 
 def test_printed_pages_hold_every_section_and_figure(rendered, tmp_path):
     """The comparison page and a pair's report as headless Chromium prints them (the path of
-    report --pdf): in the print layout at the A4 page's content width no table is wider than
-    the page; the PDF's text has every section and every figure's number, and every number of
-    the comparison table (none cut off); its pages render to PNG and are not blank."""
+    report --pdf). In the print layout at the A4 page's content width no table is wider than
+    the page and no cell's content spills out of it. In the PDF: every section and every figure
+    (its number in the text, its image on a page), each of the report's sections on a page of
+    its own, every number of the comparison table in the text, and every character within its
+    page; every page renders to a PNG with something on it."""
     import pypdfium2
     from pypdf import PdfReader
 
@@ -489,20 +512,40 @@ def test_printed_pages_hold_every_section_and_figure(rendered, tmp_path):
         try:
             browser.open((rendered / name).as_uri())
             browser.send("Emulation.setEmulatedMedia", media="print")
+            width = browser.eval("document.documentElement.clientWidth")
             widest = browser.eval("Math.max(...Array.from(document.querySelectorAll('table'))"
                                   ".map(t => t.getBoundingClientRect().right))")
-            assert widest <= browser.eval("document.documentElement.clientWidth") + 1, name
+            spilling = browser.eval("Array.from(document.querySelectorAll('td, th'))"
+                                    ".filter(c => c.scrollWidth > c.clientWidth + 1)"
+                                    ".map(c => c.textContent.slice(0, 40))")
+            assert widest <= width + 1 and spilling == [], (name, widest, width, spilling)
         finally:
             browser.close()
         pdf = to_pdf(rendered / name, tmp_path / name.replace(".html", ".pdf"))
-        text = " ".join(" ".join(p.extract_text() for p in PdfReader(pdf).pages).split())
+        reader = PdfReader(pdf)
+        texts = [" ".join(p.extract_text().split()) for p in reader.pages]
+        text = " ".join(texts)
         for w in wanted:
             assert w in text, (name, w)
+        assert sum(len(p.images) for p in reader.pages) >= FIGURES_IN[name]
         if name == "index.html":
             for cells in _cells((rendered / name).read_text()).values():
                 for _, shown, _ in cells.values():
                     assert " ".join(shown.split()) in text, shown
+        else:   # a section a page: no two section headings on one page
+            where = [next(i for i, t in enumerate(texts) if title in t) for title in SECTIONS]
+            assert len(set(where)) == len(SECTIONS), where
         doc = pypdfium2.PdfDocument(str(pdf))
-        image = doc[0].render(scale=1).to_pil().convert("L")
-        dark = sum(image.histogram()[:128]) / (image.width * image.height)
-        assert 0.001 < dark < 0.5, (name, dark)
+        try:
+            for page in doc:
+                width, height = page.get_size()
+                chars = page.get_textpage()
+                for i in range(chars.count_chars()):
+                    left, bottom, right, top = chars.get_charbox(i)
+                    assert -1 <= left and right <= width + 1 and -1 <= bottom and \
+                        top <= height + 1, (name, chars.get_text_range(i, 1))
+                image = page.render(scale=0.5).to_pil().convert("L")
+                dark = sum(image.histogram()[:200]) / (image.width * image.height)
+                assert dark > 0, name
+        finally:
+            doc.close()

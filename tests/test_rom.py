@@ -329,7 +329,7 @@ def test_sector_c_runs_the_python_algorithm(sector_rom):
         assert c[name] == pytest.approx(py[name], rel=1e-12)
 
 
-def test_the_groove_flow_term_carries_the_speed_dependence(friction):
+def test_the_groove_flow_term_carries_the_speed_dependence(friction, ledger):
     """Up to 300 rpm the grooves' flow (Eq. E.12, as slip squared) departs far from its
     reference; its bilinear term keeps the reduced model on the full one, and without it (the
     flow frozen at the reference) the thermocouple errs several times more."""
@@ -344,6 +344,9 @@ def test_the_groove_flow_term_carries_the_speed_dependence(friction):
     err = [np.max(np.abs(run_python(r, t, force, slip, oil)["temperature"]
                          - full["temperature"])) for r in (rom, frozen)]
     assert err[0] < 0.5 * err[1] and err[0] < 1.0
+    ledger("rom_sector_groove_flow", f"300 rpm for 10 s (coarse grid): thermocouple within "
+           f"{err[0]:.2g} K of the full model, {err[1]:.2g} K with the flow frozen at its "
+           "reference", bilinear=err[0], frozen=err[1])
 
 
 def test_an_envelope_the_explicit_flow_step_cannot_carry_is_refused(friction):

@@ -15,11 +15,15 @@ from __future__ import annotations
 import html
 import json
 import math
+import urllib.parse
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from wcdata.errors import InputError
+from wcdata.store import write_text_atomic
 
 from .figures import overlay_figures
 from .registry import Column, columns
@@ -113,7 +117,9 @@ def values(sidecar: dict, cols: list[Column]) -> dict:
             v = c.value(sidecar)
         except (KeyError, IndexError, TypeError):   # the section had no data for the pair
             v = None
-        out[c.name] = None if isinstance(v, float) and not math.isfinite(v) else v
+        if isinstance(v, (int, float, np.floating)) and not isinstance(v, bool):
+            v = float(v) if math.isfinite(v) else None
+        out[c.name] = v
     return out
 
 
@@ -141,15 +147,24 @@ def rank(rows: list[dict], chosen: list[Criterion]) -> list[dict]:
     return sorted(rows, key=key)
 
 
-def _cell(c: Column, value, href: str) -> str:
+def _attr(text: str) -> str:
+    return html.escape(text, quote=True)
+
+
+def _href(page: str, section: str = "") -> str:
+    return _attr(urllib.parse.quote(page) + (f"#section-{urllib.parse.quote(section)}"
+                                             if section else ""))
+
+
+def _cell(c: Column, value, page: str) -> str:
     if value is None:
-        return f"<td data-column='{c.name}' data-value=''>-</td>"
+        return f"<td data-column='{_attr(c.name)}' data-value=''>-</td>"
     if isinstance(value, str):
         shown, raw = value, value
     else:
         shown, raw = format(value * c.scale, c.fmt), repr(float(value))
-    return (f"<td data-column='{c.name}' data-value='{html.escape(raw, quote=True)}'>"
-            f"<a href='{href}#section-{c.section}'>{html.escape(shown)}</a></td>")
+    return (f"<td data-column='{_attr(c.name)}' data-value='{_attr(raw)}'>"
+            f"<a href='{_href(page, c.section)}'>{html.escape(shown)}</a></td>")
 
 
 SORT_JS = """
@@ -194,23 +209,23 @@ def page(sidecars: list[dict], pages: list[str], rank_by: str | None = None) -> 
     cols = columns()
     rows = [{"sidecar": s, "page": p, "values": values(s, cols)}
             for s, p in zip(sidecars, pages, strict=True)]
-    head = "".join(f"<th title='{html.escape(c.section)}'>{html.escape(c.label)}"
+    head = "".join(f"<th title='{_attr(c.section)}'>{html.escape(c.label)}"
                    + (f" [{html.escape(c.unit)}]" if c.unit else "") + "</th>" for c in cols)
     body = "\n".join(
-        f"<tr><td data-value='{html.escape(r['sidecar']['material'])}'><a href='{r['page']}'>"
-        f"{html.escape(r['sidecar']['material'])}</a></td>"
-        f"<td data-value='{html.escape(r['sidecar']['fluid'])}'>"
+        f"<tr><td data-value='{_attr(r['sidecar']['material'])}'>"
+        f"<a href='{_href(r['page'])}'>{html.escape(r['sidecar']['material'])}</a></td>"
+        f"<td data-value='{_attr(r['sidecar']['fluid'])}'>"
         f"{html.escape(r['sidecar']['fluid'])}</td>"
         + "".join(_cell(c, r["values"][c.name], r["page"]) for c in cols) + "</tr>"
         for r in rows)
     ranked = rank(rows, chosen)
     ranking = "\n".join(
-        f"<li><a href='{r['page']}'>{html.escape(r['sidecar']['material'])} with "
+        f"<li><a href='{_href(r['page'])}'>{html.escape(r['sidecar']['material'])} with "
         f"{html.escape(r['sidecar']['fluid'])}</a>: "
         + "; ".join(_reason(c, r["values"]) for c in chosen) + "</li>" for r in ranked)
     figures, script = overlay_figures(sidecars)
     lines = "".join(
-        f"<tr><td><a href='{r['page']}'>{html.escape(r['sidecar']['material'])}/"
+        f"<tr><td><a href='{_href(r['page'])}'>{html.escape(r['sidecar']['material'])}/"
         f"{html.escape(r['sidecar']['fluid'])}</a></td>"
         f"<td>{html.escape(verdict(r['sidecar']))}</td>"
         f"<td>{html.escape(', '.join(r['sidecar'].get('sections', {}).values()))}</td></tr>"
@@ -230,8 +245,9 @@ nothing on this page is rerun. Click a column's header to sort by it.</p>
 </tbody></table></div>
 <p class='note'>{_notes(cols)}</p></section>
 <section id='ranking'><h2>Ranking</h2>
-<p>Ranked by, in this order (<code>wetclutch report --all --rank-by
-{','.join(c.name for c in chosen)}</code>; criteria: {', '.join(CRITERIA)}):</p>
+<p>Ranked by, in this order
+(<code>wetclutch report --all --rank-by {','.join(c.name for c in chosen)}</code>;
+criteria: {', '.join(CRITERIA)}):</p>
 <ol class='criteria'>{stated}</ol>
 <ol id='ranked'>{ranking}</ol></section>
 {figures}
@@ -250,6 +266,11 @@ def verdict(sidecar: dict) -> str:
     ----------
     sidecar : dict
         The numbers a report wrote (``report_MATERIAL_FLUID.json``).
+
+    Returns
+    -------
+    str
+        The verdicts joined by "; ", or "no fitted friction yet".
     """
     return "; ".join(sidecar.get("verdicts", {}).values()) or "no fitted friction yet"
 
@@ -265,7 +286,7 @@ def _reason(c: Criterion, v: dict) -> str:
              "fade": lambda: f"fade {100 * v['fade']:.1f} %",
              "temperature": lambda: f"peak {v['reference_peak']:.1f} degC",
              "gap": lambda: f"rig-trace gap {v['trace_gap']:.3g}"}
-    return shown[c.name]() if c.name in shown else f"{c.name} {k:.3g}"
+    return shown[c.name]()
 
 
 def _notes(cols: list[Column]) -> str:
@@ -290,13 +311,11 @@ def write(out: str | Path, results: list[dict], rank_by: str | None = None) -> P
     pathlib.Path
         The page.
     """
-    text = page([r["sidecar"] for r in results], [Path(r["html"]).name for r in results],
-                rank_by)
+    sidecars = [r["sidecar"] for r in results]
     path = Path(out) / "index.html"
-    tmp = path.with_suffix(".html.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(path)
-    (Path(out) / "comparison.json").write_text(json.dumps(
-        [{"material": r["sidecar"]["material"], "fluid": r["sidecar"]["fluid"],
-          **values(r["sidecar"], columns())} for r in results], indent=1, default=float))
+    write_text_atomic(page(sidecars, [Path(r["html"]).name for r in results], rank_by), path)
+    cols = columns()
+    write_text_atomic(json.dumps([{"material": s["material"], "fluid": s["fluid"],
+                                   **values(s, cols)} for s in sidecars], indent=1) + "\n",
+                      Path(out) / "comparison.json")
     return path

@@ -16,8 +16,7 @@ from pathlib import Path
 from wcdata.errors import InputError
 
 FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--no-pdf-header-footer")
+         "--disable-background-networking", "--disable-component-update", "--disable-sync")
 
 
 def chromium() -> str:
@@ -67,11 +66,16 @@ def to_pdf(page: Path, out: Path, timeout: float = 180.0) -> Path:
     exe = chromium()
     with tempfile.TemporaryDirectory() as profile:
         partial = Path(profile) / "page.pdf"
-        done = subprocess.run([exe, *FLAGS, f"--user-data-dir={profile}/user",
-                               f"--print-to-pdf={partial}", page.resolve().as_uri()],
-                              capture_output=True, text=True, timeout=timeout)
-        if not partial.is_file() or partial.stat().st_size == 0:
-            raise RuntimeError(f"Chromium printed no PDF of {page}: {done.stderr.strip()[-400:]}")
+        try:
+            done = subprocess.run([exe, *FLAGS, "--no-pdf-header-footer",
+                                   f"--user-data-dir={profile}/user",
+                                   f"--print-to-pdf={partial}", page.resolve().as_uri()],
+                                  capture_output=True, text=True, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            raise RuntimeError(f"Chromium took over {timeout:g} s to print {page}") from None
+        if done.returncode or not partial.is_file() or partial.stat().st_size == 0:
+            raise RuntimeError(f"Chromium printed no PDF of {page} (exit {done.returncode}): "
+                               f"{done.stderr.strip()[-400:]}")
         shutil.move(partial, out.with_suffix(".pdf.tmp"))
     out.with_suffix(".pdf.tmp").replace(out)
     return out

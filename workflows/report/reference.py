@@ -14,7 +14,6 @@ import warnings
 import matplotlib.pyplot as plt
 import numpy as np
 
-from calibration.shudder import slope_map
 from simulate.config import preset
 from simulate.duty import case1
 from simulate.friction_eval import Friction, FrictionRangeWarning
@@ -36,7 +35,7 @@ def reference(ctx: Context) -> None:
     """Section ``reference``: the pair at the conditions every pair is compared at.
 
     ``mu`` at 0.2 m/s and the median measured pressure at 40 and 80 degC and its fade between
-    them, the most negative d(mu)/dv in the fitted range, and on the reference duty (Case 1,
+    them, and on the reference duty (Case 1,
     section A.3, ``rig`` preset, from 80 degC) the peak interface temperature at 5, 10.3, 15
     and 20 kN and the torque's fade at 10.3 kN (1 - final / largest torque). They go to the
     sidecar as ``reference``.
@@ -48,14 +47,18 @@ def reference(ctx: Context) -> None:
     """
     md = ctx.markdown
     ds = ctx.latest("friction_surface", pressure="pooled")
+    if ds is None:
+        md("No pooled friction surface of the standard sweeps: nothing to compare at the "
+           "reference conditions.")
+        return
     mu = Friction(ds)
     p = float(np.median(ds["sample_pressure"].values))
     v = np.linspace(ds.attrs["v_min"], ds.attrs["v_max"], 60)
-    with warnings.catch_warnings():
+    level = [float(mu(SPEED, T, p)) for T in TEMPERATURES]   # outside the fit: warned
+    fade = 1.0 - level[1] / level[0]
+    with warnings.catch_warnings():   # the curves span the fit; the duty's range is its own
         warnings.simplefilter("ignore", FrictionRangeWarning)
-        level = [float(mu(SPEED, T, p)) for T in TEMPERATURES]
         curves = {f"curve_{T:.0f}": mu(v, T, p).tolist() for T in TEMPERATURES}
-        slope = float(slope_map(mu, p)["friction_slope"].min())
         runs = {F: run(preset("rig"), case1(F, START), ds) for F in FORCES}
     peaks = [float(r["interface_temperature_max"].max()) for r in runs.values()]
     torque = runs[FADE_FORCE]["torque"].values
@@ -72,8 +75,7 @@ def reference(ctx: Context) -> None:
     plt.show()
     rows = [f"| mu at {SPEED} m/s, {p / 1e6:.1f} MPa | {level[0]:.4f} at 40 degC, "
             f"{level[1]:.4f} at 80 degC |",
-            f"| fade 40 -> 80 degC | {100 * (1 - level[1] / level[0]):.2f} % |",
-            f"| most negative d(mu)/dv (fitted range) | {slope:.4g} s/m |"]
+            f"| fade 40 -> 80 degC | {100 * fade:.2f} % |"]
     rows += [f"| Case 1 at {F / 1e3:.1f} kN: peak interface temperature | {t:.1f} degC |"
              for F, t in zip(FORCES, peaks, strict=True)]
     rows.append(f"| Case 1 at {FADE_FORCE / 1e3:.1f} kN: torque fade | "
@@ -84,17 +86,11 @@ def reference(ctx: Context) -> None:
        "with this pair's friction, not a measurement.")
     ctx.numbers["reference"] = {
         "speed": SPEED, "pressure": p, "temperatures": list(TEMPERATURES),
-        "mu_40": level[0], "mu_80": level[1], "fade": 1 - level[1] / level[0],
-        "slope_min": slope, "curve_speed": v.tolist(), **curves,
+        "mu_40": level[0], "mu_80": level[1], "fade": fade, "curve_speed": v.tolist(), **curves,
         "duty": f"case1, rig preset, from {START:g} degC", "forces": list(FORCES),
         "peak_temperature": peaks, "peak_temperature_fade_force": peaks[FORCES.index(
             FADE_FORCE)], "torque_fade": fade_torque, "fade_force": FADE_FORCE}
-    ctx.verdict(f"mu(0.2 m/s, 40 degC) = {level[0]:.3f}, fade {100 * (1 - level[1] / level[0]):.1f}"
-                f" % to 80 degC")
-
-
-def _bulk(n: dict) -> float:
-    return n["permeability_summary"]["bulk"]
+    ctx.verdict(f"mu(0.2 m/s, 40 degC) = {level[0]:.3f}, fade {100 * fade:.1f} % to 80 degC")
 
 
 compare_column("mu_40", "mu at 0.2 m/s, 40 degC", section="reference", fmt=".4f", order=20,
@@ -103,15 +99,19 @@ compare_column("mu_40", "mu at 0.2 m/s, 40 degC", section="reference", fmt=".4f"
 compare_column("fade", "fade 40 to 80 degC", section="reference", unit="%", scale=100.0,
                fmt=".1f", order=20, value=lambda n: n["reference"]["fade"],
                note="1 - mu(80 degC) / mu(40 degC) at 0.2 m/s")
+compare_column("friction_pressure", "at pressure", section="reference", unit="MPa",
+               scale=1e-6, fmt=".2g", order=20, value=lambda n: n["reference"]["pressure"],
+               note="the median pressure of the pair's pin-on-disc samples")
 compare_column("shudder", "anti-shudder class", section="shudder",
                value=lambda n: n["shudder"], note="Fig. 3.5's class of the slope map")
-compare_column("slope_min", "most negative d(mu)/dv", section="reference", unit="s/m",
-               fmt=".3g", order=50, value=lambda n: n["reference"]["slope_min"],
+compare_column("slope_min", "most negative d(mu)/dv", section="shudder", unit="s/m",
+               fmt=".3g", value=lambda n: n["shudder_slope_min"],
                note="over the fitted speed and temperature range; positive: none negative")
 compare_column("load_exponent", "load exponent n", section="load", fmt=".3f",
                value=lambda n: n["load_exponent_n"], note="mu ~ p^-n (section B.3.4)")
 compare_column("permeability_bulk", "bulk permeability", section="permeability", unit="m2",
-               value=_bulk, note="the sealed, ungrooved specimen (Eq. C.3)")
+               value=lambda n: n["permeability_summary"]["bulk"],
+               note="the sealed, ungrooved specimen (Eq. C.3)")
 compare_column("permeability_layer", "surface-layer permeability", section="permeability",
                unit="m2", value=lambda n: n["permeability_summary"]["surface_layer"],
                note="Eq. C.6 from the sealed and the steel specimens")

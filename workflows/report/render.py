@@ -135,11 +135,11 @@ def printable(page: str) -> str:
     parts, n, title, last = [], 0, "", 0
     for m in re.finditer(r"<h2[^>]*>(.*?)</h2>|<img [^>]*>", page, flags=re.S):
         if m.group(0).startswith("<h2"):
-            title = re.sub(r"<[^>]+>|¶", "", m.group(1)).strip()
+            title = html.unescape(re.sub(r"<[^>]+>|¶", "", m.group(1))).strip()
             continue
         n += 1
-        parts += [page[last:m.end()], f"<p class='figure-number'>Figure {n} "
-                  f"({html.escape(title)})</p>"]
+        parts += [page[last:m.end()], f"<p class='figure-number'>Figure {n}"
+                  + (f" ({html.escape(title)})" if title else "") + "</p>"]
         last = m.end()
     page = "".join(parts) + page[last:]
     return page.replace("</head>", f"<style>{REPORT_CSS}</style></head>", 1)

@@ -224,6 +224,7 @@ def shudder(ctx: Context) -> None:
     plt.show()
     md(f"Class (Fig. 3.5): **{sm.attrs['classification']}**.")
     ctx.numbers["shudder"] = sm.attrs["classification"]
+    ctx.numbers["shudder_slope_min"] = float(sm["friction_slope"].min())
     ctx.verdict(f"anti-shudder: {sm.attrs['classification']}")
 
 
