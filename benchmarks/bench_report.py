@@ -14,6 +14,7 @@ import argparse
 import json
 import os
 import platform
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -37,6 +38,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--before", default=BEFORE)
     parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--keep", metavar="DIR", help="copy the last after-render (the "
+                        "comparison page of the shipped pairs) here")
     args = parser.parse_args()
     sys.path.insert(0, str(ROOT))
     from wcdata.store import Store
@@ -57,6 +60,8 @@ def main() -> None:
                     times[name].append(render(code, store.root, tmp / f"{name}{i}"))
                     print(f"{name}: {times[name][-1]:.1f} s", flush=True)
             pairs = len(list((tmp / "after0").glob("report_*.html")))
+            if args.keep:
+                shutil.copytree(tmp / f"after{args.repeats - 1}", args.keep, dirs_exist_ok=True)
         finally:
             subprocess.run(["git", "worktree", "remove", "--force", str(before)], cwd=ROOT,
                            check=False, capture_output=True)

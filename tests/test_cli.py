@@ -94,6 +94,13 @@ def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest, ledger):
     index = (reports / "index.html").read_text()
     assert "the paper_a model misses axial_heat_loss" in index
     assert index.count("drag: 4 curves, rms residual") == 2
+    # the comparison page of the shipped pairs: every number its pair report's sidecar value,
+    # what the gap workflow added among them
+    from tests.test_reports import check_comparison
+
+    assert check_comparison(reports, pairs=6) > 60
+    compared = json.loads((reports / "comparison.json").read_text())
+    assert any("axial_heat_loss" in (r["gap_added"] or "") for r in compared)
     # the pack: a middle interface hottest, and hotter than the smeared model's interface (it
     # has no cooled axial faces of its own); the pair's report shows it
     pack = summary["pack"]
