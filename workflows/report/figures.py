@@ -27,10 +27,10 @@ def _pairs(sidecars: list[dict], key: str) -> list[tuple[str, dict]]:
 def _friction(sidecars):
     """mu against v at 40 and 80 degC for every pair."""
     lines = []
-    for name, ref in _pairs(sidecars, "reference"):
+    for k, (name, ref) in enumerate(_pairs(sidecars, "reference")):   # a colour per pair
         for T, dash in zip(ref["temperatures"], ("solid", "dash"), strict=True):
             lines.append((f"{name}, {T:.0f} degC", ref["curve_speed"], ref[f"curve_{T:.0f}"],
-                          dash))
+                          dash, k))
     return ("mu against sliding speed at 40 and 80 degC", "sliding speed [m/s]", "mu [-]",
             lines, "line")
 
@@ -42,31 +42,35 @@ def _permeability(sidecars):
         k = s.get("permeability_summary")
         if k and s["material"] not in seen:
             seen[s["material"]] = k
-    bars = [("bulk (Eq. C.3)", list(seen), [k["bulk"] for k in seen.values()], "solid"),
+    bars = [("bulk (Eq. C.3)", list(seen), [k["bulk"] for k in seen.values()], "solid", 0),
             ("surface layer (Eq. C.6)", list(seen), [k["surface_layer"] for k in seen.values()],
-             "solid")]
+             "solid", 1)]
     return ("permeability by material", "material", "K [m2]", bars if seen else [], "bar")
 
 
 def _peak(sidecars):
     """The reference duty's peak interface temperature against the force."""
-    lines = [(name, [F / 1e3 for F in ref["forces"]], ref["peak_temperature"], "solid")
-             for name, ref in _pairs(sidecars, "reference")]
+    lines = [(name, [F / 1e3 for F in ref["forces"]], ref["peak_temperature"], "solid", k)
+             for k, (name, ref) in enumerate(_pairs(sidecars, "reference"))]
     return ("peak interface temperature against force (Case 1, rig preset, from 80 degC)",
             "axial force [kN]", "peak interface temperature [degC]", lines, "line")
 
 
 FIGURES = (_friction, _permeability, _peak)
+# one colour per pair in both renderings (matplotlib's default cycle, which Plotly takes too)
+PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
+           "#7f7f7f", "#bcbd22", "#17becf")
 
 
 def _plotly(title, xlabel, ylabel, series, kind, div_id) -> str:
     fig = go.Figure()
-    for name, x, y, dash in series:
+    for name, x, y, dash, k in series:
+        colour = PALETTE[k % len(PALETTE)]
         if kind == "bar":
-            fig.add_trace(go.Bar(name=name, x=x, y=y))
+            fig.add_trace(go.Bar(name=name, x=x, y=y, marker_color=colour))
         else:
             fig.add_trace(go.Scatter(name=name, x=x, y=y, mode="lines+markers" if len(x) < 10
-                                     else "lines", line={"dash": dash}))
+                                     else "lines", line={"dash": dash, "color": colour}))
     fig.update_layout(title=title, xaxis_title=xlabel, yaxis_title=ylabel, height=420,
                       margin={"t": 50, "b": 40}, template="plotly_white",
                       yaxis_type="log" if kind == "bar" else "linear")
@@ -78,15 +82,16 @@ def _png(title, xlabel, ylabel, series, kind) -> str:
     fig, ax = plt.subplots(figsize=(9, 4))
     if kind == "bar":
         width = 0.8 / max(len(series), 1)
-        for i, (name, x, y, _) in enumerate(series):
+        for i, (name, x, y, _, k) in enumerate(series):
             ax.bar([j + i * width for j in range(len(x))],
-                   [float("nan") if v is None else v for v in y], width, label=name)
+                   [float("nan") if v is None else v for v in y], width, label=name,
+                   color=PALETTE[k % len(PALETTE)])
         ax.set_xticks([j + 0.4 - width / 2 for j in range(len(series[0][1]))], series[0][1])
         ax.set_yscale("log")
     else:
-        for name, x, y, dash in series:
+        for name, x, y, dash, k in series:
             ax.plot(x, y, "--" if dash == "dash" else "-", marker="o" if len(x) < 10 else None,
-                    label=name)
+                    label=name, color=PALETTE[k % len(PALETTE)])
     ax.set(title=title, xlabel=xlabel, ylabel=ylabel)
     ax.legend(fontsize=6, ncol=2)
     fig.tight_layout()
