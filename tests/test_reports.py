@@ -456,8 +456,9 @@ def test_comparison_page_sorts_and_links_in_chromium(rendered, tmp_path):
         assert browser.eval(f"{header}.getAttribute('aria-sort')") == "descending"
         browser.screenshot(tmp_path / "comparison.png")
         browser.eval("document.querySelector(\"td[data-column='mu_40'] a\").click()")
-        for _ in range(100):
-            if browser.eval("location.hash") == "#section-reference":
+        for _ in range(300):   # the report (1 MB) loads: wait for its document
+            if browser.eval("location.hash === '#section-reference' && "
+                            "document.readyState === 'complete'"):
                 break
             time.sleep(0.1)
         assert browser.eval("location.pathname").endswith("report_bronze_high_atf.html")

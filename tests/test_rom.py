@@ -234,7 +234,7 @@ def test_rom_cli_builds_and_checks(friction, pooled_fit_file, cli, tmp_path):
     (["build", "--preset", "examples/pack/six_disc_pack.toml"], "multi-disc pack"),
     (["build", "--force", "9:1"], "--force '9:1'"),
     (["build", "--states", "0"], "--states 0"),
-    (["build", "--slip", "-5:100"], "--slip -5:100: the range"),
+    (["build", "--slip=-5:100"], "--slip -5:100: the range"),
 ])
 def test_bad_builds_exit_2(pooled_fit_file, cli, tmp_path, args, message):
     from tests.conftest import ROOT
@@ -382,7 +382,7 @@ def test_the_dropped_film_is_measured(roms, bronze, cli, tmp_path, ledger):
     the total)."""
     rom_file, flow = tmp_path / "rom.nc", tmp_path / "flow.nc"
     roms["rig"].to_netcdf(rom_file)
-    bronze.to_netcdf(flow)
+    bronze.assign_attrs(kind="flow_factors").to_netcdf(flow)   # the table as a store holds it
     reports = []
     for extra in ((), ("--flow-factors", flow)):
         out = tmp_path / f"check{len(extra)}.json"

@@ -75,7 +75,7 @@ def criteria(text: str | None) -> list[Criterion]:
     Parameters
     ----------
     text : str or None
-        E.g. ``"positive_slope,friction,fade"``; None: :data:`DEFAULT_RANKING`.
+        E.g. ``"positive_slope,friction,fade"``; None: ``DEFAULT_RANKING``.
 
     Returns
     -------
