@@ -25,6 +25,7 @@ from .flow_factors import FlowFactors
 from .rom import envelope_of, friction_of
 from .rom_c import CModel, CompilerError
 from .rom_step import run as run_python
+from .rom_step import separator_warnings
 from .thermal_axisym import simulate as axisym_model
 from .thermal_sector3d import simulate as sector_model
 
@@ -173,7 +174,7 @@ def check(rom: xr.Dataset, duties: list[DutyCycle], flow_factors: xr.Dataset | N
             "interface_max_abs": float(np.max(np.abs(red["interface_temperature_max"]
                                                      - full["interface_temperature_max"]))),
             "full_s": t_full, "rom_s": t_rom, "duration_s": float(times[-1] - times[0])})
-        warnings += red["warnings"]
+        warnings += red["warnings"] + separator_warnings(rom, duty)
     return {"torque_rms_rel": max(r["torque_rms_rel"] for r in rows),
             "thermocouple_max_abs": max(r["thermocouple_max_abs"] for r in rows),
             "interface_max_abs": max(r["interface_max_abs"] for r in rows),

@@ -194,10 +194,39 @@ def simulate(rom: xr.Dataset, duty: DutyCycle, mu=None) -> dict:
     -------
     dict
         :func:`run`'s outputs and ``time`` [s], ``slip_speed`` [rad s-1] and ``axial_force``
-        [N].
+        [N]; ``warnings`` adds :func:`separator_warnings`.
     """
     times, _ = time_grid(duty, rom.attrs["time_step"])
     slip, force = duty.at(times)
     oil = np.full(times.size, duty.start_temperature)
-    return {"time": times, **run(rom, times, force, slip, oil, mu), "slip_speed": slip,
-            "axial_force": force}
+    out = run(rom, times, force, slip, oil, mu)
+    return {"time": times, **out, "warnings": out["warnings"] + separator_warnings(rom, duty),
+            "slip_speed": slip, "axial_force": force}
+
+
+def separator_warnings(rom: xr.Dataset, duty: DutyCycle) -> list[str]:
+    """A warning when ``duty``'s separator turns and the reduced model cannot follow it.
+
+    The sector model's grooves pump by the oil's mean rotation, r omega / 2 with the separator
+    at rest (``simulate.rom_sector``); the reduced model's inputs have no separator speed.
+    The axisymmetric reduced model carries nothing the separator's speed changes (the film's
+    centrifugal term goes with the dropped ``hydrodynamic_torque``).
+
+    Parameters
+    ----------
+    rom : xarray.Dataset
+        A reduced model of :func:`simulate.rom.build`.
+    duty : simulate.duty.DutyCycle
+        The duty.
+
+    Returns
+    -------
+    list of str
+        One warning, or none.
+    """
+    spin = float(np.max(np.abs(duty.separator_speed)))
+    if rom.attrs.get("model") != "sector3d" or spin == 0.0:
+        return []
+    return [f"duty {duty.name!r}: the separator turns (up to {spin * 30 / math.pi:.4g} rpm); "
+            "the sector's reduced model takes it at rest, so its groove flow is that of a "
+            "standing separator"]

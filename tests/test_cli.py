@@ -63,16 +63,23 @@ def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest, ledger):
     # the worked example: paper A's model names the axial heat loss first
     report = json.loads((tmp_path / "demo" / "reports" / "gap_bronze_normal_lsc_fluid.json")
                         .read_text())
-    steps = {st["effect"]: st["parameters"] for st in report["steps"]}
-    ledger("demo_gap", f"adds {', '.join(report['added'])} "
-           + "".join(f"and a {d['channel']} term ({d['driver']}) " for d in report["discovered"])
-           + f"({', '.join(f'{k} {v:.3g}' for p in steps.values() for k, v in p.items())}); "
-           f"gap {report['gap_initial']:.3f} -> {report['gap_final']:.4f}, noise floor "
-           f"{report['noise_floor']:.4f}", gap_initial=report["gap_initial"],
-           gap_final=report["gap_final"], noise_floor=report["noise_floor"])
+    # the ledger's text holds what does not depend on round-off: the strong effects, the sensor
+    # named once (the library's lag and the sensor term are a near-tie, docs/gap.md) and the
+    # gap against the floor; the path, the film and the values are in the report
+    added, sensor = set(report["added"]), [d["channel"] for d in report["discovered"]]
+    sensor_accounts = ("thermocouple_lag" in added) + len(sensor)
+    ratio = report["gap_final"] / report["noise_floor"]
+    foreign = ", ".join(sorted(added - WORLD_EFFECTS)) or "nothing"
+    ledger("demo_gap", f"names {' and '.join(sorted(STRONG & added))}, the thermocouple's "
+           f"dynamics {'once' if sensor_accounts == 1 else f'{sensor_accounts} times'} (the "
+           f"library's lag or a sensor term) and {foreign}"
+           f" the world lacks; gap {report['gap_initial']:.3f} -> "
+           + ("within 10 % of" if ratio <= 1.1 else f"{ratio:.1f} x")
+           + f" the noise floor {report['noise_floor']:.4f}",
+           gap_initial=report["gap_initial"], gap_final=report["gap_final"],
+           noise_floor=report["noise_floor"])
     # the strong ones named, nothing the world does not have; the sensor's physics named once
     assert STRONG <= set(report["added"]) <= WORLD_EFFECTS
-    sensor = [d["channel"] for d in report["discovered"]]
     assert sensor in ([], ["sensor"]) and ("thermocouple_lag" in report["added"]) != bool(sensor)
     assert report["gap_final"] <= 2 * report["noise_floor"] and not report["unexplained"]
     summary = json.loads((tmp_path / "demo" / "reports" / "demo_summary.json").read_text())

@@ -213,7 +213,10 @@ def test_report_in_a_real_headless_browser(pair_store, rendered, tmp_path):
 
 
 PLUGIN_SECTION = '''
-from workflows.report import section
+from workflows.report import compare_column, section
+
+compare_column("lab_sweep_count", "pin-on-disc datasets (lab)", section="lab_sweep_count",
+               value=lambda sidecar: sidecar["lab_sweep_count"], fmt=".0f")
 
 
 @section("lab_sweep_count", "Lab plugin: pin-on-disc datasets of the pair",
@@ -265,6 +268,33 @@ def test_a_registered_section_appears_in_the_report_and_the_index(pair_store, se
     index = (out / "index.html").read_text()
     assert "1 pin-on-disc datasets (lab plugin)" in index
     assert "Lab plugin: pin-on-disc datasets of the pair" in index   # sections with data
+    assert "pin-on-disc datasets (lab)" in index   # its comparison column
+    compared = json.loads((out / "comparison.json").read_text())
+    assert [r["lab_sweep_count"] for r in compared] == [1]
+
+
+def test_reload_finds_a_plugin_again_and_forgets_a_removed_one(section_plugin, monkeypatch):
+    registry = section_plugin
+
+    def names():
+        return ({s.name for s in registry.registered()}, {c.name for c in registry.columns()})
+
+    assert "lab_sweep_count" in names()[0] and "lab_sweep_count" in names()[1]
+    registry.reload()   # its module stays imported: its decorators do not run again
+    assert "lab_sweep_count" in names()[0] and "lab_sweep_count" in names()[1]
+    assert registry.get("lab_sweep_count").source == "lab-sections"
+    monkeypatch.setattr(registry, "entry_points", lambda group: [])   # uninstalled
+    registry.reload()
+    sections, cols = names()
+    assert "lab_sweep_count" not in sections | cols and "friction" in sections
+    assert {"mu_40", "drag_residual", "pack_peak"} <= cols   # the built-in columns stay
+
+
+def test_a_column_whose_format_cannot_show_a_number_is_refused():
+    from workflows.report import compare_column
+
+    with pytest.raises(ValueError, match="'lab_count': fmt 'd' does not format a float"):
+        compare_column("lab_count", "count", section="inventory", value=len, fmt="d")
 
 
 def test_a_section_without_its_data_shows_its_note(pair_store, tmp_path, monkeypatch, capsys):

@@ -16,6 +16,7 @@ from simulate.rom import Envelope, build
 from simulate.rom_c import CModel
 from simulate.rom_check import check, held_out, invert
 from simulate.rom_step import run as run_python
+from simulate.rom_step import simulate as simulate_rom
 from simulate.thermal_axisym import simulate as full_model
 from simulate.thermal_sector3d import simulate as sector_model
 from tests.conftest import roundoff
@@ -327,6 +328,25 @@ def test_sector_c_runs_the_python_algorithm(sector_rom):
     py, c = run_python(sector_rom, *args), CModel(sector_rom).run(*args)
     for name in ("torque", "temperature", "interface_temperature_max"):
         assert c[name] == pytest.approx(py[name], rel=1e-12)
+
+
+def test_a_turning_separator_is_warned_of_where_the_reduced_model_takes_it_at_rest(
+        sector_rom, roms):
+    """The sector's reduced model has no separator speed among its inputs (its grooves pump as
+    with the separator at rest): a duty whose separator turns is warned of, by simulate and
+    check; the axisymmetric one carries nothing that speed changes."""
+    base = case2(20000, 80)
+    spun = DutyCycle(base.time, base.slip_speed, base.axial_force, base.start_temperature,
+                     name="spun", separator_speed=np.full(base.time.size, 100 * RPM))
+
+    def said(rom, duty):
+        return [w for w in simulate_rom(rom, duty)["warnings"] if "separator" in w]
+
+    assert said(sector_rom, base) == [] and said(roms["rig"], spun) == []
+    assert said(sector_rom, spun) == ["duty 'spun': the separator turns (up to 100 rpm); the "
+                                      "sector's reduced model takes it at rest, so its groove "
+                                      "flow is that of a standing separator"]
+    assert said(sector_rom, spun)[0] in check(sector_rom, [spun])["warnings"]
 
 
 def test_the_groove_flow_term_carries_the_speed_dependence(friction, ledger):

@@ -7,7 +7,17 @@ writes the index of all reports as the page that compares the pairs.
 """
 
 from . import drag, engagement, pack, reference, sections  # noqa: F401  (the built-in sections register themselves)
-from .registry import Context, Section, get, registered, section, show, title, write_sidecar
+from .registry import (
+    Context,
+    Section,
+    compare_column,
+    get,
+    registered,
+    section,
+    show,
+    title,
+    write_sidecar,
+)
 
-__all__ = ["Context", "Section", "get", "registered", "section", "show", "title",
-           "write_sidecar"]
+__all__ = ["Context", "Section", "compare_column", "get", "registered", "section", "show",
+           "title", "write_sidecar"]

@@ -208,6 +208,8 @@ class Column:
 _SECTIONS: dict[str, Section] = {}
 _COLUMNS: dict[str, Column] = {}
 _plugins_loaded = False
+# the plugin sections reload() forgot, with their columns, until the plugins are loaded again
+_forgotten: dict[str, tuple[Section, list[Column]]] = {}
 
 
 def compare_column(name: str, label: str, *, section: str, value: Callable[[dict], object],
@@ -219,7 +221,17 @@ def compare_column(name: str, label: str, *, section: str, value: Callable[[dict
     ----------
     name, label, section, value, unit, scale, fmt, note, order
         As :class:`Column`; registering a name again replaces the earlier column.
+
+    Raises
+    ------
+    ValueError
+        ``fmt`` does not format a float (the page formats every number as one).
     """
+    try:
+        format(1.0, fmt)
+    except ValueError as err:
+        raise ValueError(f"comparison column {name!r}: fmt {fmt!r} does not format a float "
+                         f"({err}); numbers are floats: use e.g. '.0f' or '.3g'") from None
     _COLUMNS[name] = Column(name, label, section, value, unit, scale, fmt, note, order)
 
 
@@ -272,6 +284,11 @@ def _load() -> None:
     for ep in entry_points(group=GROUP):
         before = set(_SECTIONS)
         obj = ep.load()
+        # a module imported before reload() does not run its decorators again
+        for name, (sec, cols) in list(_forgotten.items()):
+            if sec.render.__module__ == ep.module and name not in _SECTIONS:
+                _SECTIONS[name] = sec
+                _COLUMNS.update({c.name: c for c in cols})
         source = ep.dist.name if ep.dist else ep.value
         for name in set(_SECTIONS) - before:
             s = _SECTIONS[name]
@@ -280,13 +297,17 @@ def _load() -> None:
         if callable(obj) and not any(s.render is obj for s in _SECTIONS.values()):
             raise TypeError(f"report section plugin {ep.name} = {ep.value} ({source}) is not "
                             "registered: decorate it with workflows.report.registry.section")
+    _forgotten.clear()
 
 
 def reload() -> None:
-    """Forget the plugins' sections and find them again (after installing one)."""
+    """Forget the plugins' sections, and the comparison columns of those sections, and find
+    them again (after installing or removing one)."""
     global _plugins_loaded
     for name in [n for n, s in _SECTIONS.items() if s.source != "wetclutch"]:
-        del _SECTIONS[name]
+        _forgotten[name] = (_SECTIONS.pop(name),
+                            [_COLUMNS.pop(c) for c, col in list(_COLUMNS.items())
+                             if col.section == name])
     _plugins_loaded = False
 
 
