@@ -65,17 +65,17 @@ def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest, ledger):
                         .read_text())
     # the ledger's text holds what does not depend on round-off: the strong effects, the sensor
     # named once (the library's lag and the sensor term are a near-tie, docs/gap.md) and the
-    # gap against the floor; the path, the film and the values are in the report
+    # gap against the test's bound; the path, the film and the values are in the report and
+    # the ledger's numbers
     added, sensor = set(report["added"]), [d["channel"] for d in report["discovered"]]
     sensor_accounts = ("thermocouple_lag" in added) + len(sensor)
-    ratio = report["gap_final"] / report["noise_floor"]
     foreign = ", ".join(sorted(added - WORLD_EFFECTS)) or "nothing"
     ledger("demo_gap", f"names {' and '.join(sorted(STRONG & added))}, the thermocouple's "
            f"dynamics {'once' if sensor_accounts == 1 else f'{sensor_accounts} times'} (the "
            f"library's lag or a sensor term) and {foreign}"
            f" the world lacks; gap {report['gap_initial']:.3f} -> "
-           + ("within 10 % of" if ratio <= 1.1 else f"{ratio:.1f} x")
-           + f" the noise floor {report['noise_floor']:.4f}",
+           + ("at most" if report["gap_final"] <= 2 * report["noise_floor"] else "over")
+           + f" twice the noise floor {report['noise_floor']:.4f}",
            gap_initial=report["gap_initial"], gap_final=report["gap_final"],
            noise_floor=report["noise_floor"])
     # the strong ones named, nothing the world does not have; the sensor's physics named once

@@ -159,6 +159,7 @@ def test_hydrodynamic_torque_of_a_10_um_film_is_below_the_noise():
         progress=lambda _: None)["noise_floor"]
 
 
+@pytest.mark.slow   # about 90 s: CI runs it in its second pass (-m slow)
 def test_axial_heat_loss_and_thermocouple_lag_hidden_together_are_both_found():
     truth = dict(RIG)
     baseline = {k: v for k, v in RIG.items() if k != "axial_heat_loss"}

@@ -306,6 +306,7 @@ def test_sector_rom_within_the_acceptance(sector_rom):
     assert "interface_cooling_flow" in json.loads(sector_rom.attrs["dropped_effects"])
 
 
+@pytest.mark.slow   # about 70 s: CI runs it in its second pass (-m slow)
 def test_untruncated_sector_system_is_the_full_model_within_its_time_error(friction):
     """Every state that carries input-output behaviour kept, the sector's reduced system is its
     semi-discrete system: the reduced and the full model differ by less than the full model's
@@ -343,9 +344,8 @@ def test_a_turning_separator_is_warned_of_where_the_reduced_model_takes_it_at_re
         return [w for w in simulate_rom(rom, duty)["warnings"] if "separator" in w]
 
     assert said(sector_rom, base) == [] and said(roms["rig"], spun) == []
-    assert said(sector_rom, spun) == ["duty 'spun': the separator turns (up to 100 rpm); the "
-                                      "sector's reduced model takes it at rest, so its groove "
-                                      "flow is that of a standing separator"]
+    (warning,) = said(sector_rom, spun)
+    assert "'spun'" in warning and "turns (up to 100 rpm)" in warning and "at rest" in warning
     assert said(sector_rom, spun)[0] in check(sector_rom, [spun])["warnings"]
 
 

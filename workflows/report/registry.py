@@ -20,6 +20,7 @@ Third-party sections are found through the entry-point group ``wetclutch.report_
 from __future__ import annotations
 
 import json
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
@@ -208,8 +209,12 @@ class Column:
 _SECTIONS: dict[str, Section] = {}
 _COLUMNS: dict[str, Column] = {}
 _plugins_loaded = False
-# the plugin sections reload() forgot, with their columns, until the plugins are loaded again
-_forgotten: dict[str, tuple[Section, list[Column]]] = {}
+# What each plugin entry point registered when it loaded: the module it imported, its
+# sections and its columns. reload() forgets them, and restores them where the module is
+# still the one imported (its decorators do not run again).
+_Registered = tuple[object, list[Section], list[Column]]
+_registered_by: dict[str, _Registered] = {}
+_forgotten: dict[str, _Registered] = {}
 
 
 def compare_column(name: str, label: str, *, section: str, value: Callable[[dict], object],
@@ -281,33 +286,43 @@ def _load() -> None:
     if _plugins_loaded:
         return
     _plugins_loaded = True
-    for ep in entry_points(group=GROUP):
-        before = set(_SECTIONS)
-        obj = ep.load()
-        # a module imported before reload() does not run its decorators again
-        for name, (sec, cols) in list(_forgotten.items()):
-            if sec.render.__module__ == ep.module and name not in _SECTIONS:
-                _SECTIONS[name] = sec
-                _COLUMNS.update({c.name: c for c in cols})
-        source = ep.dist.name if ep.dist else ep.value
-        for name in set(_SECTIONS) - before:
-            s = _SECTIONS[name]
-            _SECTIONS[name] = Section(s.name, s.title, s.needs, s.render, s.order, source,
-                                      s.missing)
-        if callable(obj) and not any(s.render is obj for s in _SECTIONS.values()):
-            raise TypeError(f"report section plugin {ep.name} = {ep.value} ({source}) is not "
-                            "registered: decorate it with workflows.report.registry.section")
-    _forgotten.clear()
+    try:
+        for ep in entry_points(group=GROUP):
+            before, before_columns = set(_SECTIONS), set(_COLUMNS)
+            obj = ep.load()
+            module = sys.modules.get(ep.module)
+            old = _forgotten.get(ep.value)
+            if set(_SECTIONS) == before and old is not None and old[0] is module:
+                _SECTIONS.update({sec.name: sec for sec in old[1]})
+                _COLUMNS.update({col.name: col for col in old[2]})
+            source = ep.dist.name if ep.dist else ep.value
+            for name in set(_SECTIONS) - before:
+                s = _SECTIONS[name]
+                _SECTIONS[name] = Section(s.name, s.title, s.needs, s.render, s.order, source,
+                                          s.missing)
+            _registered_by[ep.value] = (
+                module, [_SECTIONS[n] for n in set(_SECTIONS) - before],
+                [_COLUMNS[n] for n in set(_COLUMNS) - before_columns])
+            if callable(obj) and not any(s.render is obj for s in _SECTIONS.values()):
+                raise TypeError(f"report section plugin {ep.name} = {ep.value} ({source}) is "
+                                "not registered: decorate it with "
+                                "workflows.report.registry.section")
+    finally:
+        _forgotten.clear()
 
 
 def reload() -> None:
-    """Forget the plugins' sections, and the comparison columns of those sections, and find
-    them again (after installing or removing one)."""
+    """Forget what the plugins registered (their sections, and the comparison columns they
+    added) and find the installed plugins again, after installing or removing one. Sections
+    registered in this process (by a script or a test) stay."""
     global _plugins_loaded
-    for name in [n for n, s in _SECTIONS.items() if s.source != "wetclutch"]:
-        _forgotten[name] = (_SECTIONS.pop(name),
-                            [_COLUMNS.pop(c) for c, col in list(_COLUMNS.items())
-                             if col.section == name])
+    _forgotten.update(_registered_by)
+    _registered_by.clear()
+    for _, sections, cols in _forgotten.values():
+        for sec in sections:
+            _SECTIONS.pop(sec.name, None)
+        for col in cols:
+            _COLUMNS.pop(col.name, None)
     _plugins_loaded = False
 
 
