@@ -33,6 +33,7 @@ import numpy as np
 import xarray as xr
 
 from wcdata.errors import InputError
+from wcdata.store import atomic_target
 
 from .rom import envelope_of
 from .rom_c import SOURCE, CompilerError, compile_source, parameters
@@ -178,15 +179,10 @@ def export(rom: xr.Dataset, out: str | Path) -> Path:
         (root / "modelDescription.xml").write_text(model_description(names, values, guid,
                                                                      description, oil))
         out.parent.mkdir(parents=True, exist_ok=True)
-        fd, partial = tempfile.mkstemp(dir=out.parent, suffix=".fmu.tmp")
-        os.close(fd)
-        try:
+        with atomic_target(out, ".fmu") as partial:
             with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
                 for f in sorted(root.rglob("*")):
                     if f.is_file():
                         z.write(f, f.relative_to(root).as_posix())
             os.chmod(partial, 0o644)
-            os.replace(partial, out)
-        finally:
-            Path(partial).unlink(missing_ok=True)
     return out

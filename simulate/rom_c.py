@@ -16,7 +16,6 @@ import json
 import os
 import shutil
 import subprocess
-import tempfile
 from functools import lru_cache
 from pathlib import Path
 
@@ -24,6 +23,7 @@ import numpy as np
 import xarray as xr
 
 from wcdata.errors import InputError
+from wcdata.store import atomic_target
 
 from .rom import envelope_of, friction_of
 from .rom_step import OUTPUTS
@@ -120,15 +120,12 @@ def compile_source(sources: list[Path], out: Path, include: list[Path] = ()) -> 
     if not cc:
         raise CompilerError("no C compiler (set CC, or install cc/gcc)")
     out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, suffix=".so.tmp")
-    os.close(fd)
-    cmd = [cc, "-O2", "-shared", "-fPIC", *(f"-I{p}" for p in include), *map(str, sources),
-           "-o", tmp, "-lm"]
-    done = subprocess.run(cmd, capture_output=True, text=True)
-    if done.returncode:
-        Path(tmp).unlink(missing_ok=True)
-        raise CompilerError(f"{' '.join(cmd)} failed: {done.stderr.strip()}")
-    os.replace(tmp, out)
+    with atomic_target(out, ".so") as tmp:
+        cmd = [cc, "-O2", "-shared", "-fPIC", *(f"-I{p}" for p in include),
+               *map(str, sources), "-o", str(tmp), "-lm"]
+        done = subprocess.run(cmd, capture_output=True, text=True)
+        if done.returncode:
+            raise CompilerError(f"{' '.join(cmd)} failed: {done.stderr.strip()}")
     return out
 
 

@@ -75,19 +75,41 @@ def _fsync_dir(folder: Path) -> None:
         os.close(fd)
 
 
-def _atomic_copy(src: Path, dst: Path) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=dst.parent)
+@contextmanager
+def atomic_target(dst: str | Path, suffix: str = "") -> Iterator[Path]:
+    """A temporary file beside ``dst`` to write to; it replaces ``dst`` (synced to disk) when
+    the block ends, and is removed if the block raises, leaving ``dst`` as it was.
+
+    Parameters
+    ----------
+    dst : str or Path
+        The target file; its folder must exist.
+    suffix : str, optional
+        The temporary file's suffix (for tools that go by it).
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary file (created empty).
+    """
+    dst = Path(dst)
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=suffix, dir=dst.parent)
     os.close(fd)
     try:
-        shutil.copyfile(src, tmp)
+        yield Path(tmp)
         with open(tmp, "rb") as f:
             os.fsync(f.fileno())
-        os.chmod(tmp, stat.S_IRUSR | stat.S_IRGRP | stat.S_IROTH)
         os.replace(tmp, dst)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
     _fsync_dir(dst.parent)
+
+
+def _atomic_copy(src: Path, dst: Path) -> None:
+    with atomic_target(dst) as tmp:
+        shutil.copyfile(src, tmp)
+        os.chmod(tmp, stat.S_IRUSR | stat.S_IRGRP | stat.S_IROTH)
 
 
 def write_netcdf_atomic(ds: xr.Dataset, dst: str | Path) -> str:
@@ -109,20 +131,11 @@ def write_netcdf_atomic(ds: xr.Dataset, dst: str | Path) -> str:
     """
     dst = Path(dst)
     dst.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".nc", dir=dst.parent)
-    os.close(fd)
-    try:
-        encoding = {name: {"zlib": True, "complevel": 4} for name, var in ds.variables.items()
-                    if var.dtype.kind in "fiu" and var.ndim}
+    encoding = {name: {"zlib": True, "complevel": 4} for name, var in ds.variables.items()
+                if var.dtype.kind in "fiu" and var.ndim}
+    with atomic_target(dst, ".nc") as tmp:
         ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
-        with open(tmp, "rb") as f:
-            os.fsync(f.fileno())
         digest = sha256_of(tmp)
-        os.replace(tmp, dst)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    _fsync_dir(dst.parent)
     return digest
 
 
@@ -137,18 +150,8 @@ def write_text_atomic(text: str, dst: str | Path) -> None:
     dst : str or Path
         The target file; its folder must exist.
     """
-    dst = Path(dst)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=dst.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, dst)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    _fsync_dir(dst.parent)
+    with atomic_target(dst) as tmp:
+        tmp.write_text(text, encoding="utf-8")
 
 
 def open_dataset(path: str | Path, kind: str | tuple[str, ...], *,

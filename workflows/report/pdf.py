@@ -14,6 +14,7 @@ import tempfile
 from pathlib import Path
 
 from wcdata.errors import InputError
+from wcdata.store import atomic_target
 
 FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync")
@@ -76,6 +77,6 @@ def to_pdf(page: Path, out: Path, timeout: float = 180.0) -> Path:
         if done.returncode or not partial.is_file() or partial.stat().st_size == 0:
             raise RuntimeError(f"Chromium printed no PDF of {page} (exit {done.returncode}): "
                                f"{done.stderr.strip()[-400:]}")
-        shutil.move(partial, out.with_suffix(".pdf.tmp"))
-    out.with_suffix(".pdf.tmp").replace(out)
+        with atomic_target(out, ".pdf") as tmp:
+            shutil.move(partial, tmp)
     return out
