@@ -28,13 +28,14 @@ from wetclutch.calibration._friction import (
     load_held,
     surface_dataset,
 )
+from wetclutch.calibration._lineage import store_fit
 from wetclutch.calibration._matrix import fit_matrix
 from wetclutch.calibration._modulus import modulus_dataset
 from wetclutch.calibration._permeability import Skipped, permeability_dataset
 from wetclutch.calibration._roughness import layer_thickness, level_plane, roughness_dataset
 from wetclutch.simulate import as_friction, load_clutch, trace_duty_name
 from wetclutch.simulate.film import flow_factor_table
-from wetclutch.wcdata import Record, Store
+from wetclutch.wcdata import Record, Store, data_digest
 
 
 @dataclass
@@ -143,6 +144,26 @@ def _load(samples: Samples, pooled: SurfaceFit, sweep: str) -> tuple[dict | None
     return load_dependence(per, pooled, p_ref=float(np.median(levels))), []
 
 
+def friction_settings(pressure: float | None, sweep: str = "standard") -> dict:
+    """The settings that name a friction fit: its pressure level (three significant digits:
+    a new sweep a little off the level is the same fit, redone) or ``"pooled"``, and its
+    sweeps.
+
+    Parameters
+    ----------
+    pressure : float or None
+        Nominal pressure [Pa]; None pools the pressures.
+    sweep : str
+        ``"standard"`` or ``"high_speed"``.
+
+    Returns
+    -------
+    dict
+    """
+    level = "pooled" if pressure is None else float(f"{pressure:.3g}")
+    return {"pressure": level, "sweep": sweep}
+
+
 def calibrate_friction(store: Store, material: str, fluid: str,
                        pressure: float | None = None, sweep: str = "standard") -> Calibrated:
     """Fit Eq. 7.1 at one ``pressure`` [Pa], or pooled over all pressures (with the load
@@ -179,7 +200,7 @@ def calibrate_friction(store: Store, material: str, fluid: str,
                          parents=parents_of(samples.sources), load=load, held=held)
     ds.attrs["sweep"] = sweep
     ds.attrs["label"] = fit_label(pressure, sweep, fit.design)
-    record = store.add(ds)
+    record = store_fit(store, ds, "friction", friction_settings(pressure, sweep))
     where = "pooled" if pressure is None else f"at {pressure / 1e6:.3g} MPa"
     if sweep != "standard":
         where += f", {sweep.replace('_', '-')} sweeps"
@@ -214,7 +235,8 @@ def calibrate_matrix(store: Store, material: str, fluid: str, *,
     samples = flooded_samples(datasets)
     ds = fit_matrix(samples, material=material, fluid=fluid, parents=parents_of(samples.sources),
                     c4_slope_high=c4_slope_high, c4_slope_low=c4_slope_low)
-    record = store.add(ds)
+    record = store_fit(store, ds, "matrix", {"c4_slope_high": c4_slope_high,
+                                             "c4_slope_low": c4_slope_low})
     t = ds["temperature"].values
     summary = (f"friction_matrix {material}/{fluid}: {ds.attrs['label']} ({t[0]:g}..{t[-1]:g} "
                f"degC), largest cell rmse {np.nanmax(ds['rmse'].values):.2e}, C4 slope above "
@@ -255,7 +277,7 @@ def calibrate_roughness(store: Store, material: str) -> Calibrated:
     """
 
     ds = roughness_dataset(_material_level(store, "topography", material)[0])
-    record = store.add(ds)
+    record = store_fit(store, ds, "roughness", {})
     v = {k: float(ds[k]) for k in ("Sa", "Sq", "Ssk", "Sku", "Sz", "Ra", "Rt", "Rsk")}
     summary = (f"roughness {material}: Sa {v['Sa'] * 1e6:.1f} um, Sq {v['Sq'] * 1e6:.1f} um, "
                f"Ssk {v['Ssk']:.2f}, Sku {v['Sku']:.1f}, Sz {v['Sz'] * 1e6:.0f} um; profiles Ra "
@@ -299,7 +321,7 @@ def calibrate_permeability(store: Store, material: str) -> Calibrated:
         t = topo[0]
         layer = layer_thickness(level_plane(t["height"].values, t["x"].values, t["y"].values))
     ds = permeability_dataset(logs, material=material, layer_thickness=layer)
-    record = store.add(ds)
+    record = store_fit(store, ds, "permeability", {})
     skipped = json.loads(ds.attrs["skipped_segments"])
     parts = [f"{s} {k:.3g} +- {e:.1g} m2" + _skipped_note(segments) for s, k, e, segments in
              zip(ds["specimen"].values, ds["permeability"].values,
@@ -336,7 +358,7 @@ def calibrate_modulus(store: Store, material: str) -> Calibrated:
     """
 
     ds = modulus_dataset(_material_level(store, "compression", material)[0])
-    record = store.add(ds)
+    record = store_fit(store, ds, "modulus", {})
     a = ds.attrs
     e, e_err = a["youngs_modulus_at_max_load"], a["youngs_modulus_at_max_load_stderr"]
     summary = (f"modulus {material}: E = {e / 1e9:.1f} +- {e_err / 1e9:.1f} GPa at "
@@ -391,7 +413,11 @@ def calibrate_cooling_flow(store: Store, material: str, fluid: str, friction: xr
     fit = fit_cooling_flow(cfg, traces, as_friction(friction))
     ds = cooling_flow_dataset(fit, traces, material=material, fluid=fluid, preset=cfg.name)
     ds.attrs["clutch"] = json.dumps(cfg.raw)
-    record = store.add(ds)
+    source = store.record(friction.attrs["store_id"]) if "store_id" in friction.attrs else None
+    record = store_fit(store, ds, "cooling-flow",
+                       {"preset": cfg.name, "clutch": cfg.raw, "traces": trace_ids,
+                        "friction": None if source else data_digest(friction)},
+                       extra=(source,) if source else ())
     values = ", ".join(f"{n} = {fit['value'][n]:.3g}" for n in fit["value"])
     summary = (f"cooling_flow {material}/{fluid} ({cfg.name}, {len(traces)} traces): {values}; "
                f"thermocouple lag {fit['tau']:.2f} s; thermocouple rmse {fit['rmse_before']:.2f} "
@@ -445,7 +471,8 @@ def calibrate_flow_factors(store: Store, material: str, fluid: str, modulus: flo
         raise CalibrationError(f"flow factors of {material}: {err}",
                                file=topo.attrs.get("source_file")) from None
     ds.attrs.update(fitted_attrs("flow_factors", material, fluid, parents_of([topo])))
-    record = store.add(ds)
+    record = store_fit(store, ds, "flow-factors", {"modulus": modulus, "hardness": hardness,
+                                                   "h_min": h_min})
     s, a = ds["separation"].values, ds["contact_area_fraction"].values
     full = ds.isel(separation=-1)
     summary = (f"flow_factors {material}/{fluid}: {s.size} separations {s[0] * 1e6:.1f}.."
@@ -491,7 +518,7 @@ def calibrate_drag(store: Store, material: str, fluid: str, preset: str = "rig",
     fit = fit_drag(cfg, curves, contact_angle=contact_angle)
     ds = drag_fit_dataset(fit, curves, material=material, fluid=fluid, preset=cfg.name)
     ds.attrs["clutch"] = json.dumps(cfg.raw)   # a TOML clutch is rebuilt from it (the report)
-    record = store.add(ds)
+    record = store_fit(store, ds, "drag", {"clutch": cfg.raw, "contact_angle": contact_angle})
     v, e = fit["value"], fit["stderr"]
     summary = (f"drag_fit {material}/{fluid} ({cfg.name}, {len(curves)} curves, {fit['points']} "
                f"points): demand factor {v['demand_factor']:.4g} +- {e['demand_factor']:.2g}, "

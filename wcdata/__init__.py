@@ -17,6 +17,7 @@ __getattr__, __dir__, __all__ = lazy.attach(
             "value_of"],
         "_errors": ["InputError", "ValidationError"],
         "_schema": ["CONVENTIONS", "KINDS", "SCHEMA_VERSION", "valid_samples", "validate"],
+        "_lineage": ["content_key", "data_digest"],
         "_maintenance": ["StoreCheck"],
         "_paths": ["regular_file"],
         "_store": ["IngestResult", "Store", "atomic_target", "check_name", "open_dataset",

@@ -16,7 +16,11 @@ from pathlib import Path
 from wetclutch.wcdata._errors import InputError
 from wetclutch.wcdata._schema import KINDS
 
-STORE_SCHEMA_VERSION = 1
+STORE_SCHEMA_VERSION = 2
+# version 2 added lineage and superseded_by (a version 1 catalog is migrated on its first write,
+# or by `wetclutch store migrate`; it reads as it is)
+MIGRATIONS = {1: ("ALTER TABLE datasets ADD COLUMN lineage TEXT NOT NULL DEFAULT '{}'",
+                  "ALTER TABLE datasets ADD COLUMN superseded_by TEXT")}
 BUSY_TIMEOUT_S = 60.0
 TEMPORARY = ".tmp-"   # the prefix of a file being written (``atomic_target``)
 _CHECKED: set[str] = set()   # catalogs whose integrity check passed in this process
@@ -42,7 +46,9 @@ CREATE TABLE IF NOT EXISTS datasets (
     versions TEXT NOT NULL,
     ingest_metadata TEXT NOT NULL,
     parents TEXT NOT NULL,
-    created TEXT NOT NULL
+    created TEXT NOT NULL,
+    lineage TEXT NOT NULL DEFAULT '{}',
+    superseded_by TEXT
 );
 CREATE INDEX IF NOT EXISTS by_source ON datasets (source_sha256);
 CREATE INDEX IF NOT EXISTS by_pair ON datasets (material, fluid, kind);
@@ -102,6 +108,13 @@ class Record:
         Ids and hashes of the datasets a fitted dataset came from.
     created : str, optional
         UTC time of creation, ISO 8601 (``"2026-01-31T12:00:00Z"``).
+    lineage : dict, optional
+        What made a fitted or derived dataset: ``inputs`` (the ids and sha256 of the datasets
+        it was computed from), ``settings``, ``algorithm_version`` and ``key`` (the hash of
+        them all, the id's digits); for a lab dataset ``supersedes`` when it corrects another.
+    superseded_by : str or None, optional
+        The id of the dataset that replaced this one (a corrected lab file, a newer fit of
+        the same slot); None while it is current.
     """
 
     id: str
@@ -120,6 +133,8 @@ class Record:
     ingest_metadata: dict
     parents: list = field(default_factory=list)
     created: str = ""
+    lineage: dict = field(default_factory=dict)
+    superseded_by: str | None = None
 
     @property
     def material_level(self) -> bool:
@@ -137,7 +152,7 @@ class Record:
         return {**asdict(self), "material_level": self.material_level}
 
 
-_JSON_FIELDS = ("conditions", "versions", "ingest_metadata", "parents")
+_JSON_FIELDS = ("conditions", "versions", "ingest_metadata", "parents", "lineage")
 
 
 class Catalog:
@@ -257,6 +272,9 @@ class Catalog:
             if conn.execute("PRAGMA user_version").fetchone()[0] == 0:
                 self.create(conn)
             conn.execute("COMMIT")
+        elif version in MIGRATIONS and version < STORE_SCHEMA_VERSION:
+            if create:   # a writer brings the catalog up to date, in one transaction
+                self.migrate(conn)
         elif version != STORE_SCHEMA_VERSION:
             conn.close()
             newer = "a newer" if version > STORE_SCHEMA_VERSION else "an older, unsupported"
@@ -276,8 +294,31 @@ class Catalog:
             conn.execute(statement)
         conn.execute(f"PRAGMA user_version={STORE_SCHEMA_VERSION}")
 
+    def migrate(self, conn: sqlite3.Connection) -> int:
+        """Bring an older catalog's schema to ``STORE_SCHEMA_VERSION`` in one transaction.
+
+        Parameters
+        ----------
+        conn : sqlite3.Connection
+            A connection without an open transaction.
+
+        Returns
+        -------
+        int
+            The version the catalog had.
+        """
+        conn.execute("BEGIN IMMEDIATE")
+        found = version = conn.execute("PRAGMA user_version").fetchone()[0]
+        while version in MIGRATIONS and version < STORE_SCHEMA_VERSION:
+            for statement in MIGRATIONS[version]:
+                conn.execute(statement)
+            version += 1
+        conn.execute(f"PRAGMA user_version={version}")
+        conn.execute("COMMIT")
+        return found
+
     def _record(self, row: sqlite3.Row) -> Record:
-        data = dict(row)
+        data = {"lineage": "{}", **dict(row)}   # a version 1 catalog read as it is
         for key in _JSON_FIELDS:
             data[key] = json.loads(data[key])
         data["path"] = str(self.root / data["path"])
@@ -305,6 +346,9 @@ class Catalog:
         cols = ", ".join(data)
         conn.execute(f"INSERT INTO datasets ({cols}) VALUES ({', '.join('?' * len(data))})",
                      list(data.values()))
+
+    def _has_lineage(self, conn: sqlite3.Connection) -> bool:
+        return conn.execute("PRAGMA user_version").fetchone()[0] >= 2
 
     def by_source(self, conn: sqlite3.Connection, sha256: str) -> list[Record]:
         """The records ingested from the lab file with hash ``sha256``.
@@ -338,7 +382,8 @@ class Catalog:
         return self._record(row) if row else None
 
     def query(self, conn: sqlite3.Connection, *, kind: str | None = None,
-              material: str | None = None, fluid: str | None = None) -> list[Record]:
+              material: str | None = None, fluid: str | None = None,
+              superseded: bool = True) -> list[Record]:
         """Records matching every filter given; a fluid filter keeps material-level datasets
         of the material, since they belong to every pair of it.
 
@@ -352,6 +397,8 @@ class Catalog:
             Keep only datasets of this material.
         fluid : str, optional
             Keep only datasets of this fluid, and the material-level ones.
+        superseded : bool, optional
+            Include the datasets another replaced (default: every row).
 
         Returns
         -------
@@ -359,6 +406,8 @@ class Catalog:
             Ordered by kind, material, fluid, creation time and id.
         """
         clauses, args = [], []
+        if not superseded and self._has_lineage(conn):
+            clauses.append("superseded_by IS NULL")
         for name, value in (("kind", kind), ("material", material)):
             if value is not None:
                 clauses.append(f"{name} = ?")

@@ -80,7 +80,7 @@ def check(store) -> StoreCheck:
     -------
     StoreCheck
     """
-    return _findings(store, store.records())
+    return _findings(store, store.records(superseded=True))
 
 
 def _findings(store, records: list[Record]) -> StoreCheck:
@@ -227,6 +227,7 @@ def rebuild(store) -> list[str]:
             if extra == f:
                 continue
         rows[rec.id] = rec
+    _mark_superseded(rows)
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     for extra in ("", "-wal", "-shm"):   # kept, not deleted: a rebuild never loses a byte
         old = Path(f"{path}{extra}")
@@ -245,8 +246,26 @@ def rebuild(store) -> list[str]:
     return lines
 
 
+def _mark_superseded(rows: dict[str, Record]) -> None:
+    """``superseded_by`` again, from what the datasets say: a corrected lab file names the
+    one it supersedes; of the fits of one slot, the newest is current."""
+    for rec in sorted(rows.values(), key=lambda r: r.created):
+        old = rows.get(rec.lineage.get("supersedes", ""))
+        if old is not None:
+            old.superseded_by = rec.id
+    slots: dict[tuple, list[Record]] = {}
+    for rec in rows.values():
+        if "slot" in rec.lineage:
+            slots.setdefault((rec.kind, rec.material, rec.fluid, rec.lineage["slot"]),
+                             []).append(rec)
+    for same in slots.values():
+        *older, newest = sorted(same, key=lambda r: (r.created, r.id))
+        for rec in older:
+            rec.superseded_by = newest.id
+
+
 def children(store, dataset_id: str) -> list[Record]:
-    """The records whose ``parents`` name ``dataset_id``.
+    """The records whose ``parents`` (or lineage ``inputs``) name ``dataset_id``.
 
     Parameters
     ----------
@@ -257,7 +276,8 @@ def children(store, dataset_id: str) -> list[Record]:
     """
     def named(parents) -> bool:
         return any((p.get("id") if isinstance(p, dict) else p) == dataset_id for p in parents)
-    return [r for r in store.records() if named(r.parents)]
+    return [r for r in store.records(superseded=True)
+            if named(r.parents + r.lineage.get("inputs", []))]
 
 
 def remove(store, dataset_id: str, *, with_children: bool = False) -> list[str]:

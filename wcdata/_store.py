@@ -6,8 +6,10 @@ Layout of a store folder::
     raw/<sha256><suffix>    every ingested lab file, byte for byte, read-only
     datasets/<id>.nc        canonical (or fitted) datasets
 
-Nothing is overwritten: a raw file is named by its hash, a dataset id by the hash of its source,
-and files reach their final names by ``os.replace`` from a temporary file in the same folder.
+Nothing is overwritten: a raw file is named by its hash, a lab dataset's id by the hash of its
+source, a fitted dataset's by the hash of its inputs, settings and algorithm version
+(``_lineage``), and files reach their final names by ``os.replace`` from a temporary file in
+the same folder. A corrected lab file supersedes its predecessor, which stays in the store.
 """
 
 from __future__ import annotations
@@ -19,7 +21,6 @@ import shutil
 import sqlite3
 import stat
 import tempfile
-import time
 import unicodedata
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -34,6 +35,7 @@ import xarray as xr
 from wetclutch.wcdata import _maintenance as maintenance
 from wetclutch.wcdata._catalog import TEMPORARY, Catalog, Record, StoreError
 from wetclutch.wcdata._errors import InputError, ValidationError
+from wetclutch.wcdata._lineage import content_key, data_digest, slot_key
 from wetclutch.wcdata._paths import regular_file
 from wetclutch.wcdata._schema import KINDS, PROTECTED_ATTRS
 from wetclutch.wcdata._units import split_quantity
@@ -328,7 +330,8 @@ def provenance_of(record: Record) -> str:
         The dataset's catalog record.
     """
     row = record.to_json()
-    for key in ("path", "raw_path", "dataset_sha256", "material_level"):
+    # superseded_by changes after the file is written: a rebuild derives it again
+    for key in ("path", "raw_path", "dataset_sha256", "material_level", "superseded_by"):
         row.pop(key, None)
     return json.dumps(row, sort_keys=True)
 
@@ -377,9 +380,10 @@ class Store:
 
     # -- reading --------------------------------------------------------------------------
     def records(self, *, kind: str | None = None, material: str | None = None,
-                fluid: str | None = None) -> list[Record]:
+                fluid: str | None = None, superseded: bool = False) -> list[Record]:
         """Catalog records matching the filters; with ``fluid``, the material-level datasets
         (topography, compression, permeability and their fits) of the material are included.
+        A dataset another replaced (``superseded_by``) is left out unless ``superseded``.
 
         Parameters
         ----------
@@ -389,6 +393,8 @@ class Store:
             Keep only datasets of this material.
         fluid : str, optional
             Keep only datasets of this fluid, and the material-level ones.
+        superseded : bool, optional
+            Include the superseded datasets (a corrected file's predecessor, an older fit).
 
         Returns
         -------
@@ -402,7 +408,8 @@ class Store:
         """
         conn = self._connect(create=False)
         try:
-            return self.catalog.query(conn, kind=kind, material=material, fluid=fluid)
+            return self.catalog.query(conn, kind=kind, material=material, fluid=fluid,
+                                      superseded=superseded)
         finally:
             conn.close()
 
@@ -584,7 +591,8 @@ class Store:
                fmt: str | None = None, attrs: dict[str, str] | None = None,
                mapping: dict[str, str] | None = None, units: dict[str, str] | None = None,
                constants: dict[str, str] | None = None, range_check: bool = True,
-               confirm_units: bool = False, consistency_check: bool = True) -> IngestResult:
+               confirm_units: bool = False, consistency_check: bool = True,
+               supersedes: str | None = None) -> IngestResult:
         """Read, validate and store a lab file; a no-op when it is already in the store.
 
         The raw file is copied verbatim under its sha256, the canonical dataset written
@@ -618,6 +626,10 @@ class Store:
             Refuse channels that disagree with those they follow from (mu with the forces,
             pressure with load and area, speed with rpm and radius, energy with power); False:
             ``--no-consistency-check``, recorded in the provenance.
+        supersedes : str, optional
+            The id of the lab dataset this file corrects (``--supersedes``): it stays in the
+            store marked ``superseded_by`` the new one, and fits use the new one. The same
+            bytes may then come with other metadata (a corrected setting).
 
         Returns
         -------
@@ -629,7 +641,8 @@ class Store:
         InputError
             The file is bad (nothing in the store changes).
         StoreError
-            The same file was ingested before with different metadata.
+            The same file was ingested before with different metadata (and does not
+            supersede that dataset), or ``supersedes`` names no current lab dataset.
         """
         path = Path(path)
         attrs = dict(attrs or {})
@@ -639,6 +652,8 @@ class Store:
         fmt = fmt or guess_format(kind, path)
         if self.catalog.path.exists() or self.catalog.data_files():
             self._connect(create=False).close()   # checked before anything is written
+        if supersedes is not None:
+            self._check_supersedes(supersedes)
         with self._staged(path) as (copy, sha):
             try:
                 ds = read(kind, copy, fmt=fmt, attrs={**attrs, "material": material,
@@ -656,7 +671,27 @@ class Store:
                 metadata["consistency_check"] = "off"
             with self._transaction() as conn:
                 return self._ingest_locked(conn, ds, path, copy, f"{kind}-{sha[:16]}",
-                                           metadata)
+                                           metadata, supersedes)
+
+    def _check_supersedes(self, old_id: str) -> Record:
+        old = self.record(old_id)
+        if old.source_sha256 is None:
+            raise StoreError(f"--supersedes {old_id}: a fitted dataset; a lab file supersedes "
+                             "lab data (fits are redone by `wetclutch update`)",
+                             file=str(self.root))
+        if old.superseded_by:
+            raise StoreError(f"--supersedes {old_id}: it was superseded by "
+                             f"{old.superseded_by} already; supersede that one",
+                             file=str(self.root))
+        return old
+
+    def _supersede(self, conn, old_id: str, new_id: str) -> None:
+        """Mark ``old_id`` replaced by ``new_id`` and ``new_id`` current (it may be an
+        earlier version coming back)."""
+        if old_id == new_id:
+            return
+        conn.execute("UPDATE datasets SET superseded_by = ? WHERE id = ?", (new_id, old_id))
+        conn.execute("UPDATE datasets SET superseded_by = NULL WHERE id = ?", (new_id,))
 
     @contextmanager
     def _staged(self, path: Path) -> Iterator[tuple[Path, str]]:
@@ -682,18 +717,28 @@ class Store:
             copy.unlink(missing_ok=True)
 
     def _ingest_locked(self, conn, ds: xr.Dataset, path: Path, copy: Path, dataset_id: str,
-                       metadata: dict) -> IngestResult:
+                       metadata: dict, supersedes: str | None = None) -> IngestResult:
         sha = ds.attrs["source_sha256"]
         raw = self.root / "raw" / f"{sha}{path.suffix.lower()}"
-        for old in self.catalog.by_source(conn, sha):
+        same = self.catalog.by_source(conn, sha)
+        for old in same:
             if old.ingest_metadata == json.loads(json.dumps(metadata, sort_keys=True)):
-                return IngestResult(old, self._repaired(conn, old, ds, copy, raw),
-                                    _notice(ds))
+                status = self._repaired(conn, old, ds, copy, raw)
+                if supersedes is not None and supersedes != old.id:
+                    self._supersede(conn, supersedes, old.id)
+                    old = self.catalog.get(conn, old.id)
+                return IngestResult(old, status, _notice(ds))
+        if same and supersedes is None:
+            old = same[-1]
             diff = sorted(k for k in metadata if old.ingest_metadata.get(k) != metadata[k])
             details = "; ".join(f"{k}: stored {old.ingest_metadata.get(k)!r}, now "
                                 f"{metadata[k]!r}" for k in diff)
-            raise StoreError(f"already ingested as {old.id} with different metadata ({details})",
-                             file=str(path))
+            raise StoreError(f"already ingested as {old.id} with different metadata ({details}); "
+                             f"a correction: --supersedes {old.id}", file=str(path))
+        if same:   # the same bytes read with other metadata: named by both
+            key = content_key(ds.attrs["kind"], metadata["material"], metadata["fluid"],
+                              [{"id": sha, "sha256": sha}], metadata, 0)
+            dataset_id = f"{ds.attrs['kind']}-{key[:16]}"
         # an existing raw copy is reused only with the right bytes (an orphan may be anything)
         written = [] if raw.is_file() and sha256_of(raw) == sha else [raw]
         target = self.root / "datasets" / f"{dataset_id}.nc"
@@ -706,12 +751,15 @@ class Store:
                 conditions=conditions_of(ds), source_file=str(path.resolve()),
                 source_sha256=sha, raw_path=str(raw), path=str(target), dataset_sha256="",
                 reader=ds.attrs["reader"], versions=_versions(), ingest_metadata=metadata,
-                parents=[], created=datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"))
+                parents=[], created=datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+                lineage={"supersedes": supersedes} if supersedes else {})
             ds.attrs["store_id"] = dataset_id
             ds.attrs["provenance"] = provenance_of(record)
             written.append(target)
             record.dataset_sha256 = write_netcdf_atomic(ds, target)
             self.catalog.insert(conn, record)
+            if supersedes is not None:
+                self._supersede(conn, supersedes, dataset_id)
         except BaseException:
             for f in written:   # a failed ingest removes what it wrote
                 f.unlink(missing_ok=True)
@@ -734,8 +782,16 @@ class Store:
         return "repaired" if mended else "unchanged"
 
     def add(self, ds: xr.Dataset) -> Record:
-        """Store a fitted (derived) dataset; its ``parents`` attr names the datasets it came
-        from. Returns its catalog record; the dataset gets ``store_id``.
+        """Store a fitted (derived) dataset under its content-addressed id, and make it the
+        current one of its slot; the dataset gets ``store_id``.
+
+        The id is the kind and the hash of the inputs (the ``inputs`` attribute, JSON
+        ``[{"id", ...}]``, else the ``parents``; each input's hash is its catalog sha256), the
+        ``settings`` attribute (JSON; without it, the dataset's own values) and the
+        ``algorithm_version`` attribute (0 without it). A dataset with that id already in the
+        store is not written again: its record is returned (made current again if a newer
+        one of the slot had replaced it). Another current dataset of the same kind, pair and
+        settings is marked ``superseded_by`` this one.
 
         Parameters
         ----------
@@ -746,7 +802,7 @@ class Store:
         Returns
         -------
         Record
-            The new catalog record.
+            Its catalog record (the existing one when the same inputs made it before).
 
         Raises
         ------
@@ -760,29 +816,120 @@ class Store:
                      if "units" not in var.attrs or "long_name" not in var.attrs]
         if problems:
             raise ValidationError(problems)
-        created = datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
-        digest = hashlib.sha256(f"{ds.attrs['parents']}{ds.attrs['kind']}{created}"
-                                f"{os.getpid()}{time.monotonic_ns()}".encode()).hexdigest()
-        dataset_id = f"{ds.attrs['kind']}-{digest[:16]}"
-        ds.attrs["store_id"] = dataset_id
+        kind, material, fluid = (ds.attrs[k] for k in ("kind", "material", "fluid"))
+        parents = json.loads(ds.attrs["parents"])
+        declared = json.loads(ds.attrs["inputs"]) if "inputs" in ds.attrs else parents
+        settings = (json.loads(ds.attrs["settings"]) if "settings" in ds.attrs
+                    else {"content": data_digest(ds)})
+        version = int(ds.attrs.get("algorithm_version", 0))
         with self._transaction() as conn:
+            inputs = [self._input(conn, p) for p in declared]
+            key = content_key(kind, material, fluid, inputs, settings, version)
+            dataset_id = f"{kind}-{key[:16]}"
+            ds.attrs["store_id"] = dataset_id
+            lineage = {"inputs": inputs, "settings": settings, "algorithm_version": version,
+                       "key": key, "slot": slot_key(kind, material, fluid, settings)}
+            existing = self.catalog.get(conn, dataset_id)
+            if existing is not None and Path(existing.path).is_file() and \
+                    sha256_of(existing.path) == existing.dataset_sha256:
+                self._current(conn, existing)
+                return self.catalog.get(conn, dataset_id)
             target = self.root / "datasets" / f"{dataset_id}.nc"
             record = Record(
-                id=dataset_id, kind=ds.attrs["kind"], material=ds.attrs["material"],
-                fluid=ds.attrs["fluid"], specimen=ds.attrs.get("specimen"),
+                id=dataset_id, kind=kind, material=material, fluid=fluid,
+                specimen=ds.attrs.get("specimen"),
                 conditions={k: ds.attrs[k] for k in ("pressure", "v_min", "v_max", "T_min",
                                                      "T_max", "p_min", "p_max", "sweep",
                                                      "label")
                             if k in ds.attrs},
                 source_file=None, source_sha256=None, raw_path=None, path=str(target),
                 dataset_sha256="", reader=ds.attrs.get("reader", "calibration"),
-                versions=_versions(), ingest_metadata={},
-                parents=json.loads(ds.attrs["parents"]), created=created)
+                versions=_versions(), ingest_metadata={}, parents=parents,
+                created=datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"), lineage=lineage)
             ds.attrs["provenance"] = provenance_of(record)
             try:
                 record.dataset_sha256 = write_netcdf_atomic(ds, target)
-                self.catalog.insert(conn, record)
+                if existing is not None:   # its file was damaged: written again, same row
+                    conn.execute("UPDATE datasets SET dataset_sha256 = ? WHERE id = ?",
+                                 (record.dataset_sha256, dataset_id))
+                else:
+                    self.catalog.insert(conn, record)
+                self._current(conn, record)
             except BaseException:
-                target.unlink(missing_ok=True)
+                if existing is None:
+                    target.unlink(missing_ok=True)
                 raise
         return record
+
+    def _input(self, conn, parent: dict | str) -> dict:
+        """``{"id", "sha256"}`` of an input: its catalog hash when it is in the store."""
+        pid = parent.get("id") if isinstance(parent, dict) else parent
+        rec = self.catalog.get(conn, str(pid))
+        if rec is not None:
+            return {"id": rec.id, "sha256": rec.dataset_sha256}
+        given = parent if isinstance(parent, dict) else {}
+        return {"id": pid, "sha256": given.get("sha256", given.get("source_sha256"))}
+
+    def _current(self, conn, record: Record) -> None:
+        """``record`` becomes the current dataset of its slot; the slot's others are marked
+        superseded by it."""
+        conn.execute("UPDATE datasets SET superseded_by = ? WHERE kind = ? AND material = ? "
+                     "AND fluid = ? AND json_extract(lineage, '$.slot') = ? AND id != ? AND "
+                     "superseded_by IS NULL",
+                     (record.id, record.kind, record.material, record.fluid,
+                      record.lineage["slot"], record.id))
+        conn.execute("UPDATE datasets SET superseded_by = NULL WHERE id = ?", (record.id,))
+
+    def lineage(self, dataset_id: str) -> tuple[list[tuple[int, Record | str]],
+                                                list[tuple[int, Record]]]:
+        """The ancestry and the descendants of a dataset.
+
+        Parameters
+        ----------
+        dataset_id : str
+            The dataset id.
+
+        Returns
+        -------
+        parents : list of (int, Record or str)
+            Depth-first, with the depth (1: a direct input); an input not in the store is
+            its id.
+        children : list of (int, Record)
+            The datasets made from it, depth-first with the depth.
+
+        Raises
+        ------
+        StoreError
+            No dataset with that id.
+        """
+        root = self.record(dataset_id)
+        every = {r.id: r for r in self.records(superseded=True)}
+        made_from: dict[str, list[str]] = {}
+        for rec in every.values():
+            for p in _inputs_of(rec):
+                made_from.setdefault(p, []).append(rec.id)
+
+        def up(rec: Record, depth: int, seen: frozenset) -> list:
+            out = []
+            for pid in _inputs_of(rec):
+                parent = every.get(pid)
+                out.append((depth, parent or pid))
+                if parent is not None and pid not in seen:
+                    out += up(parent, depth + 1, seen | {pid})
+            return out
+
+        def down(rid: str, depth: int, seen: frozenset) -> list:
+            out = []
+            for cid in sorted(set(made_from.get(rid, []))):
+                out.append((depth, every[cid]))
+                if cid not in seen:
+                    out += down(cid, depth + 1, seen | {cid})
+            return out
+
+        return up(root, 1, frozenset({root.id})), down(root.id, 1, frozenset({root.id}))
+
+
+def _inputs_of(rec: Record) -> list[str]:
+    """The ids a dataset was made from: its lineage inputs, else its parents."""
+    given = rec.lineage.get("inputs") or rec.parents
+    return list(dict.fromkeys(str(p.get("id") if isinstance(p, dict) else p) for p in given))
