@@ -21,7 +21,7 @@ __getattr__, __dir__, __all__ = lazy.attach(
         "_run": ["Calibrated", "calibrate", "calibrate_cooling_flow", "calibrate_drag",
             "calibrate_flow_factors", "calibrate_friction", "calibrate_matrix",
             "calibrate_modulus", "calibrate_permeability", "calibrate_roughness", "flooded_sweeps",
-            "friction_settings", "pressure_levels"],
+            "friction_fits", "pressure_levels"],
         "_shudder": ["slope_map"],
         "_starved": ["starved_summary"],
     },

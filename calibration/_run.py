@@ -207,6 +207,37 @@ def calibrate_friction(store: Store, material: str, fluid: str,
     return Calibrated(ds, record, _summary(fit, ds, where) + f"; stored as {record.id}")
 
 
+def friction_fits(store: Store, material: str, fluid: str) -> list[Calibrated]:
+    """Every friction fit of a pair: Eq. 7.1 at each pressure level and pooled over them (the
+    pooled fit last), and the high-speed sweeps' pooled fit where the pair has them.
+
+    Parameters
+    ----------
+    store : Store
+        The store with the pair's ``pin_on_disc`` data; the fits are added to it.
+    material, fluid : str
+        The pair.
+
+    Returns
+    -------
+    list of Calibrated
+        In the order fitted.
+
+    Raises
+    ------
+    CalibrationError
+        No flooded data for the pair, or a fit that cannot be trusted.
+    """
+    flooded = flooded_sweeps(store, material, fluid)
+    done = [calibrate_friction(store, material, fluid, p)
+            for p in [*pressure_levels(flooded), None]]
+    if any(r.conditions.get("sweep") == "high_speed" and
+           r.conditions.get("lubrication") == "flooded"
+           for r in store.records(kind="pin_on_disc", material=material, fluid=fluid)):
+        done.append(calibrate_friction(store, material, fluid, sweep="high_speed"))
+    return done
+
+
 def calibrate_matrix(store: Store, material: str, fluid: str, *,
                      c4_slope_high: float | None = None,
                      c4_slope_low: float | None = None) -> Calibrated:

@@ -22,7 +22,7 @@ import sqlite3
 import stat
 import tempfile
 import unicodedata
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -33,7 +33,13 @@ import numpy as np
 import xarray as xr
 
 from wetclutch.wcdata import _maintenance as maintenance
-from wetclutch.wcdata._catalog import TEMPORARY, Catalog, Record, StoreError
+from wetclutch.wcdata._catalog import (
+    STORE_SCHEMA_VERSION,
+    TEMPORARY,
+    Catalog,
+    Record,
+    StoreError,
+)
 from wetclutch.wcdata._errors import InputError, ValidationError
 from wetclutch.wcdata._lineage import content_key, data_digest, slot_key
 from wetclutch.wcdata._paths import regular_file
@@ -527,6 +533,29 @@ class Store:
         """
         return maintenance.rebuild(self)
 
+    def migrate(self) -> tuple[int, int]:
+        """Bring the catalog's schema up to date (``wetclutch store migrate``; a write does it
+        too): version 2 added lineage and ``superseded_by``.
+
+        Returns
+        -------
+        (int, int)
+            The schema version before and after.
+
+        Raises
+        ------
+        StoreError
+            No store here, or a catalog newer than this wetclutch.
+        """
+        conn = self._connect(create=False)   # checks the store and its version
+        try:
+            before = conn.execute("PRAGMA user_version").fetchone()[0]
+            if before < STORE_SCHEMA_VERSION:
+                self.catalog.migrate(conn)
+            return before, conn.execute("PRAGMA user_version").fetchone()[0]
+        finally:
+            conn.close()
+
     def remove(self, dataset_id: str, *, with_children: bool = False) -> list[str]:
         """Remove a dataset (catalog row first, files after; ``wetclutch store remove``).
 
@@ -860,6 +889,46 @@ class Store:
                     target.unlink(missing_ok=True)
                 raise
         return record
+
+    def product(self, kind: str, material: str, fluid: str, inputs: list[Record],
+                settings: dict, version: int, compute: Callable[[], xr.Dataset]) -> xr.Dataset:
+        """The stored product of these inputs and settings; computed and stored when the store
+        does not hold it (a simulation a report shows, made once for its inputs).
+
+        Parameters
+        ----------
+        kind : str
+            The product's kind (``"simulation"``...).
+        material, fluid : str
+            Its pair.
+        inputs : list of Record
+            The stored datasets it is computed from.
+        settings : dict
+            The options that make it (JSON-serialisable).
+        version : int
+            The algorithm version of the kind.
+        compute : callable
+            Makes the dataset (``units`` and ``long_name`` on every variable) when it is
+            missing.
+
+        Returns
+        -------
+        xarray.Dataset
+            The stored dataset, with its ``store_id``.
+        """
+        refs = [{"id": r.id, "sha256": r.dataset_sha256} for r in inputs]
+        product_id = f"{kind}-{content_key(kind, material, fluid, refs, settings, version)[:16]}"
+        try:
+            return self.open(product_id)
+        except StoreError:   # not made yet (or damaged: made again)
+            pass
+        ds = compute()
+        ds.attrs.update(kind=kind, material=material, fluid=fluid, parents=json.dumps(refs),
+                        settings=json.dumps(settings, sort_keys=True),
+                        algorithm_version=int(version))
+        ds.attrs.pop("inputs", None)
+        self.add(ds)
+        return ds
 
     def _input(self, conn, parent: dict | str) -> dict:
         """``{"id", "sha256"}`` of an input: its catalog hash when it is in the store."""

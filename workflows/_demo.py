@@ -18,13 +18,13 @@ import numpy as np
 from wetclutch.calibration import (
     calibrate_drag,
     calibrate_flow_factors,
-    calibrate_friction,
     calibrate_matrix,
     calibrate_modulus,
     calibrate_permeability,
     calibrate_roughness,
     curve_drag,
     flooded_sweeps,
+    friction_fits,
     plot_friction_surface,
     pressure_levels,
     slope_map,
@@ -546,19 +546,17 @@ def calibrate_shipped(store: Store, out: Path, *, quiet: bool = False) -> None:
     for material, fluid in progress(pairs, "calibrate", quiet=quiet):
         runs = store.open_all(kind="pin_on_disc", material=material, fluid=fluid)
         flooded = flooded_sweeps(store, material, fluid)
-        for pressure in [*pressure_levels(flooded), None]:
-            done = calibrate_friction(store, material, fluid, pressure)
+        friction = friction_fits(store, material, fluid)
+        for done in friction:
             print(done.summary)
-            fits += 1
-        if any(ds.attrs.get("sweep") == "high_speed" for ds in runs):
-            print(calibrate_friction(store, material, fluid, sweep="high_speed").summary)
-            fits += 1
+        fits += len(friction)
+        pooled = next(d for d in reversed(friction) if d.dataset.attrs["sweep"] == "standard")
         print(calibrate_matrix(store, material, fluid).summary)
         fits += 1
         if store.records(kind="drag_curve", material=material, fluid=fluid):
             print(calibrate_drag(store, material, fluid).summary)
             fits += 1
-        pooled = done.dataset
+        pooled = pooled.dataset
         slope = slope_map(Friction(pooled), float(np.median(pressure_levels(flooded))))
         figure = plot_friction_surface(pooled, out / "figures" / f"friction_{material}_{fluid}.png",
                                        slope)

@@ -1,18 +1,20 @@
-"""A progress bar on stderr for long work; silent with ``quiet`` or when stderr is no terminal."""
+"""A progress bar on stderr for long work (tqdm); silent with ``quiet`` or when stderr is no
+terminal."""
 
 from __future__ import annotations
 
 import sys
-import time
-from collections.abc import Iterable, Iterator, Sized
+from collections.abc import Iterable, Iterator
 from typing import TypeVar
+
+from tqdm import tqdm
 
 T = TypeVar("T")
 
 
 def progress(items: Iterable[T], label: str, *, quiet: bool = False,
              total: int | None = None) -> Iterator[T]:
-    """Yield ``items``, drawing ``label [#####     ] 5/10 3.2 s`` on a terminal.
+    """Yield ``items``, drawing ``label: 50%|#####     | 5/10 [00:03<00:03]`` on a terminal.
 
     Parameters
     ----------
@@ -31,19 +33,9 @@ def progress(items: Iterable[T], label: str, *, quiet: bool = False,
     object
         Each item of ``items``, unchanged.
     """
-    stream = sys.stderr
-    show = not quiet and stream.isatty()
-    n = total if total is not None else (len(items) if isinstance(items, Sized) else None)
-    start = time.monotonic()
-    for i, item in enumerate(items, 1):
-        yield item
-        if show:
-            done = f"{i}/{n}" if n else str(i)
-            bar = "#" * int(20 * i / n) if n else ""
-            stream.write(f"\r{label} [{bar:<20}] {done} {time.monotonic() - start:.1f} s")
-            stream.flush()
-    if show:
-        stream.write("\n")
+    # tqdm (MPL-2.0/MIT, well kept) draws it: rate, time left, terminal width
+    yield from tqdm(items, desc=label, total=total, file=sys.stderr, leave=True,
+                    disable=quiet or not sys.stderr.isatty(), dynamic_ncols=True)
 
 
 class Ticker:

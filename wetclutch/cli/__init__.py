@@ -33,6 +33,7 @@ from wetclutch.cli import (
     _report,
     _rom,
     _store,
+    _update,
 )
 from wetclutch.cli import _simulate as _simulate_command
 from wetclutch.cli._options import EXIT_BAD_INPUT, EXIT_BUG, check_ranges
@@ -42,6 +43,7 @@ __all__ = ["EXIT_BAD_INPUT", "EXIT_BUG", "build_parser", "main"]
 
 # the order of ``wetclutch --help``
 COMMANDS = (_info.add_demo, _inspect.add_inspect, _data.add_validate, _data.add_ingest,
+            _update.add_update,
             _calibrate.add_calibrate,
             _simulate_command.add_simulate, _engage.add_engage, _drag.add_drag, _rom.add_rom,
             _gap.add_gap, _report.add_report, _report.add_screen, _contact.add_contact,

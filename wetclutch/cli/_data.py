@@ -131,7 +131,7 @@ def cmd_ingest(args: argparse.Namespace) -> int:
     ----------
     args : argparse.Namespace
         The parsed command line: ``kind``, ``paths``, ``fmt``, ``attr``, ``map``, ``store``,
-        ``material``, ``fluid`` and ``quiet``.
+        ``material``, ``fluid``, ``supersedes`` and ``quiet``.
 
     Returns
     -------
@@ -140,9 +140,13 @@ def cmd_ingest(args: argparse.Namespace) -> int:
     """
     store = Store(args.store)
 
+    if args.supersedes and len(args.paths) != 1:
+        raise InputError(f"--supersedes {args.supersedes}: one corrected file replaces one "
+                         f"dataset, not {len(args.paths)} files")
+
     def ingest(path, **options):
         result = store.ingest(args.kind, path, material=args.material, fluid=args.fluid,
-                              fmt=args.fmt, **options)
+                              fmt=args.fmt, supersedes=args.supersedes, **options)
         return output.ingested(path, result)
     return each_file(args, ingest)
 
@@ -161,10 +165,70 @@ def cmd_catalog(args: argparse.Namespace) -> int:
     int
         The exit code, 0.
     """
-    records = Store(args.store).records(kind=args.kind, material=args.material, fluid=args.fluid)
+    store = Store(args.store)
+    if args.lineage:
+        print(lineage_text(store, args.lineage, as_json=args.json))
+        return 0
+    if args.stale:
+        from wetclutch.workflows._update import plan
+
+        tasks = plan(store, reports=args.reports)
+        if args.json:
+            print(json.dumps([{"product": t.name, "why": t.why} for t in tasks], indent=2))
+        else:
+            print("\n".join(f"{t.name}: {t.why}" for t in tasks) or "nothing is stale")
+        return 0
+    records = store.records(kind=args.kind, material=args.material, fluid=args.fluid,
+                            superseded=args.superseded)
     print(json.dumps([r.to_json() for r in records], indent=2) if args.json
           else catalog_table(records))
     return 0
+
+
+def lineage_text(store: Store, dataset_id: str, *, as_json: bool = False) -> str:
+    """The tree of a dataset's parents and children (``catalog --lineage``).
+
+    Parameters
+    ----------
+    store : wetclutch.wcdata.Store
+        The store.
+    dataset_id : str
+        The dataset.
+    as_json : bool
+        JSON (``{"dataset", "parents", "children"}``, each entry with its depth) instead of
+        an indented tree.
+
+    Returns
+    -------
+    str
+    """
+    parents, children = store.lineage(dataset_id)
+    root = store.record(dataset_id)
+
+    def entry(depth: int, rec) -> dict:
+        if isinstance(rec, str):
+            return {"depth": depth, "id": rec, "in_store": False}
+        return {"depth": depth, "id": rec.id, "kind": rec.kind,
+                "label": rec.conditions.get("label") or Path(rec.source_file or "").name,
+                "created": rec.created, "sha256": rec.dataset_sha256,
+                "superseded_by": rec.superseded_by}
+
+    if as_json:
+        return json.dumps({"dataset": entry(0, root), "parents": [entry(*p) for p in parents],
+                           "children": [entry(*c) for c in children]}, indent=2)
+
+    def line(depth: int, rec) -> str:
+        e = entry(depth, rec)
+        if not e.get("kind"):
+            return f"{'  ' * depth}{e['id']} (not in the store)"
+        gone = f", superseded by {e['superseded_by']}" if e["superseded_by"] else ""
+        return (f"{'  ' * depth}{e['id']}  {e['kind']}  {e['label'] or '-'}  {e['created']}  "
+                f"sha256 {e['sha256'][:12]}{gone}")
+    out = [line(0, root), "made from:"]
+    out += [line(d, r) for d, r in parents] or ["  (lab data: made from no dataset)"]
+    out += ["made into:"]
+    out += [line(d, r) for d, r in children] or ["  (nothing made from it yet)"]
+    return "\n".join(out)
 
 
 def add_validate(sub) -> None:
@@ -183,6 +247,8 @@ def add_ingest(sub) -> None:
     p.add_argument("--material", required=True, help="friction material, e.g. bronze_normal")
     p.add_argument("--fluid", required=True,
                    help="fluid (use 'none' for topography/compression, the test fluid otherwise)")
+    p.add_argument("--supersedes", metavar="ID", help="the file corrects the lab dataset ID: "
+                   "that one stays in the store marked superseded, fits use the new one")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_ingest)
 
@@ -197,4 +263,13 @@ def add_catalog(sub) -> None:
     p.add_argument("--fluid", help="pair-level datasets of this fluid plus the material-level "
                    "ones (topography, compression, permeability)")
     p.add_argument("--json", action="store_true", help="JSON list of records")
+    p.add_argument("--superseded", action="store_true", help="also the datasets another "
+                   "replaced (a corrected file's predecessor, an older fit)")
+    shown = p.add_mutually_exclusive_group()
+    shown.add_argument("--lineage", metavar="ID", help="the tree of what ID was made from and "
+                       "what was made from it (kind, label, date, sha256)")
+    shown.add_argument("--stale", action="store_true",
+                       help="the products `wetclutch update` would redo, and why")
+    p.add_argument("--reports", metavar="DIR", help="--stale: count the reports in DIR and "
+                   "the comparison page as products")
     p.set_defaults(func=cmd_catalog)

@@ -1,4 +1,4 @@
-"""``wetclutch store check|rebuild|gc|remove|relabel``: keep a store's promises."""
+"""``wetclutch store check|rebuild|gc|migrate|remove|relabel``: keep a store's promises."""
 
 from __future__ import annotations
 
@@ -41,6 +41,10 @@ def cmd_store(args: argparse.Namespace) -> int:
         raise InputError(f"store {args.action} needs the dataset's ID")
     if args.action == "rebuild":
         lines = store.rebuild()
+    elif args.action == "migrate":
+        before, after = store.migrate()
+        lines = [f"catalog schema {before} -> {after}" if before != after
+                 else f"catalog schema {after}: up to date"]
     elif args.action == "gc":
         grace = {} if args.grace is None else {"grace": args.grace}
         lines = [f"removed {f}" for f in store.gc(**grace)] or ["nothing to collect"]
@@ -58,11 +62,13 @@ def add_store(sub) -> None:
     """Register ``wetclutch store`` on the command line's subparsers ``sub``."""
     p = sub.add_parser("store", help="check a store, rebuild its catalog, collect its garbage, "
                        "remove or relabel a dataset")
-    p.add_argument("action", choices=["check", "rebuild", "gc", "remove", "relabel"],
+    p.add_argument("action", choices=["check", "rebuild", "gc", "migrate", "remove",
+                                          "relabel"],
                    help="check: every row against its files and every file against the rows "
                         "(exit 2 if inconsistent); rebuild: a lost or damaged catalog from "
                         "the datasets' own provenance; gc: temporary files and orphans older "
-                        "than --grace, never a catalogued file; remove ID: the dataset (rows "
+                        "than --grace, never a catalogued file; migrate: the catalog's schema "
+                        "to this version's (a write does it too); remove ID: the dataset (rows "
                         "first, files after); relabel ID --label TEXT: a fitted dataset's label")
     p.add_argument("id", nargs="?", metavar="ID", help="remove, relabel: the dataset")
     p.add_argument("--store", required=True, metavar="DIR")

@@ -12,18 +12,10 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from wetclutch.simulate import RPM, preset
-from wetclutch.simulate.engagement import bulk_permeability
-from wetclutch.workflows.gap._engagement import simulate_trace, trace_gap
+from wetclutch.simulate import RPM
+from wetclutch.workflows.gap._engagement import trace_gap
+from wetclutch.workflows.report._products import engagement_runs
 from wetclutch.workflows.report._registry import Context, compare_column, section
-
-
-def _friction(ctx: Context):
-    fast = ctx.latest("friction_surface", sweep="high_speed")
-    if fast is not None:
-        return fast, "the high-speed fit"
-    pooled = ctx.latest("friction_surface", pressure="pooled")
-    return pooled, "the pooled fit (no high-speed fit: held beyond its fastest speed)"
 
 
 @section("engagement", "Engagement (squeeze film, contact and drive line)",
@@ -35,7 +27,8 @@ def engagement(ctx: Context) -> None:
     trace's inertia, initial slip, logged force and initial film), a table of the lock-up times,
     peak torques and rooster-tail ratios, and the gap over torque and slip (as the gap
     workflow's engagement check computes it); the numbers go to the sidecar as ``engagement``. A
-    consistency check where the traces come from the shipped generator.
+    consistency check where the traces come from the shipped generator. The runs are stored
+    products (``engagement_runs``).
 
     Parameters
     ----------
@@ -43,18 +36,13 @@ def engagement(ctx: Context) -> None:
         The report being rendered.
     """
     md = ctx.markdown
-    traces = ctx.db.open_all(kind="engagement_trace", material=ctx.material, fluid=ctx.fluid)
-    if not traces:
+    runs, missing, which = engagement_runs(ctx.db, ctx.material, ctx.fluid)
+    if not runs:
         md("No engagement traces for this pair.")
         return
-    friction, which = _friction(ctx)
-    flow = ctx.latest("flow_factors")
-    perm = ctx.latest("permeability_result")
-    missing = [what for what, ds in (("a friction fit", friction), ("flow factors", flow),
-                                     ("a permeability fit", perm)) if ds is None]
-    fig, axes = plt.subplots(len(traces), 1, figsize=(7, 2.8 * len(traces)), squeeze=False)
+    fig, axes = plt.subplots(len(runs), 1, figsize=(7, 2.8 * len(runs)), squeeze=False)
     rows, numbers = [], {}
-    for ax, tr in zip(axes[:, 0], traces, strict=True):
+    for ax, (tr, sim) in zip(axes[:, 0], runs, strict=True):
         t = tr["time"].values - tr["time"].values[0]
         ax.plot(t, tr["torque"], ".", ms=1.5, color="k", label="measured torque")
         speed = ax.twinx()
@@ -65,8 +53,6 @@ def engagement(ctx: Context) -> None:
                      f"{tr.attrs['inertia']:g} kg m2")
         if missing:
             continue
-        sim = simulate_trace(preset("rig"), tr, friction, flow_factors=flow,
-                             permeability=bulk_permeability(perm))
         ax.plot(sim["time"], sim["torque"], "C0", label="model torque")
         speed.plot(sim["time"], sim["slip_speed"] / RPM, "C0--")
         g = trace_gap(tr, sim)
@@ -82,7 +68,7 @@ def engagement(ctx: Context) -> None:
     plt.show()
     if missing:
         md(f"The engagement model needs {', '.join(missing)} of this pair: traces shown alone.")
-        ctx.verdict(f"{len(traces)} engagement traces, not simulated")
+        ctx.verdict(f"{len(runs)} engagement traces, not simulated")
         return
     header = ["force", "lock-up measured", "lock-up model", "peak measured", "peak model",
               "rooster tail", "gap", "noise floor"]

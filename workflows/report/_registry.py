@@ -33,9 +33,9 @@ from IPython.display import Markdown, display
 
 from wetclutch.wcdata import Store
 from wetclutch.workflows.report._escape import md_code, md_text
+from wetclutch.workflows.report._products import latest
 
 GROUP = "wetclutch.report_sections"
-SWEEP_DEFAULT = {"sweep": "standard"}   # fits stored before the condition existed
 # a section's name is an anchor id, a URL fragment and a notebook cell tag: kept to those
 # characters, it needs no escaping in any of them
 NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
@@ -109,12 +109,8 @@ class Context:
         xarray.Dataset or None
             The dataset, or None if the pair has no such record.
         """
-        if kind == "friction_surface":   # the standard sweeps' fit unless asked otherwise
-            conditions.setdefault("sweep", "standard")
-        recs = [r for r in self.records(kind)
-                if all(r.conditions.get(k, SWEEP_DEFAULT.get(k)) == v
-                       for k, v in conditions.items())]
-        return self.db.open(recs[-1].id) if recs else None
+        rec = latest(self.db, kind, self.material, self.fluid, **conditions)
+        return self.db.open(rec.id) if rec else None
 
     def markdown(self, text: str) -> None:
         """Show ``text`` (Markdown) in the report (printed as it is outside a kernel).

@@ -55,7 +55,8 @@ def _literal(path: Path) -> str:
 
 
 def render(store: str | Path, material: str, fluid: str, out: str | Path,
-           template: Path | None = None) -> dict:
+           template: Path | None = None, *, kernel: SharedKernel | None = None,
+           inputs_key: str | None = None) -> dict:
     """Execute and render the report of one pair, and publish it.
 
     The notebook, the HTML and the sidecar are made in a staging folder beside them and moved
@@ -74,6 +75,12 @@ def render(store: str | Path, material: str, fluid: str, out: str | Path,
         The report folder (created); ``report_MATERIAL_FLUID.{ipynb,html,json}`` go there.
     template : Path, optional
         Another template notebook (default: ``TEMPLATE``).
+    kernel : SharedKernel, optional
+        A kernel that runs several reports (:func:`shared_kernel`); default: one started for
+        this report.
+    inputs_key : str, optional
+        The hash of what the report was made from (``wetclutch update``), kept in its sidecar
+        as ``inputs_key``.
 
     Returns
     -------
@@ -95,19 +102,23 @@ def render(store: str | Path, material: str, fluid: str, out: str | Path,
         raise InputError("report template not found (run from a clone installed with "
                          "'pip install -e .')", file=str(template))
     stem = f"report_{material}_{fluid}"
-    nb = _notebook(template)
     out.mkdir(parents=True, exist_ok=True)
-    _sweep(out)
+    if kernel is None:
+        _sweep(out)
     # beside the report (one file system: the moves into place are renames)
     staging = Path(tempfile.mkdtemp(prefix=f".{stem}.{os.getpid()}.", suffix=".partial",
                                     dir=out))
     start = time.monotonic()
     try:
-        _execute(nb, staging, stem, {"store": str(Path(store).resolve()), "material": material,
-                                     "fluid": fluid, "out": str(out)})
+        _execute(_notebook(template, staging), staging, stem,
+                 {"store": str(Path(store).resolve()), "material": material, "fluid": fluid,
+                  "out": str(out)}, kernel)
         body = _html(staging / f"{stem}.ipynb")
         (staging / f"{stem}.html").write_text(printable(body), encoding="utf-8")
         sidecar = json.loads((staging / f"{stem}.json").read_text())
+        if inputs_key is not None:
+            sidecar["inputs_key"] = inputs_key
+            (staging / f"{stem}.json").write_text(json.dumps(sidecar, indent=2))
         _publish(staging, out, stem)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
@@ -116,8 +127,9 @@ def render(store: str | Path, material: str, fluid: str, out: str | Path,
             "seconds": time.monotonic() - start}
 
 
-def _notebook(template: Path) -> nbformat.NotebookNode:
-    """The template with a cell per registered section and the sidecar cell appended."""
+def _notebook(template: Path, staging: Path) -> nbformat.NotebookNode:
+    """The template with a cell per registered section and the sidecar cell (writing into
+    ``staging``) appended."""
     nb = nbformat.read(template, as_version=4)
     for s in registered():
         module = s.render.__module__
@@ -130,31 +142,34 @@ def _notebook(template: Path) -> nbformat.NotebookNode:
         cell = nbformat.v4.new_code_cell(f"import {module}\nreport.show(ctx, {s.name!r})")
         cell.metadata["tags"] = [f"section:{s.name}"]
         nb.cells.append(cell)
-    # the kernel runs in the staging folder: the sidecar is written there, beside the notebook
-    nb.cells.append(nbformat.v4.new_code_cell("print('numbers written to', "
-                                              "report.write_sidecar(ctx, '.'))"))
+    # beside the notebook, in the staging folder (a shared kernel runs elsewhere)
+    nb.cells.append(nbformat.v4.new_code_cell(
+        f"print('numbers written to', report.write_sidecar(ctx, {str(staging)!r}).name)"))
     return nb
 
 
-def _execute(nb: nbformat.NotebookNode, staging: Path, stem: str, parameters: dict) -> None:
-    """Run ``nb`` with papermill into ``staging/STEM.ipynb`` (the kernel's working folder);
-    a failed cell's notebook is kept beside the report (``STEM.failed.ipynb``)."""
+def _execute(nb: nbformat.NotebookNode, staging: Path, stem: str, parameters: dict,
+             kernel: SharedKernel | None = None) -> None:
+    """Run ``nb`` with papermill into ``staging/STEM.ipynb`` (in ``kernel``, or in a kernel
+    of its own whose working folder is ``staging``); a failed cell's notebook is kept beside
+    the report (``STEM.failed.ipynb``)."""
     # start-up time: papermill (and its jupyter client stack) loads only to render
     import papermill
 
     built, executed = staging / f"{stem}.template.ipynb", staging / f"{stem}.ipynb"
     nbformat.write(nb, built)
-    started: list = []   # kernel managers, so that a Ctrl-C can stop the kernel it started
+    own = kernel is None
+    kernel = kernel or SharedKernel(staging)
 
     def run() -> None:
         papermill.execute_notebook(
             _literal(built), _literal(executed), kernel_name=KERNEL, progress_bar=False,
-            parameters=parameters, cwd=str(staging),
-            kernel_manager_class=_kernels(staging, started),
+            parameters=parameters, cwd=str(kernel.folder), km=kernel.manager(),
+            request_save_on_cell_execute=False,   # a report is published whole anyway
             extra_arguments=["--IPKernelApp.log_level=ERROR"])  # no transport chatter
 
     try:
-        _stoppable(run, lambda: _kill(started))
+        _stoppable(run, kernel.kill)
     except papermill.PapermillExecutionError as err:
         kept = Path(parameters["out"]) / f"{stem}.failed.ipynb"
         if executed.is_file():
@@ -163,6 +178,9 @@ def _execute(nb: nbformat.NotebookNode, staging: Path, stem: str, parameters: di
                           f"cell {err.exec_count}{_section_of(kept, err.exec_count)}: "
                           f"{err.ename}: {err.evalue} (executed notebook kept: {kept}; the "
                           "previous report is unchanged)") from None
+    finally:
+        if own:
+            kernel.kill()
 
 
 def _stoppable(run: Callable[[], None], stop: Callable[[], None]) -> None:
@@ -198,32 +216,76 @@ def _stoppable(run: Callable[[], None], stop: Callable[[], None]) -> None:
         raise failed[0]
 
 
-def _kernels(staging: Path, started: list) -> type:
-    """nbclient's kernel manager with its connection file in ``staging``, so that it goes with
-    the folder however the render ends (nbclient removes it on a clean shutdown; a killed
-    render's stays in the staging folder, which the next render sweeps); each instance is
-    added to ``started``."""
-    # start-up time: the jupyter client stack loads only to render
-    from nbclient import NotebookClient
+class SharedKernel:
+    """A kernel that runs the notebooks of several reports, one after the other: started
+    once (the imports and the store's first opening paid once), with its connection file in
+    ``folder``, so that it goes with the folder however the run ends.
 
-    # the kernel manager nbclient uses by default (jupyter_client's AsyncKernelManager)
-    default = NotebookClient(nbformat.v4.new_notebook()).kernel_manager_class
+    Parameters
+    ----------
+    folder : pathlib.Path
+        The kernel's working folder and the place of its connection file.
+    """
 
-    class StagedKernelManager(default):
-        def __init__(self, **kwargs):
-            super().__init__(**kwargs)
-            self.connection_file = str(staging / "kernel.json")
-            started.append(self)
+    def __init__(self, folder: Path):
+        self.folder = Path(folder)
+        self._km = None
 
-    return StagedKernelManager
+    def manager(self):
+        """The kernel manager, made on first use (nbclient starts its kernel then, and leaves
+        it running for the next notebook: it does not own it).
+
+        Returns
+        -------
+        jupyter_client.manager.AsyncKernelManager
+        """
+        # start-up time: the jupyter client stack loads only to render
+        from nbclient import NotebookClient
+
+        if self._km is None or (self._km.has_kernel and not self._alive()):
+            # the kernel manager nbclient uses by default (jupyter_client's)
+            cls = NotebookClient(nbformat.v4.new_notebook()).kernel_manager_class
+            self._km = cls(kernel_name=KERNEL)
+            self._km.connection_file = str(self.folder / "kernel.json")
+        return self._km
+
+    def _alive(self) -> bool:
+        process = getattr(getattr(self._km, "provisioner", None), "process", None)
+        return process is not None and process.poll() is None
+
+    def kill(self) -> None:
+        """Kill the kernel if it runs (a stopped render's, or at the end of a run)."""
+        if self._km is not None and self._alive():
+            self._km.provisioner.process.kill()
+            self._km.provisioner.process.wait()
+        self._km = None
 
 
-def _kill(started: list) -> None:
-    """Kill the kernels of ``started`` that still run (a stopped render's)."""
-    for km in started:
-        process = getattr(getattr(km, "provisioner", None), "process", None)
-        if process is not None and process.poll() is None:
-            process.kill()
+@contextmanager
+def shared_kernel(out: str | Path) -> Iterator[SharedKernel]:
+    """One kernel for the reports rendered in the block, in a folder of its own in ``out``
+    (removed at the end; a killed run's is swept by the next render there).
+
+    Parameters
+    ----------
+    out : str or Path
+        The report folder (created).
+
+    Yields
+    ------
+    SharedKernel
+    """
+    out = Path(out).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    _sweep(out)
+    folder = Path(tempfile.mkdtemp(prefix=f".report_kernel.{os.getpid()}.", suffix=".partial",
+                                   dir=out))
+    kernel = SharedKernel(folder)
+    try:
+        yield kernel
+    finally:
+        kernel.kill()
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 def _html(executed: Path) -> str:
@@ -382,10 +444,12 @@ def render_all(store: str | Path, out: str | Path, pairs: list[tuple[str, str]] 
         raise InputError("no material/fluid pair with pin-on-disc or rig data in the store",
                          file=str(store))
     done = []
-    for material, fluid in pairs:
-        result = render(store, material, fluid, out)
-        progress(f"report {material}/{fluid}: {result['html']} ({result['seconds']:.1f} s)")
-        done.append(result)
+    with shared_kernel(out) as kernel:
+        for material, fluid in pairs:
+            result = render(store, material, fluid, out, kernel=kernel)
+            progress(f"report {material}/{fluid}: {result['html']} "
+                     f"({result['seconds']:.1f} s)")
+            done.append(result)
     index = write(out, done, rank_by)
     progress(f"index: {index}")
     return done

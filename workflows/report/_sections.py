@@ -21,17 +21,14 @@ from wetclutch.simulate import (
     SURFACE_PARAMS,
     Friction,
     FrictionRangeWarning,
-    for_trace,
-    from_trace,
     preset,
-    run,
     trace_duty_name,
 )
 from wetclutch.simulate.film import FlowFactors, force_balance
-from wetclutch.wcdata import valid_samples
 from wetclutch.workflows.gap._close import Trace
 from wetclutch.workflows.gap._model import trace_gap
 from wetclutch.workflows.report._escape import md_code, md_text, mpl_text
+from wetclutch.workflows.report._products import model_runs, rig_runs
 from wetclutch.workflows.report._registry import Context, section
 
 NO_FRICTION = ("No friction surface has been fitted for this pair "
@@ -564,37 +561,29 @@ def flow_factors(ctx: Context, force: float = 10e3, rpm: float = 100.0,
 
 @section("simulation", "Simulation against the rig traces (rig preset)",
          needs=("rig_trace",), missing=NO_TRACES, order=110)
-def simulation(ctx: Context, band_samples: int = 8) -> None:
+def simulation(ctx: Context) -> None:
     """Section ``simulation``: the rig preset simulated against each of the pair's rig traces.
 
     For every trace but paper E's: measured and simulated torque and thermocouple temperature
     with the 95 % band of the friction fit (as Figs. A.8, A.12 and A.13 compare them), a table
     of the rms differences and the gap ``g_k`` of each trace (as the gap workflow computes it,
     without the nuisance fit), and the gap over all traces, which goes to the sidecar as
-    ``simulation_gap`` and to the verdict.
+    ``simulation_gap`` and to the verdict. The simulations are stored products
+    (``rig_runs``): made once for their inputs.
 
     Parameters
     ----------
     ctx : wetclutch.workflows.report.Context
         The report being rendered.
-    band_samples : int, optional
-        Friction parameter sets drawn from the fit's covariance for the band.
     """
     md = ctx.markdown
-
-    ds = ctx.latest("friction_surface", pressure="pooled")
-    traces = ctx.db.open_all(kind="rig_trace", material=ctx.material, fluid=ctx.fluid)
-    traces = [valid_samples(t) for t in traces if trace_duty_name(t) != "paper_e"]
-    if ds is None or not traces:
+    runs = rig_runs(ctx.db, ctx.material, ctx.fluid)
+    if not runs:
         md("No rig traces (or no friction surface) for this pair: nothing to compare.")
         return
-    fig, axes = plt.subplots(len(traces), 2, figsize=(12, 2.6 * len(traces)), squeeze=False)
+    fig, axes = plt.subplots(len(runs), 2, figsize=(12, 2.6 * len(runs)), squeeze=False)
     rows, gaps = [], {}
-    for row, tr in enumerate(traces):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", FrictionRangeWarning)
-            sim = run(for_trace(preset("rig"), tr), from_trace(tr), ds,
-                      band_samples=band_samples)
+    for row, (tr, sim) in enumerate(runs):
         t = tr["time"].values - tr["time"].values[0]
         for col, name in enumerate(("torque", "temperature")):
             ax = axes[row, col]
@@ -620,7 +609,7 @@ def simulation(ctx: Context, band_samples: int = 8) -> None:
     plt.show()
     md(_table(rows, ["duty", "force", "torque rms", "temperature rms", "gap g_k"]))
     total = float(np.sqrt(np.mean(np.square(list(gaps.values())))))
-    md(f"Gap over the {len(traces)} traces (the gap metric): **{total:.4f}**.")
+    md(f"Gap over the {len(runs)} traces (the gap metric): **{total:.4f}**.")
     ctx.numbers["simulation_gap"] = total
     ctx.verdict(f"rig-trace gap {total:.3f}")
 
@@ -641,24 +630,14 @@ def models(ctx: Context) -> None:
         The report being rendered.
     """
     md = ctx.markdown
-    ds = ctx.latest("friction_surface", pressure="pooled")
-    traces = [valid_samples(t) for t in ctx.db.open_all(kind="rig_trace", material=ctx.material,
-                                                        fluid=ctx.fluid)
-              if trace_duty_name(t) in ("case1", "paper_e")]
-    if ds is None or not traces:
+    runs = model_runs(ctx.db, ctx.material, ctx.fluid)
+    if not runs:
         md("No Case 1 or paper E rig traces (or no friction surface) for this pair.")
         return
-    fig, axes = plt.subplots(len(traces), 2, figsize=(12, 2.6 * len(traces)), squeeze=False)
+    fig, axes = plt.subplots(len(runs), 2, figsize=(12, 2.6 * len(runs)), squeeze=False)
     rows, numbers = [], []
-    for row, tr in enumerate(traces):
-        name = "paper_e" if trace_duty_name(tr) == "paper_e" else "rig"
-        cfg = for_trace(preset(name), tr)
+    for row, (tr, name, sims) in enumerate(runs):
         t = tr["time"].values - tr["time"].values[0]
-        sims = {}
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", FrictionRangeWarning)
-            for model in ("axisym", "sector3d"):
-                sims[model] = run(cfg, from_trace(tr), ds, model=model)
         for col, var in enumerate(("torque", "temperature")):
             ax = axes[row, col]
             ax.plot(t, tr[var].values, ".", ms=2, color="k", label="measured")

@@ -1,0 +1,239 @@
+"""The simulations a pair's report shows, as stored products.
+
+Each is kept in the store under the hash of its inputs (the fit and the trace it runs), its
+settings and ``SIMULATION_VERSION`` (``wetclutch.wcdata.Store.product``): a report whose inputs
+have not changed reads them instead of running the models, and ``wetclutch update`` makes them
+before the reports, in parallel. The report's sections and the update select them the same way,
+through the functions here.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import xarray as xr
+
+from wetclutch.simulate import (
+    FrictionRangeWarning,
+    for_trace,
+    from_trace,
+    preset,
+    run,
+    trace_duty_name,
+)
+from wetclutch.simulate.engagement import bulk_permeability
+from wetclutch.wcdata import Record, Store, valid_samples
+from wetclutch.workflows._versions import SIMULATION_VERSION
+from wetclutch.workflows.gap._engagement import simulate_trace
+
+BAND_SAMPLES = 8   # friction parameter sets drawn for the rig traces' 95 % band
+SWEEP_DEFAULT = {"sweep": "standard"}   # fits stored before the condition existed
+
+
+def latest(store: Store, kind: str, material: str, fluid: str, **conditions: str
+           ) -> Record | None:
+    """The newest current record of ``kind`` for the pair whose conditions match, or None.
+
+    Parameters
+    ----------
+    store : wetclutch.wcdata.Store
+        The store.
+    kind : str
+        The dataset kind.
+    material, fluid : str
+        The pair (its material-level datasets included).
+    **conditions : str
+        Catalog conditions the record must have; a friction surface is the standard sweeps'
+        unless ``sweep="high_speed"`` is asked for.
+
+    Returns
+    -------
+    wetclutch.wcdata.Record or None
+    """
+    if kind == "friction_surface":
+        conditions.setdefault("sweep", "standard")
+    recs = [r for r in store.records(kind=kind, material=material, fluid=fluid)
+            if all(r.conditions.get(k, SWEEP_DEFAULT.get(k)) == v for k, v in conditions.items())]
+    return recs[-1] if recs else None
+
+
+def _quiet(compute):
+    def wrapped() -> xr.Dataset:
+        with warnings.catch_warnings():   # recorded in the result's extrapolation attribute
+            warnings.simplefilter("ignore", FrictionRangeWarning)
+            return compute()
+    return wrapped
+
+
+def trace_run(store: Store, trace: Record, friction: Record, *, clutch: str = "rig",
+              model: str = "axisym", band_samples: int = 0) -> xr.Dataset:
+    """A rig trace's duty simulated with a preset clutch, as stored product.
+
+    Parameters
+    ----------
+    store : wetclutch.wcdata.Store
+        The store holding both records; the result is added to it.
+    trace, friction : wetclutch.wcdata.Record
+        The ``rig_trace`` and the friction fit.
+    clutch : str
+        The preset (``"rig"``, ``"paper_e"``).
+    model : str
+        ``"axisym"`` or ``"sector3d"``.
+    band_samples : int
+        Friction parameter sets for the 95 % band (0: none).
+
+    Returns
+    -------
+    xarray.Dataset
+        The simulation result.
+    """
+    def compute() -> xr.Dataset:
+        tr = valid_samples(store.open(trace.id))
+        return run(for_trace(preset(clutch), tr), from_trace(tr), store.open(friction.id),
+                   model=model, band_samples=band_samples)
+    return store.product("simulation", trace.material, trace.fluid, [friction, trace],
+                         {"clutch": clutch, "model": model, "band_samples": band_samples},
+                         SIMULATION_VERSION, _quiet(compute))
+
+
+def rig_runs(store: Store, material: str, fluid: str) -> list[tuple[xr.Dataset, xr.Dataset]]:
+    """The report's ``simulation`` section: every rig trace but paper E's with the rig preset
+    and the pooled fit's band.
+
+    Parameters
+    ----------
+    store : wetclutch.wcdata.Store
+        The store.
+    material, fluid : str
+        The pair.
+
+    Returns
+    -------
+    list of (xarray.Dataset, xarray.Dataset)
+        ``(trace, simulation)``; empty without a pooled fit or traces.
+    """
+    friction = latest(store, "friction_surface", material, fluid, pressure="pooled")
+    if friction is None:
+        return []
+    out = []
+    for rec in store.records(kind="rig_trace", material=material, fluid=fluid):
+        tr = valid_samples(store.open(rec.id))
+        if trace_duty_name(tr) != "paper_e":
+            out.append((tr, trace_run(store, rec, friction, band_samples=BAND_SAMPLES)))
+    return out
+
+
+def model_runs(store: Store, material: str, fluid: str
+               ) -> list[tuple[xr.Dataset, str, dict[str, xr.Dataset]]]:
+    """The report's ``models`` section: the Case 1 and paper E traces with both models.
+
+    Parameters
+    ----------
+    store : wetclutch.wcdata.Store
+        The store.
+    material, fluid : str
+        The pair.
+
+    Returns
+    -------
+    list of (xarray.Dataset, str, dict)
+        ``(trace, preset name, {model: simulation})``.
+    """
+    friction = latest(store, "friction_surface", material, fluid, pressure="pooled")
+    if friction is None:
+        return []
+    out = []
+    for rec in store.records(kind="rig_trace", material=material, fluid=fluid):
+        tr = valid_samples(store.open(rec.id))
+        duty = trace_duty_name(tr)
+        if duty not in ("case1", "paper_e"):
+            continue
+        name = "paper_e" if duty == "paper_e" else "rig"
+        out.append((tr, name, {m: trace_run(store, rec, friction, clutch=name, model=m)
+                               for m in ("axisym", "sector3d")}))
+    return out
+
+
+def engagement_friction(store: Store, material: str, fluid: str) -> tuple[Record | None, str]:
+    """The fit the engagement model runs on: the high-speed one, else the pooled one.
+
+    Parameters
+    ----------
+    store : wetclutch.wcdata.Store
+        The store.
+    material, fluid : str
+        The pair.
+
+    Returns
+    -------
+    (wetclutch.wcdata.Record or None, str)
+        The record and which fit it is, for the report's text.
+    """
+    fast = latest(store, "friction_surface", material, fluid, sweep="high_speed")
+    if fast is not None:
+        return fast, "the high-speed fit"
+    return (latest(store, "friction_surface", material, fluid, pressure="pooled"),
+            "the pooled fit (no high-speed fit: held beyond its fastest speed)")
+
+
+def engagement_runs(store: Store, material: str, fluid: str
+                    ) -> tuple[list[tuple[xr.Dataset, xr.Dataset | None]], list[str], str]:
+    """The report's ``engagement`` section: each engagement trace with the engagement model.
+
+    Parameters
+    ----------
+    store : wetclutch.wcdata.Store
+        The store.
+    material, fluid : str
+        The pair.
+
+    Returns
+    -------
+    runs : list of (xarray.Dataset, xarray.Dataset or None)
+        ``(trace, result)``; the results are None when the model lacks an input.
+    missing : list of str
+        The inputs the model lacks (a friction fit, flow factors, a permeability fit).
+    which : str
+        Which friction fit it ran on.
+    """
+    friction, which = engagement_friction(store, material, fluid)
+    flow = latest(store, "flow_factors", material, fluid)
+    perm = latest(store, "permeability_result", material, fluid)
+    missing = [what for what, rec in (("a friction fit", friction), ("flow factors", flow),
+                                      ("a permeability fit", perm)) if rec is None]
+    runs = []
+    for rec in store.records(kind="engagement_trace", material=material, fluid=fluid):
+        tr = store.open(rec.id)
+        if missing:
+            runs.append((tr, None))
+            continue
+
+        def compute(tr=tr) -> xr.Dataset:
+            return simulate_trace(preset("rig"), tr, store.open(friction.id),
+                                  flow_factors=store.open(flow.id),
+                                  permeability=bulk_permeability(store.open(perm.id)))
+        runs.append((tr, store.product("engagement_simulation", material, fluid,
+                                       [friction, flow, perm, rec], {"clutch": "rig"},
+                                       SIMULATION_VERSION, _quiet(compute))))
+    return runs, missing, which
+
+
+def pair_products(store: Store, material: str, fluid: str) -> int:
+    """Make (or find) every simulation the pair's report shows.
+
+    Parameters
+    ----------
+    store : wetclutch.wcdata.Store
+        The store.
+    material, fluid : str
+        The pair.
+
+    Returns
+    -------
+    int
+        How many simulations the report shows.
+    """
+    runs = rig_runs(store, material, fluid)
+    models = model_runs(store, material, fluid)
+    engaged, _, _ = engagement_runs(store, material, fluid)
+    return len(runs) + 2 * len(models) + sum(r is not None for _, r in engaged)
