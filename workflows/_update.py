@@ -159,7 +159,10 @@ def _load_state(store: Store) -> dict:
 
 
 def _save_state(store: Store, state: dict) -> None:
-    write_text_atomic(json.dumps(state, indent=1, sort_keys=True) + "\n", store.root / STATE)
+    text = json.dumps(state, indent=1, sort_keys=True) + "\n"
+    path = store.root / STATE
+    if not path.is_file() or path.read_text() != text:   # an update with nothing to do
+        write_text_atomic(text, path)                     # touches nothing
 
 
 @contextmanager
@@ -190,7 +193,7 @@ def _inbox(store: Store, inbox: Path, state: dict, summary: UpdateSummary, dry_r
     reason and stays refused until it (or its settings) change."""
     files = state["files"]
     for item in progress(scan_inbox(inbox), "inbox", quiet=quiet):
-        key = str(item.path.resolve())
+        key = item.rel   # a file's name in the inbox: the same if the inbox moves
         st = item.path.stat()
         seen = files.get(key, {})
         stamp = {"size": st.st_size, "mtime_ns": st.st_mtime_ns,
@@ -218,7 +221,7 @@ def _inbox(store: Store, inbox: Path, state: dict, summary: UpdateSummary, dry_r
                                                                 item.options["fluid"]),
                     why=f"{item.rel} is {what}"))
             continue
-        entry = {**stamp, "sha256": sha, "rel": item.rel}
+        entry = {**stamp, "sha256": sha}
         try:
             record, status, superseded = _ingest(store, item, seen.get("id"))
         except InputError as err:
