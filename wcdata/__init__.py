@@ -3,7 +3,7 @@
 ``wetclutch.wcdata`` knows data; it never fits (:mod:`wetclutch.calibration`) and never simulates
 (:mod:`wetclutch.simulate`). :func:`read` turns a lab file into a validated, self-describing
 dataset; :class:`Store` keeps the raw file under its sha256, writes the canonical netCDF
-atomically and catalogs it.
+atomically and catalogs it; :func:`export_table` writes a dataset as a spreadsheet's tables.
 """
 
 import lazy_loader as lazy
@@ -16,6 +16,7 @@ __getattr__, __dir__, __all__ = lazy.attach(
         "_config": ["Field", "apply_schema", "missing_error", "nearest", "unknown_keys",
             "value_of"],
         "_errors": ["InputError", "ValidationError"],
+        "_export": ["export_table", "write_workbook"],
         "_schema": ["CONVENTIONS", "KINDS", "SCHEMA_VERSION", "valid_samples", "validate"],
         "_maintenance": ["StoreCheck"],
         "_paths": ["regular_file"],

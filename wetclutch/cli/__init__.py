@@ -27,6 +27,7 @@ from wetclutch.cli import (
     _data,
     _drag,
     _engage,
+    _export,
     _gap,
     _info,
     _inspect,
@@ -45,7 +46,7 @@ COMMANDS = (_info.add_demo, _inspect.add_inspect, _data.add_validate, _data.add_
             _calibrate.add_calibrate,
             _simulate_command.add_simulate, _engage.add_engage, _drag.add_drag, _rom.add_rom,
             _gap.add_gap, _report.add_report, _report.add_screen, _contact.add_contact,
-            _info.add_effects, _data.add_catalog, _store.add_store)
+            _info.add_effects, _data.add_catalog, _export.add_export, _store.add_store)
 
 
 def build_parser() -> argparse.ArgumentParser:
