@@ -14,6 +14,7 @@ __getattr__, __dir__, __all__ = lazy.attach(
         "_friction": ["Samples", "SurfaceFit", "fit_load_exponent", "fit_surface",
             "flooded_samples", "surface_dataset"],
         "_matrix": ["published_matrix"],
+        "_modulus": ["lining_displacement"],
         "_permeability": ["permeability_dataset"],
         "_plots": ["draw_slope_map", "plot_friction_surface"],
         "_roughness": ["level_plane"],

@@ -17,8 +17,8 @@ __getattr__, __dir__, __all__ = lazy.attach(
     submod_attrs={
         "_escape": ["md_code", "md_text"],
         "_pdf": ["chromium", "to_pdf"],
-        "_registry": ["Context", "Section", "compare_column", "get", "registered", "section",
-            "show", "title", "write_sidecar"],
+        "_registry": ["Context", "Section", "appendix", "compare_column", "get", "registered",
+            "section", "show", "title", "write_sidecar", "write_tables"],
         "_render": ["ReportError", "render", "render_all"],
     },
 )

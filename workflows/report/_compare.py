@@ -21,8 +21,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
-from wetclutch.wcdata import InputError, write_text_atomic
+from wetclutch.wcdata import InputError, atomic_target, write_text_atomic, write_workbook
 from wetclutch.workflows.report._figures import overlay_figures
 from wetclutch.workflows.report._registry import Column, columns
 from wetclutch.workflows.report._style import PRINT_CSS
@@ -255,7 +256,10 @@ nothing on this page is rerun. Click a column's header to sort by it.</p>
 {head}</tr></thead><tbody>
 {body}
 </tbody></table></div>
-<p class='note'>{_notes(cols)}</p>{_marks(rows, cols)}</section>
+<p class='note'>{_notes(cols)}</p>{_marks(rows, cols)}
+<p class='note'>The table for a spreadsheet: <a href='index.csv'>index.csv</a>, and
+<a href='index.xlsx'>index.xlsx</a> with the ranking, the marks and the verdicts (numbers
+unrounded, in the units of the headers).</p></section>
 <section id='ranking'><h2>Ranking</h2>
 <p>Ranked by, in this order
 (<code>wetclutch report --all --rank-by {','.join(c.name for c in chosen)}</code>;
@@ -306,8 +310,54 @@ def _notes(cols: list[Column]) -> str:
                     if c.note)
 
 
+def tables(sidecars: list[dict], rank_by: str | None = None) -> dict[str, pd.DataFrame]:
+    """The comparison page's tables for a spreadsheet: the numbers that decide (a row per
+    pair, each column's number unrounded in the unit of its header), the ranking, the marked
+    values and each pair's verdicts.
+
+    Parameters
+    ----------
+    sidecars : list of dict
+        Every pair's sidecar numbers.
+    rank_by : str, optional
+        The ranking criteria (:func:`criteria`).
+
+    Returns
+    -------
+    dict of str to pandas.DataFrame
+        ``comparison``, ``ranking``, ``marks`` and ``verdicts``.
+    """
+    cols = columns()
+    rows = [{"sidecar": s, "values": values(s, cols)} for s in sidecars]
+    heads = {c.name: c.label + (f" [{c.unit}]" if c.unit else "") for c in cols}
+
+    def shown(c: Column, v):
+        return v * c.scale if isinstance(v, float) else v
+
+    chosen = criteria(rank_by)
+    pair = ("material", "fluid")
+    return {
+        "comparison": pd.DataFrame(
+            [[r["sidecar"][k] for k in pair] + [shown(c, r["values"][c.name]) for c in cols]
+             for r in rows], columns=[*pair, *heads.values()]),
+        "ranking": pd.DataFrame(
+            [[n, *(r["sidecar"][k] for k in pair), "; ".join(_reason(c, r["values"])
+                                                            for c in chosen)]
+             for n, r in enumerate(rank(rows, chosen), start=1)],
+            columns=["rank", *pair, "by " + ", ".join(c.name for c in chosen)]),
+        "marks": pd.DataFrame(
+            [[*(r["sidecar"][k] for k in pair), heads.get(name, name), text]
+             for r in rows for name, text in r["sidecar"].get("marks", {}).items()],
+            columns=[*pair, "column", "why marked"]),
+        "verdicts": pd.DataFrame([[*(s[k] for k in pair), verdict(s)] for s in sidecars],
+                                 columns=[*pair, "verdicts"]),
+    }
+
+
 def write(out: str | Path, results: list[dict], rank_by: str | None = None) -> Path:
-    """Write ``index.html`` in ``out`` for the rendered ``results``.
+    """Write ``index.html`` in ``out`` for the rendered ``results``, with ``index.csv`` (its
+    table of the numbers that decide) and ``index.xlsx`` (that table, the ranking, the marks
+    and the verdicts, a sheet each) beside it, each atomically.
 
     Parameters
     ----------
@@ -325,6 +375,11 @@ def write(out: str | Path, results: list[dict], rank_by: str | None = None) -> P
     """
     sidecars = [r["sidecar"] for r in results]
     path = Path(out) / "index.html"
+    # the spreadsheet's files before the page that links them
+    found = tables(sidecars, rank_by)
+    with atomic_target(Path(out) / "index.csv", suffix=".csv") as tmp:
+        found["comparison"].to_csv(tmp, index=False, encoding="utf-8-sig")   # as export
+    write_workbook(found, Path(out) / "index.xlsx")
     write_text_atomic(page(sidecars, [Path(r["html"]).name for r in results], rank_by), path)
     cols = columns()
     write_text_atomic(json.dumps([{"material": s["material"], "fluid": s["fluid"],

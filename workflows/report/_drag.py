@@ -81,17 +81,16 @@ def drag(ctx: Context) -> None:
         omega_b = sim.attrs["breakup_speed"]
         rms = float(np.sqrt(np.mean((model - measured) ** 2)))
         per_curve.append(rms)
-        rows.append([label, str(int(a["gaps"])), f"{omega_b / RPM:.0f} rpm",
-                     f"{measured.max():.3f} N m", f"{model.max():.3f} N m", f"{rms:.4f} N m"])
+        rows.append([label, int(a["gaps"]), omega_b / RPM, measured.max(), model.max(), rms,
+                     a["store_id"]])
     ax.set(xlabel="relative speed [rpm]", ylabel="drag torque [N m]",
            title="drag curves (dots) and the drag model (lines)")
     ax.legend(fontsize=7)
     fig.tight_layout()
     plt.show()
-    header = ["clearance, flow, oil", "gaps", "breakup (model)", "peak measured",
-              "peak model", "rms residual"]
-    md("| " + " | ".join(header) + " |\n|" + "---|" * len(header) + "\n"
-       + "\n".join("| " + " | ".join(r) + " |" for r in rows))
+    ctx.table(["clearance, flow, oil", "gaps", "breakup (model) [rpm]", "peak measured [N m]",
+               "peak model [N m]", "rms residual [N m]", "curve"], rows,
+              formats=[None, None, ".0f", ".3f", ".3f", ".4f"])
     v, e = fit["value"], fit["stderr"]
     total = float(np.sqrt(np.mean(np.square(per_curve))))
     simulated = sum("simulated" in str(c.attrs.get("source_metadata", "")) for c in curves)

@@ -72,11 +72,10 @@ def engagement(ctx: Context) -> None:
         g = trace_gap(tr, sim)
         numbers[tr.attrs["store_id"]] = {**g, "peak_torque": sim.attrs["peak_torque"],
                                          "rooster_tail_ratio": sim.attrs["rooster_tail_ratio"]}
-        rows.append([f"{float(tr['axial_force'].max()) / 1e3:.2f} kN",
-                     f"{g['lockup_time_measured']:.3f} s", f"{g['lockup_time_model']:.3f} s",
-                     f"{float(tr['torque'].max()):.1f} N m", f"{sim.attrs['peak_torque']:.1f} N m",
-                     f"{sim.attrs['rooster_tail_ratio']:.2f}", f"{g['gap']:.4f}",
-                     f"{g['noise_floor']:.4f}"])
+        rows.append([float(tr["axial_force"].max()) / 1e3, g["lockup_time_measured"],
+                     g["lockup_time_model"], float(tr["torque"].max()),
+                     sim.attrs["peak_torque"], sim.attrs["rooster_tail_ratio"], g["gap"],
+                     g["noise_floor"], tr.attrs["store_id"]])
     axes[0, 0].legend(fontsize=7, loc="upper left")
     fig.tight_layout()
     plt.show()
@@ -84,10 +83,9 @@ def engagement(ctx: Context) -> None:
         md(f"The engagement model needs {', '.join(missing)} of this pair: traces shown alone.")
         ctx.verdict(f"{len(traces)} engagement traces, not simulated")
         return
-    header = ["force", "lock-up measured", "lock-up model", "peak measured", "peak model",
-              "rooster tail", "gap", "noise floor"]
-    md("| " + " | ".join(header) + " |\n|" + "---|" * len(header) + "\n"
-       + "\n".join("| " + " | ".join(r) + " |" for r in rows))
+    ctx.table(["force [kN]", "lock-up measured [s]", "lock-up model [s]",
+               "peak measured [N m]", "peak model [N m]", "rooster tail", "gap", "noise floor",
+               "trace"], rows, formats=[".2f", ".3f", ".3f", ".1f", ".1f", ".2f", ".4f", ".4f"])
     total = float(np.sqrt(np.mean([v["gap"] ** 2 for v in numbers.values()])))
     md(f"Friction: {which}. Gap over torque and slip: **{total:.4f}** (a consistency check on "
        "the shipped traces, which the same model generated).")

@@ -56,9 +56,9 @@ def pack(ctx: Context) -> None:
                               f"spline mu {spline:g}"))
         ax.legend(fontsize=7, ncol=2)
         hot = int(np.argmax(peaks))
-        rows = [[str(k), f"{peaks[k]:.1f} degC", f"{float(ds['interface_torque'][-1, k]):.1f}",
-                 f"{float(ds['interface_force'][-1, k]) / 1e3:.2f}",
-                 f"{float(ds['interface_energy_generated'][-1, k]) / 1e3:.2f}"]
+        rows = [[k, peaks[k], float(ds["interface_torque"][-1, k]),
+                 float(ds["interface_force"][-1, k]) / 1e3,
+                 float(ds["interface_energy_generated"][-1, k]) / 1e3]
                 for k in range(peaks.size)]
         beyond = describe_extrapolation(ds.attrs.get("extrapolation", "[]"))
         if beyond:
@@ -67,10 +67,10 @@ def pack(ctx: Context) -> None:
                "on Eq. 7.1 outside the measurements; measure the pair there to trust them.")
         md(f"**{md_text(ds.attrs['store_id'])}**{' (extrapolated)' if beyond else ''} "
            f"({peaks.size} interfaces, 0 at the piston; ends: "
-           f"{md_text(json.loads(ds.attrs['pack'])['ends'])}):\n\n"
-           "| interface | peak temperature | final torque [N m] | axial force [kN] "
-           "| heat generated [kJ] |\n|---|---|---|---|---|\n"
-           + "\n".join("| " + " | ".join(r) + " |" for r in rows))
+           f"{md_text(json.loads(ds.attrs['pack'])['ends'])}):")
+        ctx.table(["interface", "peak temperature [degC]", "final torque [N m]",
+                   "axial force [kN]", "heat generated [kJ]"], rows, name="result",
+                  formats=[None, ".1f", ".1f", ".2f", ".2f"])
         numbers.append({"id": ds.attrs["store_id"], "duty": ds.attrs["duty"],
                         "interfaces": int(peaks.size), "peaks": peaks.tolist(),
                         "hottest_interface": hot,

@@ -76,26 +76,29 @@ def reference(ctx: Context) -> None:
                 title=f"Case 1 at {FADE_FORCE / 1e3:.1f} kN: torque fade {100 * fade_torque:.1f} %")
     fig.tight_layout()
     plt.show()
-    rows = [f"| mu at {SPEED} m/s, {p / 1e6:.1f} MPa | {level[0]:.4f} at 40 degC, "
-            f"{level[1]:.4f} at 80 degC |",
-            f"| fade 40 -> 80 degC | {100 * fade:.2f} % |"]
-    rows += [f"| Case 1 at {F / 1e3:.1f} kN: peak interface temperature | {t:.1f} degC |"
+    at = f"at {SPEED} m/s, {p / 1e6:.1f} MPa"
+    rows = [[f"mu {at}, 40 degC", level[0], "1", None],
+            [f"mu {at}, 80 degC", level[1], "1", None],
+            ["fade 40 -> 80 degC", 100 * fade, "%", None]]
+    rows += [[f"Case 1 at {F / 1e3:.1f} kN: peak interface temperature", t, "degC", None]
              for F, t in zip(FORCES, peaks, strict=True)]
-    rows.append(f"| Case 1 at {FADE_FORCE / 1e3:.1f} kN: torque fade | "
-                f"{100 * fade_torque:.2f} % |")
+    rows.append([f"Case 1 at {FADE_FORCE / 1e3:.1f} kN: torque fade", 100 * fade_torque, "%",
+                 None])
     beyond = describe_extrapolation(runs[FADE_FORCE].attrs["extrapolation"])
     if beyond:
-        rows.append(f"| Case 1 at {FADE_FORCE / 1e3:.1f} kN: **extrapolated** | {beyond} |")
+        for row in (rows[3 + FORCES.index(FADE_FORCE)], rows[-1]):   # the 10.3 kN run's
+            row[3] = f"extrapolated: {beyond}"
         for column in ("reference_peak", "torque_fade"):
             ctx.mark(column, f"beyond the friction's fitted range: {beyond}")
     outside = [T for T in TEMPERATURES if not ds.attrs["T_min"] <= T <= ds.attrs["T_max"]]
     if outside:
         text = (f"Eq. 7.1 evaluated at {', '.join(f'{T:g}' for T in outside)} degC, outside "
                 f"the fitted {ds.attrs['T_min']:.0f}..{ds.attrs['T_max']:.0f} degC")
-        rows.append(f"| mu and fade: **extrapolated** | {text} |")
+        for row in rows[:3]:
+            row[3] = f"extrapolated: {text}"
         for column in ("mu_40", "fade"):
             ctx.mark(column, text)
-    md("| number | value |\n|---|---|\n" + "\n".join(rows))
+    ctx.table(["number", "value", "unit", "note"], rows, formats=[None, ".4g"])
     md("The same conditions for every pair: the comparison page (`report --all`) puts these "
        "numbers side by side. The duty's temperatures are a prediction of the `rig` preset "
        "with this pair's friction, not a measurement.")

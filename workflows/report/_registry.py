@@ -20,18 +20,22 @@ Third-party sections are found through the entry-point group ``wetclutch.report_
 from __future__ import annotations
 
 import json
+import math
 import re
 import sys
+import urllib.parse
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
 from pathlib import Path
 
+import pandas as pd
 import xarray as xr
 from IPython import get_ipython
 from IPython.display import Markdown, display
 
-from wetclutch.wcdata import Store
+from wetclutch.wcdata import Store, __version__, atomic_target, write_workbook
 from wetclutch.workflows.report._escape import md_code, md_text
 
 GROUP = "wetclutch.report_sections"
@@ -39,6 +43,9 @@ SWEEP_DEFAULT = {"sweep": "standard"}   # fits stored before the condition exist
 # a section's name is an anchor id, a URL fragment and a notebook cell tag: kept to those
 # characters, it needs no escaping in any of them
 NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
+SHEET = 31                # Excel's longest sheet name: a table's name is its sheet's and CSV's
+NUMBER = ".4g"            # a table's numbers as shown, unless the section says otherwise
+APPENDIX = "how-this-report-was-made"   # the appendix's anchor
 
 
 @dataclass
@@ -61,6 +68,10 @@ class Context:
     current : str, optional
         The name of the section being rendered (set by
         :func:`wetclutch.workflows.report.show`).
+    tables : dict, optional
+        The tables shown so far (:meth:`table`), by name: each its ``section``, ``header``
+        and ``rows`` (the values as they are, numbers in the header's units), for the report's
+        workbook and CSV files.
     """
 
     store: str
@@ -69,9 +80,17 @@ class Context:
     out: str
     numbers: dict = field(default_factory=dict)
     current: str = ""
+    tables: dict = field(default_factory=dict)
+    # the verdict list at the top of the report (title): updated by each verdict
+    _verdicts: object = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         self.db = Store(self.store)
+
+    @property
+    def stem(self) -> str:
+        """The report's file name without suffix, ``report_MATERIAL_FLUID``."""
+        return f"report_{self.material}_{self.fluid}"
 
     def records(self, kind: str, pair_only: bool = False) -> list:
         """The catalog records of ``kind`` for the pair (and its material-level ones unless
@@ -138,6 +157,8 @@ class Context:
             The verdict, stored under the current section's name in ``numbers["verdicts"]``.
         """
         self.numbers.setdefault("verdicts", {})[self.current] = text
+        if self._verdicts is not None:
+            self._verdicts.update(Markdown(_verdict_list(self)))
 
     def mark(self, column: str, text: str) -> None:
         """Mark a comparison column's value of this pair (e.g. beyond the friction's fitted
@@ -151,6 +172,102 @@ class Context:
             Why the value is marked, one line.
         """
         self.numbers.setdefault("marks", {})[column] = text
+
+    def table(self, header: list[str], rows: list[list], *, name: str = "",
+              formats: list[str | None] | None = None) -> str:
+        """Show a table in the report and keep it for the report's workbook (a sheet) and
+        its CSV file.
+
+        The report shows each number formatted; the workbook and the CSV hold it as it is,
+        in the unit its column's header states (``"torque rms [N m]"``).
+
+        Parameters
+        ----------
+        header : list of str
+            The columns' headers, units in brackets.
+        rows : list of list
+            The rows: numbers, text, or None (no value: a dash in the report, an empty cell).
+        name : str, optional
+            The table's name within its section, when the section has several (letters,
+            digits, ``_``, ``.`` and ``-``); the table is ``SECTION-NAME`` (or ``SECTION``),
+            at most 31 characters, with ``-2``, ``-3`` for a repeated one.
+        formats : list of str or None, optional
+            Each column's format of its numbers as shown (default ``.4g``; a whole number
+            shows as it is).
+
+        Returns
+        -------
+        str
+            The table's name: its sheet in ``report_MATERIAL_FLUID.xlsx`` and its file
+            ``report_MATERIAL_FLUID.tables/NAME.csv``.
+
+        Raises
+        ------
+        ValueError
+            ``name`` has other characters, or a row has more cells than ``header``.
+        """
+        if name and not NAME.fullmatch(name):
+            raise ValueError(f"table name {name!r}: use letters, digits, '_', '.' and '-'")
+        if any(len(r) > len(header) for r in rows):
+            raise ValueError(f"a row of table {name or self.current!r} has more cells than "
+                             f"its {len(header)} headers")
+        key = _unique("-".join(p for p in (self.current, name) if p) or "table", self.tables)
+        self.tables[key] = {"section": self.current, "header": list(header),
+                            "rows": [[_raw(v) for v in r] for r in rows]}
+        formats = list(formats or []) + [None] * (len(header) - len(formats or []))
+
+        def cells(values: list) -> str:
+            return "| " + " | ".join(_shown(v, f) for v, f in zip(values, formats,
+                                                                  strict=False)) + " |"
+
+        heads = "| " + " | ".join(md_text(h, line_start=False) for h in header) + " |"
+        link = urllib.parse.quote(self.stem)
+        self.markdown("\n".join([heads, "|" + "---|" * len(header), *map(cells, rows)])
+                      + f"\n\nTable {md_code(key)}: [CSV]({link}.tables/"
+                      f"{urllib.parse.quote(key)}.csv), [Excel]({link}.xlsx) (sheet "
+                      f"{md_code(key)})")
+        return key
+
+
+def _unique(base: str, taken: dict) -> str:
+    """``base`` cut to a sheet name's length, and numbered where it is taken (ignoring case,
+    as Excel compares sheet names)."""
+    lower = {k.lower() for k in taken}
+    key, n = base[:SHEET], 1
+    while key.lower() in lower:
+        n += 1
+        key = f"{base[:SHEET - len(str(n)) - 1]}-{n}"
+    return key
+
+
+def _raw(value):
+    """A table's value for the workbook: a number as a float (NaN: none), text as it is."""
+    if value is None or isinstance(value, str | bool | int):
+        return value
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def _shown(value, fmt: str | None) -> str:
+    """A table's value as the report shows it (Markdown)."""
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    if isinstance(value, str):
+        return md_text(value, line_start=False)
+    if isinstance(value, bool) or (isinstance(value, int) and fmt is None):
+        return str(value)
+    return format(float(value), fmt or NUMBER)
+
+
+def _verdict_list(ctx: Context) -> str:
+    """The verdicts given so far, each linked to its section (Markdown)."""
+    given = ctx.numbers.get("verdicts", {})
+    if not given:
+        return "**Verdicts**: no section of this report gave one."
+    titles = ctx.numbers.get("sections", {})
+    return "**Verdicts**\n\n" + "\n".join(
+        f"- [{md_text(titles.get(name, name))}](#section-{name}): {md_text(text)}"
+        for name, text in given.items())
 
 
 @dataclass(frozen=True)
@@ -427,16 +544,91 @@ def show(ctx: Context, name: str) -> None:
 
 
 def title(ctx: Context) -> None:
-    """The report's heading: the pair, the store, and where the numbers come from.
+    """The report's opening: the pair, its data in the store, where its tables are, and the
+    verdicts of its sections (filled in as they run).
 
     Parameters
     ----------
     ctx : wetclutch.workflows.report.Context
         The report being rendered.
     """
-    ctx.markdown(f"# {md_text(ctx.material)} with {md_text(ctx.fluid)}\n\nwetclutch report "
-                 f"from the store {md_code(Path(ctx.store).resolve())}. Equation and figure "
-                 "numbers refer to Marklund (2008).")
+    records = ctx.db.records(material=ctx.material, fluid=ctx.fluid)
+
+    def counts(found: Counter) -> str:
+        return ", ".join(f"{n} {md_code(kind)}" for kind, n in sorted(found.items())) or "none"
+
+    link = urllib.parse.quote(ctx.stem)
+    ctx.markdown(
+        f"# {md_text(ctx.material)} with {md_text(ctx.fluid)}\n\n"
+        f"**Data**: lab datasets {counts(Counter(r.kind for r in records if r.source_file))}; "
+        f"made from them {counts(Counter(r.kind for r in records if not r.source_file))}. "
+        f"**Tables**: every table of this report in [{md_text(ctx.stem)}.xlsx]({link}.xlsx) "
+        f"(a sheet each) and as CSV in [{md_text(ctx.stem)}.tables]({link}.tables/). How the "
+        f"report was made: [the appendix](#{APPENDIX}).")
+    # the sections give their verdicts later: nbclient writes each update into this output
+    if get_ipython() is not None:
+        ctx._verdicts = display(Markdown(_verdict_list(ctx)), display_id=True)
+
+
+def appendix(ctx: Context) -> None:
+    """The report's last part, how it was made: the store, the wetclutch version, the
+    parameters, the sections the registry gave and the files beside the report.
+
+    Parameters
+    ----------
+    ctx : wetclutch.workflows.report.Context
+        The report being rendered.
+    """
+    sections = "\n".join(f"- {md_code(s.name)}: {md_text(s.title)} ({md_text(s.source)})"
+                          for s in registered())
+    stem = md_text(ctx.stem)
+    ctx.markdown(
+        f"<a id='{APPENDIX}'></a>\n\n## How this report was made\n\n"
+        f"From the store {md_code(Path(ctx.store).resolve())} by wetclutch {__version__}: "
+        "papermill executed the report template (`wetclutch report`) with the parameters "
+        f"material {md_code(ctx.material)}, fluid {md_code(ctx.fluid)} and out "
+        f"{md_code(ctx.out)}. The renderer appended one cell per registered section "
+        "(`wetclutch.workflows.report.registered`: the built-in ones and those of plugins, "
+        "entry-point group `wetclutch.report_sections`) and a last cell that writes the files "
+        "below; each section reads the store and says so where its data is missing. Equation "
+        "and figure numbers refer to Marklund (2008).\n\n"
+        f"The sections, in order (name: title, from):\n\n{sections}\n\n"
+        f"Beside this page: {stem}.ipynb (the executed notebook), {stem}.json (the key "
+        "numbers, which the comparison page reads), "
+        f"{stem}.xlsx (every table, a sheet each) and {stem}.tables/NAME.csv (each table).")
+
+
+def write_tables(ctx: Context, folder: str | Path | None = None) -> Path:
+    """Write every table of the report as a sheet of ``report_MATERIAL_FLUID.xlsx`` and as
+    ``report_MATERIAL_FLUID.tables/NAME.csv``, and return the workbook's path.
+
+    The CSV files are UTF-8 with a byte-order mark (a spreadsheet then reads them as UTF-8);
+    a CSV file of a table the report no longer has is removed.
+
+    Parameters
+    ----------
+    ctx : wetclutch.workflows.report.Context
+        The report: its ``tables``.
+    folder : str or Path, optional
+        Where (default: the report's ``out`` folder; the renderer gives the folder it renders
+        in, and publishes the tables with the page).
+
+    Returns
+    -------
+    pathlib.Path
+        The workbook's path.
+    """
+    folder = Path(ctx.out if folder is None else folder)
+    frames = {key: pd.DataFrame(t["rows"], columns=t["header"]) for key, t in ctx.tables.items()}
+    csv = folder / f"{ctx.stem}.tables"
+    csv.mkdir(exist_ok=True)
+    for stale in set(csv.glob("*.csv")) - {csv / f"{key}.csv" for key in frames}:
+        stale.unlink()
+    for key, frame in frames.items():
+        with atomic_target(csv / f"{key}.csv", suffix=".csv") as tmp:
+            frame.to_csv(tmp, index=False, encoding="utf-8-sig")   # as wetclutch export
+    write_workbook(frames, folder / f"{ctx.stem}.xlsx")
+    return folder / f"{ctx.stem}.xlsx"
 
 
 def write_sidecar(ctx: Context, folder: str | Path | None = None) -> Path:
@@ -456,7 +648,7 @@ def write_sidecar(ctx: Context, folder: str | Path | None = None) -> Path:
     pathlib.Path
         The sidecar's path.
     """
-    path = Path(ctx.out if folder is None else folder) / f"report_{ctx.material}_{ctx.fluid}.json"
+    path = Path(ctx.out if folder is None else folder) / f"{ctx.stem}.json"
     path.write_text(json.dumps({"material": ctx.material, "fluid": ctx.fluid, **ctx.numbers},
                                indent=2, default=float))
     return path

@@ -7,7 +7,8 @@ are appended before it runs, so the notebook never lists sections itself. It run
 ``python3`` kernel that ``ipykernel`` installs into the environment (named explicitly: papermill
 raises NoSuchKernel otherwise). Figures are embedded in the HTML as PNG data.
 
-A report is published whole: its notebook, HTML and sidecar are made in a staging folder beside
+A report is published whole: its notebook, HTML, sidecar and tables (``STEM.xlsx``, a sheet per
+table, and ``STEM.tables/NAME.csv``) are made in a staging folder beside
 the report (``.report_MATERIAL_FLUID.PID.XXXX.partial``, the kernel's working folder, which
 also holds the kernel's connection file) and renamed into place together. A failed or stopped
 render leaves the previous report as it was; a killed one leaves its staging folder, which the
@@ -130,9 +131,11 @@ def _notebook(template: Path) -> nbformat.NotebookNode:
         cell = nbformat.v4.new_code_cell(f"import {module}\nreport.show(ctx, {s.name!r})")
         cell.metadata["tags"] = [f"section:{s.name}"]
         nb.cells.append(cell)
-    # the kernel runs in the staging folder: the sidecar is written there, beside the notebook
-    nb.cells.append(nbformat.v4.new_code_cell("print('numbers written to', "
-                                              "report.write_sidecar(ctx, '.'))"))
+    # the kernel runs in the staging folder: the sidecar and the tables are written there,
+    # beside the notebook; the appendix (how the report was made) ends it
+    nb.cells.append(nbformat.v4.new_code_cell("report.write_sidecar(ctx, '.')\n"
+                                              "report.write_tables(ctx, '.')\n"
+                                              "report.appendix(ctx)"))
     return nb
 
 
@@ -237,8 +240,9 @@ def _html(executed: Path) -> str:
 
 
 # what the report's files are published in: the page last, so that a reader (and the
-# comparison page's link) finds it only when its numbers and notebook are in place
-PUBLISHED = (".json", ".ipynb", ".html")
+# comparison page's link) finds it only when its numbers, notebook and tables are in place
+# (.tables: the folder of its CSV files)
+PUBLISHED = (".json", ".ipynb", ".xlsx", ".tables", ".html")
 # a staging folder: .STEM.PID.RANDOM.partial (tempfile.mkdtemp's random part has no dots)
 STAGING = re.compile(r"\.report_.*\.(\d+)\.[a-z0-9_]+\.partial")
 
@@ -247,18 +251,38 @@ def _publish(staging: Path, out: Path, stem: str) -> None:
     """Move the report's files from ``staging`` into ``out``, flushed to disk first, with
     Ctrl-C held until all are there; a stale failed notebook of the pair goes."""
     for suffix in PUBLISHED:
-        with open(staging / f"{stem}{suffix}", "rb") as f:
-            os.fsync(f.fileno())
+        _fsync(staging / f"{stem}{suffix}")
     with _uninterrupted():
         for suffix in PUBLISHED:
-            os.replace(staging / f"{stem}{suffix}", out / f"{stem}{suffix}")
+            new, old = staging / f"{stem}{suffix}", out / f"{stem}{suffix}"
+            if new.is_dir() and old.is_dir():
+                # a folder renames onto no folder: the old one goes into the staging folder,
+                # removed with it
+                os.replace(old, staging / f"previous{suffix}")
+            os.replace(new, old)
         (out / f"{stem}.failed.ipynb").unlink(missing_ok=True)
-        if hasattr(os, "O_DIRECTORY"):   # the renames themselves to disk (POSIX)
-            fd = os.open(out, os.O_RDONLY | os.O_DIRECTORY)
-            try:
-                os.fsync(fd)
-            finally:
-                os.close(fd)
+        _fsync_folder(out)   # the renames themselves
+
+
+def _fsync(path: Path) -> None:
+    """``path`` to disk: a file, or a folder's files and entries."""
+    if path.is_dir():
+        for child in path.iterdir():
+            _fsync(child)
+        _fsync_folder(path)
+        return
+    with open(path, "rb") as f:
+        os.fsync(f.fileno())
+
+
+def _fsync_folder(path: Path) -> None:
+    """A folder's entries to disk (POSIX: elsewhere a folder cannot be opened)."""
+    if hasattr(os, "O_DIRECTORY"):
+        fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
 
 
 @contextmanager

@@ -15,7 +15,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from wetclutch.calibration import draw_slope_map, slope_map, starved_summary
+from wetclutch.calibration import draw_slope_map, lining_displacement, slope_map, starved_summary
 from wetclutch.simulate import (
     RPM,
     SURFACE_PARAMS,
@@ -38,14 +38,6 @@ NO_FRICTION = ("No friction surface has been fitted for this pair "
                "(`wetclutch calibrate friction`).")
 NO_TRACES = "No rig traces (or no friction surface) for this pair: nothing to compare."
 NO_FLOW_FACTORS = "No flow factors for this material (`wetclutch calibrate flow-factors`)."
-
-
-def _table(rows: list[list], header: list[str]) -> str:
-    """A Markdown table of plain-text cells (each escaped: names and file names among them)."""
-    def cells(values: list) -> str:
-        return "| " + " | ".join(md_text(v, line_start=False) for v in values) + " |"
-
-    return "\n".join([cells(header), "|" + "---|" * len(header), *map(cells, rows)])
 
 
 def _held_line(h: dict, verb: bool = True) -> str:
@@ -74,11 +66,11 @@ def inventory(ctx: Context) -> None:
     for r in ctx.db.records(material=ctx.material, fluid=ctx.fluid):
         if r.source_file:
             rows.append([r.kind, r.fluid, Path(r.source_file).name, r.created, r.id,
-                         _derived(ctx, r) or "-"])
+                         _derived(ctx, r) or None])
     if not rows:
         md("No lab data for this pair in the store.")
         return
-    md(_table(rows, ["kind", "fluid", "source file", "ingested", "id", "derived channels"]))
+    ctx.table(["kind", "fluid", "source file", "ingested", "id", "derived channels"], rows)
     md("The nominal pressure, and the friction coefficient where the file logs the friction "
        "force, are derived in every pin-on-disc dataset; each derived variable says from what "
        "and how in its `derived_from` and `derivation` attributes.")
@@ -160,9 +152,21 @@ def _plot_speeds(ds) -> np.ndarray:
     return np.array(speeds) if len(speeds) == 4 else np.linspace(lo, hi, 6)[1:-1]
 
 
-def _friction_figure(ds) -> None:
+def _measured(ds) -> np.ndarray:
+    """The measured mu of the samples a friction fit was fitted to: its model at each sample
+    less the sample's residual (model - measured), which the fit stores with the sample's
+    speed, temperature and pressure (the parents' own values, in their order)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FrictionRangeWarning)
+        model = Friction(ds)(ds["sample_speed"].values, ds["sample_temperature"].values,
+                             ds["sample_pressure"].values)
+    return model - ds["residual"].values
+
+
+def _friction_figure(ds) -> plt.Figure:
     """mu(v) at the plotted temperatures with the band, mu(T) at four speeds with the measured
-    temperatures shaded, and the rms residual by region."""
+    temperatures shaded, each over the measured samples (black dots), and the rms residual by
+    region; the figure is returned after it is shown."""
     mu = Friction(ds)
     v = np.linspace(ds.attrs["v_min"], ds.attrs["v_max"], 100)
     T = np.linspace(ds.attrs["T_min"], ds.attrs["T_max"], 100)
@@ -170,18 +174,24 @@ def _friction_figure(ds) -> None:
     band = float(ds["prediction_band"].mean())
     held = {t for h in _held(ds) for t in h["terms"]}
     fig, axes = plt.subplots(1, 3, figsize=(15, 4))
+    measured = _measured(ds)
+    for ax, x, others in ((axes[0], ds["sample_speed"].values, "all temperatures"),
+                          (axes[1], ds["sample_temperature"].values, "all speeds")):
+        ax.plot(x, measured, ".", ms=1, color="k", alpha=0.3, rasterized=True, zorder=1,
+                label=f"measured ({measured.size} samples, {others})")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FrictionRangeWarning)
         for temp in _plot_temperatures(ds):
             curve = mu(v, temp, p)
-            axes[0].plot(v, curve, label=f"{temp:.0f} degC")
+            axes[0].plot(v, curve, label=f"fit at {temp:.0f} degC")
             axes[0].fill_between(v, curve - band, curve + band, alpha=0.15)
         for speed in _plot_speeds(ds):
-            axes[1].plot(T, mu(speed, T, p), label=f"{speed:.2g} m/s")
+            axes[1].plot(T, mu(speed, T, p), label=f"fit at {speed:.2g} m/s")
     for lo, hi in _clusters(ds):
         axes[1].axvspan(lo, hi, color="0.85", zorder=0)
     flat = " (T terms held: flat)" if "a4" in held else ""
-    axes[0].set(xlabel="sliding speed [m/s]", ylabel="mu [-]", title="mu against v (Fig. 7.7)")
+    axes[0].set(xlabel="sliding speed [m/s]", ylabel="mu [-]",
+                title=f"mu against v (Fig. 7.7), fit at {p / 1e6:.1f} MPa")
     axes[1].set(xlabel="temperature [degC] (measured: shaded)", ylabel="mu [-]",
                 title=f"mu against T{flat}")
     for ax in axes[:2]:
@@ -197,6 +207,7 @@ def _friction_figure(ds) -> None:
     fig.colorbar(mesh, ax=axes[2])
     fig.tight_layout()
     plt.show()
+    return fig
 
 
 def _friction_text(ds) -> str:
@@ -251,11 +262,13 @@ def parameters(ctx: Context) -> None:
     s = np.sqrt(np.diag(cov))
     with np.errstate(invalid="ignore", divide="ignore"):
         corr = cov / np.outer(s, s)   # NaN (blank) in the rows of a held coefficient
-    rows = [[k, f"{v:.5g}", "held" if k in held else f"{e:.2g}",
-             "-" if k in held or not v else f"{abs(e / v) * 100:.2g} %"]
+    units = dict(u.split(" ", 1) for u in ds.attrs.get("units_by_param", "").split("; ") if u)
+    rows = [[k, units.get(k), v, "held" if k in held else e,
+             None if k in held or not v else abs(e / v) * 100]
             for k, v, e in zip(SURFACE_PARAMS, ds["value"].values, ds["stderr"].values,
                                strict=True)]
-    md(_table(rows, ["parameter", "value", "standard error", "relative"]))
+    ctx.table(["parameter", "unit", "value", "standard error", "relative [%]"], rows,
+              formats=[None, None, ".5g", ".2g", ".2g"])
     fig, ax = plt.subplots(figsize=(5, 4))
     im = ax.imshow(corr, vmin=-1, vmax=1, cmap="RdBu")
     ax.set(xticks=range(9), yticks=range(9), xticklabels=SURFACE_PARAMS,
@@ -372,13 +385,14 @@ def starved(ctx: Context) -> None:
         s = starved_summary(d)
         ax.plot(d["time"].values / 60, d["friction_coefficient"].values, lw=0.5,
                 label=mpl_text(f"{s['edge']} edges"))
-        rows.append([s["edge"], f"{s['plateau']:.3f}",
-                     f"{s['time_to_rise'] / 60:.1f} min" if np.isfinite(s["time_to_rise"])
-                     else "never", f"{s['final_level']:.3f}"])
+        rows.append([s["edge"], s["plateau"],
+                     s["time_to_rise"] / 60 if np.isfinite(s["time_to_rise"]) else "never",
+                     s["final_level"]])
     ax.set(xlabel="time [min]", ylabel="mu [-]", xlim=(0, 30))
     ax.legend(fontsize=8)
     plt.show()
-    md(_table(rows, ["edge", "plateau", "rise by 0.02 after", "final level"]))
+    ctx.table(["edge", "plateau [-]", "rise by 0.02 after [min]", "final level [-]"], rows,
+              formats=[None, ".3f", ".1f", ".3f"])
 
 
 @section("permeability", "Permeability (paper C)", needs=("permeability_result",),
@@ -452,9 +466,10 @@ def roughness(ctx: Context) -> None:
     ax.set(xlabel="material ratio [%]", ylabel="height [um]", title="Abbott-Firestone curve")
     plt.show()
     keys = ("Sa", "Sq", "Ssk", "Sku", "Sz", "Ra", "Rq", "Rt", "Rsk")
-    md(_table([[k, f"{float(ds[k]) * (1 if ds[k].attrs['units'] == '1' else 1e6):.3g}",
-                 "1" if ds[k].attrs["units"] == "1" else "um"] for k in keys],
-               ["parameter", "value", "unit"]))
+    ctx.table(["parameter", "value", "unit"],
+              [[k, float(ds[k]) * (1 if ds[k].attrs["units"] == "1" else 1e6),
+                "1" if ds[k].attrs["units"] == "1" else "um"] for k in keys],
+              formats=[None, ".3g"])
     ctx.numbers["roughness"] = {k: float(ds[k]) for k in keys}
 
 
@@ -477,14 +492,20 @@ def modulus(ctx: Context) -> None:
     if ds is None:
         md("No modulus result for this material.")
         return
-    fig, ax = plt.subplots(figsize=(5, 3.5))
+    fig, (measured, ax) = plt.subplots(1, 2, figsize=(10, 3.5))
+    for test in _parents(ctx, ds, "compression"):
+        _shortening(measured, test, ds.attrs)
+    measured.set(xlabel="nominal pressure [MPa]", ylabel="lining shortening [um]",
+                 title="compression test (machine subtracted) and the fitted law")
+    measured.legend(fontsize=8)
     p = ds["pressure"].values / 1e6
     E = ds["youngs_modulus"].values / 1e9
     err = ds["youngs_modulus_stderr"].values / 1e9
-    ax.plot(p, E)
+    ax.plot(p, E, label="tangent modulus of the fit")
     ax.fill_between(p, E - err, E + err, alpha=0.3, label="+- 1 standard error")
     ax.set(xlabel="nominal pressure [MPa]", ylabel="E [GPa]")
     ax.legend(fontsize=8)
+    fig.tight_layout()
     plt.show()
     a = ds.attrs
     md(f"E = {a['youngs_modulus_at_max_load'] / 1e9:.1f} +- "
@@ -493,6 +514,29 @@ def modulus(ctx: Context) -> None:
         f"{a['lining_shortening_max'] * 1e6:.2f} um against a machine precision of +-4 um.")
     ctx.numbers["youngs_modulus"] = [a["youngs_modulus_at_max_load"],
                                      a["youngs_modulus_at_max_load_stderr"]]
+
+
+def _parents(ctx: Context, ds, kind: str) -> list:
+    """The datasets of ``kind`` a fitted dataset was made from (its ``parents``), from the
+    store; one the store no longer holds is left out."""
+    ids = [p["id"] for p in json.loads(ds.attrs.get("parents", "[]"))]
+    held = {r.id for r in ctx.db.records(kind=kind)}
+    return [ctx.db.open(i) for i in ids if i in held]
+
+
+def _shortening(ax, test, fit: dict) -> None:
+    """A compression test's lining shortening against pressure (the points the modulus was
+    fitted to: machine subtracted, load bins) and the fitted law
+    ``delta0 + delta_max (p / p_max)^b``, its offset ``delta0`` the points' mean
+    difference from the rest of the law (as the fit's own least-squares offset is)."""
+    F, delta = lining_displacement(test)
+    p = F / test.attrs["specimen_area"]
+    law = fit["lining_shortening_max"] * (p / fit["pressure_at_max_load"]) ** \
+        fit["strain_exponent"]
+    offset = float(np.mean(delta - law))
+    ax.plot(p / 1e6, delta * 1e6, ".", color="k",
+            label=mpl_text(f"measured, {test.attrs.get('specimen', '')}"))
+    ax.plot(p / 1e6, (offset + law) * 1e6, "-", label="fit: delta0 + delta_max (p/p_max)^b")
 
 
 @section("flow_factors", "Flow factors of the lining (homogenized Reynolds equation, paper E)",
@@ -613,12 +657,12 @@ def simulation(ctx: Context, band_samples: int = 8) -> None:
         g = trace_gap(dM, dT, Trace(tr.attrs["store_id"], t, tr["torque"].values,
                                     tr["temperature"].values, tr["slip_speed"].values, tr))
         gaps[tr.attrs["store_id"]] = g
-        rows.append([trace_duty_name(tr), f"{float(tr['axial_force'].mean()) / 1e3:.1f} kN",
-                     f"{np.sqrt(np.mean(dM**2)):.2f} N m", f"{np.sqrt(np.mean(dT**2)):.2f} K",
-                     f"{g:.4f}"])
+        rows.append([trace_duty_name(tr), float(tr["axial_force"].mean()) / 1e3,
+                     np.sqrt(np.mean(dM**2)), np.sqrt(np.mean(dT**2)), g, tr.attrs["store_id"]])
     fig.tight_layout()
     plt.show()
-    md(_table(rows, ["duty", "force", "torque rms", "temperature rms", "gap g_k"]))
+    ctx.table(["duty", "force [kN]", "torque rms [N m]", "temperature rms [K]", "gap g_k",
+               "trace"], rows, formats=[None, ".1f", ".2f", ".2f", ".4f"])
     total = float(np.sqrt(np.mean(np.square(list(gaps.values())))))
     md(f"Gap over the {len(traces)} traces (the gap metric): **{total:.4f}**.")
     ctx.numbers["simulation_gap"] = total
@@ -677,9 +721,8 @@ def models(ctx: Context) -> None:
             dM = np.interp(t, sim["time"].values, sim["torque"].values) - tr["torque"].values
             peak = sim["pad_temperature_max"] if "pad_temperature_max" in sim else \
                 sim["interface_temperature_max"]
-            rows.append([trace_duty_name(tr), f"{float(tr['axial_force'].mean()) / 1e3:.1f} kN",
-                         model, f"{np.sqrt(np.mean(dM**2)):.2f} N m",
-                         f"{np.sqrt(np.mean(dT**2)):.2f} K", f"{float(peak.max()):.1f} degC"])
+            rows.append([trace_duty_name(tr), float(tr["axial_force"].mean()) / 1e3, model,
+                         np.sqrt(np.mean(dM**2)), np.sqrt(np.mean(dT**2)), float(peak.max())])
             numbers.append({"trace": tr.attrs["store_id"], "model": model,
                             "temperature_rms": float(np.sqrt(np.mean(dT**2))),
                             "torque_rms": float(np.sqrt(np.mean(dM**2)))})
@@ -687,8 +730,8 @@ def models(ctx: Context) -> None:
     axes[0, 1].legend(fontsize=7)
     fig.tight_layout()
     plt.show()
-    md(_table(rows, ["duty", "force", "model", "torque rms", "temperature rms",
-                      "hottest interface"]))
+    ctx.table(["duty", "force [kN]", "model", "torque rms [N m]", "temperature rms [K]",
+               "hottest interface [degC]"], rows, formats=[None, ".1f", None, ".2f", ".2f", ".1f"])
     md("Same inputs for both models. The sector model puts the friction heat on the pads only "
         "(about half the area), so the pads run hotter than the axisymmetric model's smeared "
         "interface; the oil in the grooves insulates the lining there, so more of the heat "
@@ -730,18 +773,21 @@ def gap(ctx: Context) -> None:
         err = joint.get(f"{effect}.{name}", {}).get("stderr")
         return f"{name} = {v:.3g}" + (f" +- {err:.2g}" if err else "")
 
-    rows = [[s["effect"], f"{s['gap_before']:.4f}", f"{s['gap_after']:.4f}",
+    rows = [[s["effect"], s["gap_before"], s["gap_after"],
              ", ".join(value(s["effect"], k, v) for k, v in s["parameters"].items())]
             for s in rep["steps"]]
-    md(_table(rows, ["added", "gap before", "gap after", "parameters (joint refit)"]) if rows
-        else "No library effect was added.")
+    if rows:
+        ctx.table(["added", "gap before", "gap after", "parameters (joint refit)"], rows,
+                  name="added", formats=[None, ".4f", ".4f"])
+    else:
+        md("No library effect was added.")
     found = rep.get("discovered", [])
     if found:
         md("Physics outside the library (generic discrepancy terms):")
-        md(_table([[d["channel"], d["driver"], d["description"],
-                    d.get("ambiguous_channel") or "",
-                    (d.get("separating_duty") or {}).get("duty", "")] for d in found],
-                  ["channel", "driver", "term", "also fits", "duty that would separate"]))
+        ctx.table(["channel", "driver", "term", "also fits", "duty that would separate"],
+                  [[d["channel"], d["driver"], d["description"], d.get("ambiguous_channel"),
+                    (d.get("separating_duty") or {}).get("duty")] for d in found],
+                  name="discovered")
     md(f"Gap {rep['gap_initial']:.4f} -> {rep['gap_final']:.4f} against a noise floor of "
         f"{rep['noise_floor']:.4f}; not identifiable: "
         f"{md_text(', '.join(rep['not_identifiable']) or 'none')}; "
