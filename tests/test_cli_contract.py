@@ -38,7 +38,7 @@ for _page in ("simulate", "engage", "gap", "calibrate"):   # --friction takes a 
     CHANGED[f"wetclutch_{_page}.txt"].add("--friction")
 for _page in ("simulate", "engage", "gap"):                # and --flow-factors
     CHANGED[f"wetclutch_{_page}.txt"].add("--flow-factors")
-NEW_COMMANDS = {"wetclutch_inspect.txt", "wetclutch_store.txt"}
+NEW_COMMANDS = {"wetclutch_inspect.txt", "wetclutch_export.txt", "wetclutch_store.txt"}
 ADDED = {"wetclutch_validate.txt": {"--confirm-units", "--no-consistency-check"},
          "wetclutch_ingest.txt": {"--confirm-units", "--no-consistency-check"},
          **{page: {"--no-range-check"} for page in RANGED}}
@@ -86,7 +86,7 @@ def test_the_top_level_page_only_gains_the_new_commands(help_pages):
     before = (GOLDEN / "wetclutch.txt").read_text().splitlines()
     after = help_pages["wetclutch.txt"].splitlines()
     added = [line for line in after if line not in before]
-    assert [a.split()[0] for a in added] == ["inspect", "store"], added
+    assert [a.split()[0] for a in added] == ["inspect", "export", "store"], added
 
 
 @pytest.mark.parametrize("page", sorted(p.name for p in GOLDEN.glob("*.txt")))

@@ -45,7 +45,8 @@ DISCOVERED = {"channel": "![i](javascript:alert(3909))", "driver": "<javascript:
               "separating_duty": {"duty": "<script>alert(3911)</script>"}}
 # what a page may load or link to: its figures, anchors, relative pages, the CDN nbconvert names
 URL_ATTRS = {"href", "src", "action", "formaction", "xlink:href", "data", "poster", "srcdoc"}
-SAFE_URL = re.compile(r"(data:image/png;base64,|#|https://cdnjs\.cloudflare\.com/|report_)")
+SAFE_URL = re.compile(r"(data:image/png;base64,|#|https://cdnjs\.cloudflare\.com/|report_|"
+                      r"index\.(csv|xlsx)$)")
 FOREIGN_TAGS = {"iframe", "frame", "svg", "math", "object", "embed", "form", "base"}
 
 

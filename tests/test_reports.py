@@ -588,8 +588,10 @@ def test_printed_pages_hold_every_section_and_figure(rendered, tmp_path):
             for cells in _cells((rendered / name).read_text()).values():
                 for _, shown, _ in cells.values():
                     assert " ".join(shown.split()) in text, shown
-        else:   # a section a page: no two section headings on one page
-            where = [next(i for i, t in enumerate(texts) if title in t) for title in SECTIONS]
+        else:   # a section a page: no two section headings on one page (after the opening
+            # page, whose verdicts name their sections)
+            where = [next(i for i, t in enumerate(texts) if i > 0 and title in t)
+                     for title in SECTIONS]
             assert len(set(where)) == len(SECTIONS), where
         doc = pypdfium2.PdfDocument(str(pdf))
         try:

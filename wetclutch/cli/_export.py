@@ -38,8 +38,7 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 def add_export(sub) -> None:
     """Register ``wetclutch export`` on the command line's subparsers ``sub``."""
-    p = sub.add_parser("export", help="write a stored dataset as a table: CSV, or an Excel "
-                       "workbook with a sheet per group of variables and their attributes")
+    p = sub.add_parser("export", help="write a stored dataset as a table (CSV or Excel)")
     p.add_argument("id", metavar="ID", help="the dataset's id (wetclutch catalog lists them)")
     p.add_argument("--store", required=True, metavar="DIR")
     fmt = p.add_mutually_exclusive_group(required=True)
