@@ -15,6 +15,7 @@ __getattr__, __dir__, __all__ = lazy.attach(
             "flooded_samples", "surface_dataset"],
         "_lineage": ["fit_id", "fit_inputs"],
         "_matrix": ["published_matrix"],
+        "_modulus": ["lining_displacement"],
         "_permeability": ["permeability_dataset"],
         "_plots": ["draw_slope_map", "plot_friction_surface"],
         "_roughness": ["level_plane"],

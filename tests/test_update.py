@@ -5,7 +5,6 @@ The default-run cases use pin-on-disc sweeps and compression tests only (fits of
 seconds, no reports); the reports, a replaced topography and the crash test are slow cases.
 """
 
-import json
 import shutil
 import sqlite3
 import time
@@ -85,8 +84,8 @@ def test_a_new_sweep_refits_its_pair_only(loop, tmp_path):
     box = tmp_path / "inbox"
     shutil.copytree(inbox, box)
     other = {r.id for r in Store(store_dir).records() if r.material == "bronze_high"}
-    shutil.copyfile(DATASETS / "raw" / "pod_bronze_normal_lsc_fluid_8MPa.csv",
-                    box / "bronze_normal" / "lsc_fluid" / POD / "pod_bronze_normal_lsc_fluid_8MPa.csv")
+    name = "pod_bronze_normal_lsc_fluid_8MPa.csv"
+    shutil.copyfile(DATASETS / "raw" / name, box / "bronze_normal" / "lsc_fluid" / POD / name)
     assert [t.name for t in plan(store_dir)] == []   # the store alone does not know yet
     dry = update(store_dir, inbox=box, dry_run=True, quiet=True)
     assert any("8MPa" in line for line in dry.ingested) and not dry.done
