@@ -169,7 +169,6 @@ def _execute(nb: nbformat.NotebookNode, staging: Path, stem: str, parameters: di
         papermill.execute_notebook(
             _literal(built), _literal(executed), kernel_name=KERNEL, progress_bar=False,
             parameters=parameters, cwd=str(kernel.folder), km=kernel.manager(),
-            request_save_on_cell_execute=False,   # a report is published whole anyway
             extra_arguments=["--IPKernelApp.log_level=ERROR"])  # no transport chatter
 
     try:
