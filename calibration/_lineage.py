@@ -91,7 +91,7 @@ def fit_id(what: str, material: str, fluid: str, inputs: list[Record], settings:
 
 
 def _refs(inputs: list[Record]) -> list[dict]:
-    return [{"id": r.id, "sha256": r.dataset_sha256} for r in inputs]
+    return [{"id": r.id, "sha256": r.content_sha256} for r in inputs]
 
 
 def store_fit(store: Store, ds: xr.Dataset, what: str, settings: dict,

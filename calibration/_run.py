@@ -57,6 +57,12 @@ class Calibrated:
     summary: str
 
 
+def _opened(store: Store, **query) -> list[xr.Dataset]:
+    """The datasets of the query in id order: a fit's result does not depend on when its
+    inputs were ingested (the catalog lists them by time)."""
+    return sorted(store.open_all(**query), key=lambda ds: ds.attrs["store_id"])
+
+
 def flooded_sweeps(store: Store, material: str, fluid: str, sweep: str = "standard"
              ) -> list[xr.Dataset]:
     """The pair's flooded ``pin_on_disc`` sweeps of one kind.
@@ -80,7 +86,7 @@ def flooded_sweeps(store: Store, material: str, fluid: str, sweep: str = "standa
     CalibrationError
         None in the store.
     """
-    datasets = [ds for ds in store.open_all(kind="pin_on_disc", material=material, fluid=fluid)
+    datasets = [ds for ds in _opened(store, kind="pin_on_disc", material=material, fluid=fluid)
                 if ds.attrs.get("lubrication") == "flooded"
                 and ds.attrs.get("sweep", "standard") == sweep]
     if not datasets:
@@ -280,7 +286,7 @@ def calibrate_matrix(store: Store, material: str, fluid: str, *,
 
 
 def _material_level(store: Store, kind: str, material: str) -> list[xr.Dataset]:
-    datasets = store.open_all(kind=kind, material=material)
+    datasets = _opened(store, kind=kind, material=material)
     if not datasets:
         raise CalibrationError(f"no {kind} data for {material} in the store",
                                file=str(store.root))
@@ -288,7 +294,7 @@ def _material_level(store: Store, kind: str, material: str) -> list[xr.Dataset]:
 
 
 def calibrate_roughness(store: Store, material: str) -> Calibrated:
-    """Roughness of the material's (first) topography, stored as ``roughness``.
+    """Roughness of the material's first topography (by id), stored as ``roughness``.
 
     Parameters
     ----------
@@ -346,7 +352,7 @@ def calibrate_permeability(store: Store, material: str) -> Calibrated:
     """
 
     logs = _material_level(store, "permeability", material)
-    topo = store.open_all(kind="topography", material=material)
+    topo = _opened(store, kind="topography", material=material)
     layer = None
     if topo:
         t = topo[0]
@@ -369,7 +375,7 @@ def calibrate_permeability(store: Store, material: str) -> Calibrated:
 
 
 def calibrate_modulus(store: Store, material: str) -> Calibrated:
-    """Young's modulus of the lining from the material's (first) compression test.
+    """Young's modulus of the lining from the material's first compression test (by id).
 
     Parameters
     ----------
@@ -433,7 +439,7 @@ def calibrate_cooling_flow(store: Store, material: str, fluid: str, friction: xr
     if trace_ids:
         traces = [store.open(t) for t in trace_ids]
     else:
-        traces = [ds for ds in store.open_all(kind="rig_trace", material=material, fluid=fluid)
+        traces = [ds for ds in _opened(store, kind="rig_trace", material=material, fluid=fluid)
                   if trace_duty_name(ds) != "paper_e"]
     if not traces:
         raise CalibrationError(f"no rig traces for {material}/{fluid} in the store",
@@ -461,9 +467,9 @@ def calibrate_cooling_flow(store: Store, material: str, fluid: str, friction: xr
 def calibrate_flow_factors(store: Store, material: str, fluid: str, modulus: float, *,
                            hardness: float | None = None, h_min: float | None = None,
                            progress=None) -> Calibrated:
-    """Flow factors (E.31-E.35) of the material's (first) topography, plane-levelled, against
-    a smooth separator with contact modulus ``modulus`` E* [Pa]; stored as ``flow_factors``
-    under the pair (the fluid's viscosity enters only when the factors are used).
+    """Flow factors (E.31-E.35) of the material's first topography (by id), plane-levelled,
+    against a smooth separator with contact modulus ``modulus`` E* [Pa]; stored as
+    ``flow_factors`` under the pair (the fluid's viscosity enters only when the factors are used).
 
     Parameters
     ----------
@@ -541,7 +547,7 @@ def calibrate_drag(store: Store, material: str, fluid: str, preset: str = "rig",
     CalibrationError
         No drag curves, or a fit that does not determine its factors.
     """
-    curves = store.open_all(kind="drag_curve", material=material, fluid=fluid)
+    curves = _opened(store, kind="drag_curve", material=material, fluid=fluid)
     if not curves:
         raise CalibrationError(f"no drag curves for {material}/{fluid} in the store",
                                file=str(store.root))

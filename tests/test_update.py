@@ -240,3 +240,37 @@ def test_inbox_configuration_is_inherited_overridden_and_strict(tmp_path):
     (box / "a" / "wetclutch.toml").write_text('kind = "pin_on_dsic"\n')
     with pytest.raises(InputError, match="did you mean 'pin_on_disc'"):
         read_config(box / "a" / "wetclutch.toml")
+
+
+def _write_topography(path: Path, seed: int) -> None:
+    """A 16 x 16 height map (2 um pitch, about 1 um rms) as a profiler xyz export; seeded."""
+    import numpy as np
+
+    z = np.random.default_rng(seed).normal(0.0, 1.0, (16, 16))
+    rows = [f"{2.0 * i:.1f};{2.0 * j:.1f};{z[j, i]:.4f}" for j in range(16) for i in range(16)]
+    path.write_text("x [um];y [um];z [um]\n" + "\n".join(rows) + "\n")
+
+
+def test_a_replaced_topography_redoes_its_materials_surface_products_only(loop, tmp_path):
+    root, inbox, _ = loop
+    store_dir, box = tmp_path / "store", tmp_path / "inbox"
+    shutil.copytree(root / "store", store_dir)
+    shutil.copytree(inbox, box)
+    folder = box / "bronze_normal" / "none" / "topography"
+    folder.mkdir()
+    (folder / "wetclutch.toml").write_text('kind = "topography"\n')
+    _write_topography(folder / "topo.xyz", seed=1)
+    first = update(store_dir, inbox=box, quiet=True)
+    assert _made(first) == {"roughness bronze_normal", "flow-factors bronze_normal",
+                            "simulations bronze_normal/lsc_fluid"}, first.failed
+    store = Store(store_dir)
+    old = store.records(kind="topography")[0]
+    kept = {r.id for r in store.records() if r.kind in ("modulus", "friction_surface")}
+    _write_topography(folder / "topo.xyz", seed=2)
+    again = update(store_dir, inbox=box, quiet=True)
+    assert f"supersedes {old.id}" in again.ingested[0]
+    assert _made(again) == {"roughness bronze_normal", "flow-factors bronze_normal",
+                            "simulations bronze_normal/lsc_fluid"}, again.failed
+    assert {r.id for r in store.records() if r.kind in ("modulus", "friction_surface")} == kept
+    rough = store.records(kind="roughness", material="bronze_normal")
+    assert len(rough) == 1 and rough[0].lineage["inputs"][0]["id"] != old.id

@@ -7,6 +7,7 @@ row is an orphan, never a dataset.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import sqlite3
 import time
@@ -140,6 +141,18 @@ class Record:
     def material_level(self) -> bool:
         """True for kinds shared by every fluid of the material (topography, compression...)."""
         return self.kind in MATERIAL_LEVEL_KINDS
+
+    @property
+    def content_sha256(self) -> str:
+        """What the dataset holds, named independently of when its file was written: a fitted
+        dataset's lineage key, a lab dataset's source sha256 with the ingest's choices (the
+        netCDF file's own hash changes with its creation time)."""
+        if self.lineage.get("key"):
+            return self.lineage["key"]
+        if self.source_sha256:
+            blob = json.dumps([self.source_sha256, self.ingest_metadata], sort_keys=True)
+            return hashlib.sha256(blob.encode()).hexdigest()
+        return self.dataset_sha256
 
     def to_json(self) -> dict:
         """The record as a JSON-serialisable dict, with ``material_level`` added.

@@ -815,7 +815,7 @@ class Store:
         current one of its slot; the dataset gets ``store_id``.
 
         The id is the kind and the hash of the inputs (the ``inputs`` attribute, JSON
-        ``[{"id", ...}]``, else the ``parents``; each input's hash is its catalog sha256), the
+        ``[{"id", ...}]``, else the ``parents``; each input named by its ``content_sha256``), the
         ``settings`` attribute (JSON; without it, the dataset's own values) and the
         ``algorithm_version`` attribute (0 without it). A dataset with that id already in the
         store is not written again: its record is returned (made current again if a newer
@@ -916,7 +916,7 @@ class Store:
         xarray.Dataset
             The stored dataset, with its ``store_id``.
         """
-        refs = [{"id": r.id, "sha256": r.dataset_sha256} for r in inputs]
+        refs = [{"id": r.id, "sha256": r.content_sha256} for r in inputs]
         product_id = f"{kind}-{content_key(kind, material, fluid, refs, settings, version)[:16]}"
         try:
             return self.open(product_id)
@@ -935,7 +935,7 @@ class Store:
         pid = parent.get("id") if isinstance(parent, dict) else parent
         rec = self.catalog.get(conn, str(pid))
         if rec is not None:
-            return {"id": rec.id, "sha256": rec.dataset_sha256}
+            return {"id": rec.id, "sha256": rec.content_sha256}
         given = parent if isinstance(parent, dict) else {}
         return {"id": pid, "sha256": given.get("sha256", given.get("source_sha256"))}
 

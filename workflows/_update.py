@@ -141,7 +141,7 @@ def _digest(value: object) -> str:
 
 
 def _refs(records: list[Record]) -> list[list[str]]:
-    return sorted([r.id, r.dataset_sha256] for r in records)
+    return sorted([r.id, r.content_sha256] for r in records)
 
 
 # -- the state ------------------------------------------------------------------------------

@@ -57,6 +57,11 @@ def latest(store: Store, kind: str, material: str, fluid: str, **conditions: str
     return recs[-1] if recs else None
 
 
+def _by_id(records: list[Record]) -> list[Record]:
+    """In id order: a report does not depend on when its traces were ingested."""
+    return sorted(records, key=lambda r: r.id)
+
+
 def _quiet(compute):
     def wrapped() -> xr.Dataset:
         with warnings.catch_warnings():   # recorded in the result's extrapolation attribute
@@ -116,7 +121,7 @@ def rig_runs(store: Store, material: str, fluid: str) -> list[tuple[xr.Dataset, 
     if friction is None:
         return []
     out = []
-    for rec in store.records(kind="rig_trace", material=material, fluid=fluid):
+    for rec in _by_id(store.records(kind="rig_trace", material=material, fluid=fluid)):
         tr = valid_samples(store.open(rec.id))
         if trace_duty_name(tr) != "paper_e":
             out.append((tr, trace_run(store, rec, friction, band_samples=BAND_SAMPLES)))
@@ -143,7 +148,7 @@ def model_runs(store: Store, material: str, fluid: str
     if friction is None:
         return []
     out = []
-    for rec in store.records(kind="rig_trace", material=material, fluid=fluid):
+    for rec in _by_id(store.records(kind="rig_trace", material=material, fluid=fluid)):
         tr = valid_samples(store.open(rec.id))
         duty = trace_duty_name(tr)
         if duty not in ("case1", "paper_e"):
@@ -202,7 +207,8 @@ def engagement_runs(store: Store, material: str, fluid: str
     missing = [what for what, rec in (("a friction fit", friction), ("flow factors", flow),
                                       ("a permeability fit", perm)) if rec is None]
     runs = []
-    for rec in store.records(kind="engagement_trace", material=material, fluid=fluid):
+    for rec in _by_id(store.records(kind="engagement_trace", material=material,
+                                     fluid=fluid)):
         tr = store.open(rec.id)
         if missing:
             runs.append((tr, None))
