@@ -1,9 +1,9 @@
 """What each fit is computed from, and the algorithm version of each fitted kind.
 
-A fit's content-addressed id (``wetclutch.wcdata.content_key``) hashes the datasets it reads
-(every current dataset of its input kinds for the pair, whether the fit then uses it or not),
-its settings and the algorithm version of its kind. ``wetclutch update`` predicts the id from
-the catalog alone and redoes the fit when the store does not hold it.
+A fit's content-addressed id (``Store.add``) hashes the datasets it reads (every current
+dataset of its input kinds for the pair, whether the fit then uses it or not), its settings and
+the algorithm version of its kind; ``wetclutch update`` redoes a fit when the hash of its
+inputs (``fit_key``) is not the one it last made it from.
 
 Bump a kind's number when a change makes its results differ; an upgrade then redoes only the
 fits of that kind and what was made from them.
@@ -11,11 +11,12 @@ fits of that kind and what was made from them.
 
 from __future__ import annotations
 
+import hashlib
 import json
 
 import xarray as xr
 
-from wetclutch.wcdata import Record, Store, content_key
+from wetclutch.wcdata import Record, Store
 
 ALGORITHM_VERSIONS = {
     "friction_surface": 1,
@@ -47,47 +48,39 @@ FIT_KIND = {"friction": "friction_surface", "matrix": "friction_matrix",
 
 def fit_inputs(store: Store, what: str, material: str, fluid: str) -> list[Record]:
     """The current datasets a fit reads: every one of its input kinds for the pair (with the
-    material-level ones of the material).
-
-    Parameters
-    ----------
-    store : wetclutch.wcdata.Store
-        The store.
-    what : str
-        The fit (``"friction"``, ``"roughness"``..., as ``wetclutch calibrate``).
-    material, fluid : str
-        The pair (any fluid for a material-level fit).
-
-    Returns
-    -------
-    list of wetclutch.wcdata.Record
-    """
+    material-level ones of the material)."""
     return [r for kind in FIT_INPUTS[what]
             for r in store.records(kind=kind, material=material, fluid=fluid)]
 
 
-def fit_id(what: str, material: str, fluid: str, inputs: list[Record], settings: dict) -> str:
-    """The id a fit of these inputs and settings is stored under.
+def fit_key(records: list[Record], what: str, material: str, fluid: str | None) -> str | None:
+    """The hash a fit is made from: its inputs among ``records`` (their content sha256) and
+    its kind's algorithm version; None when there is nothing to fit.
 
     Parameters
     ----------
+    records : list of wetclutch.wcdata.Record
+        The store's current records.
     what : str
-        The fit.
-    material, fluid : str
-        The pair the fit is stored under.
-    inputs : list of wetclutch.wcdata.Record
-        What it reads (:func:`fit_inputs`, and the fits it starts from).
-    settings : dict
-        Its options.
+        The fit (``"friction"``, ``"roughness"``..., as ``wetclutch calibrate``).
+    material : str
+        The material.
+    fluid : str or None
+        The pair's fluid; None for a material-level fit.
 
     Returns
     -------
-    str
-        ``KIND-`` and 16 hex digits.
+    str or None
+        64 hex digits.
     """
-    kind = FIT_KIND[what]
-    key = content_key(kind, material, fluid, _refs(inputs), settings, ALGORITHM_VERSIONS[kind])
-    return f"{kind}-{key[:16]}"
+    kinds = FIT_INPUTS[what]
+    inputs = [r for r in records if r.kind in kinds and r.material == material
+              and (r.material_level or r.fluid == fluid)]
+    if not any(r.kind == kinds[0] for r in inputs):
+        return None
+    blob = json.dumps([what, material, fluid, sorted([r.id, r.content_sha256] for r in inputs),
+                       ALGORITHM_VERSIONS[FIT_KIND[what]]])
+    return hashlib.sha256(blob.encode()).hexdigest()
 
 
 def _refs(inputs: list[Record]) -> list[dict]:

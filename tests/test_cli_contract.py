@@ -31,16 +31,20 @@ RANGED = {"wetclutch_simulate.txt": {"--force", "--start-temperature"},
           "wetclutch_contact.txt": set()}
 CHANGED = {"wetclutch_gap.txt": {"--preset"}, "wetclutch_calibrate.txt": {"--preset"},
            "wetclutch_validate.txt": {"usage"}, "wetclutch_ingest.txt": {"usage"},
-           "wetclutch.txt": {"usage"}}   # the command list gains inspect
+           "wetclutch.txt": {"usage"},   # the command list gains inspect
+           "wetclutch_catalog.txt": {"usage"}}   # and --lineage, --stale (issue 40)
 for _page, _options in RANGED.items():
     CHANGED[_page] = CHANGED.get(_page, set()) | _options | {"usage"}
 for _page in ("simulate", "engage", "gap", "calibrate"):   # --friction takes a store id
     CHANGED[f"wetclutch_{_page}.txt"].add("--friction")
 for _page in ("simulate", "engage", "gap"):                # and --flow-factors
     CHANGED[f"wetclutch_{_page}.txt"].add("--flow-factors")
-NEW_COMMANDS = {"wetclutch_inspect.txt", "wetclutch_export.txt", "wetclutch_store.txt"}
+NEW_COMMANDS = {"wetclutch_inspect.txt", "wetclutch_export.txt", "wetclutch_store.txt",
+                "wetclutch_update.txt"}
 ADDED = {"wetclutch_validate.txt": {"--confirm-units", "--no-consistency-check"},
-         "wetclutch_ingest.txt": {"--confirm-units", "--no-consistency-check"},
+         "wetclutch_ingest.txt": {"--confirm-units", "--no-consistency-check", "--supersedes"},
+         # the lab loop (issue 40): lineage, what an update would redo, superseded datasets
+         "wetclutch_catalog.txt": {"--lineage", "--stale", "--reports", "--superseded"},
          **{page: {"--no-range-check"} for page in RANGED}}
 
 
@@ -86,7 +90,7 @@ def test_the_top_level_page_only_gains_the_new_commands(help_pages):
     before = (GOLDEN / "wetclutch.txt").read_text().splitlines()
     after = help_pages["wetclutch.txt"].splitlines()
     added = [line for line in after if line not in before]
-    assert [a.split()[0] for a in added] == ["inspect", "export", "store"], added
+    assert [a.split()[0] for a in added] == ["inspect", "update", "export", "store"], added
 
 
 @pytest.mark.parametrize("page", sorted(p.name for p in GOLDEN.glob("*.txt")))

@@ -26,7 +26,8 @@ FOLDERS = SETUPTOOLS["package-dir"]          # import package -> folder of the r
 LAYERS = {"wetclutch.wcdata": 0, "wetclutch.simulate": 1, "wetclutch.calibration": 2,
           "wetclutch.workflows": 3, "wetclutch.cli": 4}
 OLD_ROOTS = ("wcdata", "simulate", "calibration", "workflows")
-MAX_PUBLIC_NAMES = 250
+# 250 until the lab loop (issue 40) added update, the exports and the lineage helpers
+MAX_PUBLIC_NAMES = 255
 
 
 def module_of(path: Path) -> str:

@@ -13,5 +13,6 @@ __getattr__, __dir__, __all__ = lazy.attach(
         "_progress": ["progress", "ticker"],
         "_screen": ["Screen", "ranking", "ranking_table", "run_screen"],
         "_screen_config": ["load_screen"],
+        "_update": ["update"],
     },
 )

@@ -31,9 +31,9 @@ from __future__ import annotations
 import fcntl
 import hashlib
 import json
-import sys
 import time
 import traceback
+import warnings
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
@@ -41,9 +41,16 @@ from dataclasses import dataclass, field
 from importlib.metadata import entry_points
 from pathlib import Path
 
-from wetclutch.calibration._lineage import ALGORITHM_VERSIONS, FIT_INPUTS, FIT_KIND
-from wetclutch.wcdata import InputError, Record, Store, StoreError, write_text_atomic
-from wetclutch.wcdata._inbox import InboxFile, scan_inbox
+from wetclutch.calibration import fit_key
+from wetclutch.wcdata import (
+    InboxFile,
+    InputError,
+    Record,
+    Store,
+    StoreError,
+    scan_inbox,
+    write_text_atomic,
+)
 from wetclutch.workflows._progress import progress
 from wetclutch.workflows._versions import REPORT_VERSION, SIMULATION_VERSION
 
@@ -249,6 +256,7 @@ def _ingest(store: Store, item: InboxFile, previous: str | None
     options = dict(item.options)
     profile = options.pop("profile")
     if profile:
+        # start-up time: the profile machinery loads only for an inbox that names one
         from wetclutch.wcdata.readers import load_profile, register_profile
         options["fmt"] = register_profile(load_profile(profile)).name
     kind = options.pop("kind")
@@ -267,15 +275,6 @@ def _ingest(store: Store, item: InboxFile, previous: str | None
 # -- the plan -------------------------------------------------------------------------------
 def _current(store: Store) -> list[Record]:
     return store.records()
-
-
-def _fit_key(records: list[Record], what: str, material: str, fluid: str | None) -> str | None:
-    kinds = FIT_INPUTS[what]
-    inputs = [r for r in records if r.kind in kinds and r.material == material
-              and (r.material_level or r.fluid == fluid)]
-    if not [r for r in inputs if r.kind == kinds[0]]:
-        return None   # nothing to fit
-    return _digest([what, material, fluid, _refs(inputs), ALGORITHM_VERSIONS[FIT_KIND[what]]])
 
 
 def _pair_records(records: list[Record], material: str, fluid: str) -> list[Record]:
@@ -318,7 +317,7 @@ def _fit_tasks(records: list[Record], state: dict) -> list[Task]:
     materials = sorted({r.material for r in records if r.material_level})
     for material in materials:
         for what in MATERIAL_FITS:
-            key = _fit_key(records, what, material, None)
+            key = fit_key(records, what, material, None)
             name = f"{what} {material}"
             if key is not None:
                 tasks.append(Task(name, "materials", (what, material, None), key))
@@ -326,7 +325,7 @@ def _fit_tasks(records: list[Record], state: dict) -> list[Task]:
                     if r.kind in ("pin_on_disc", "drag_curve")})
     for material, fluid in pairs:
         for what in PAIR_FITS:
-            key = _fit_key(records, what, material, fluid)
+            key = fit_key(records, what, material, fluid)
             if key is not None:
                 tasks.append(Task(f"{what} {material}/{fluid}", "pairs",
                                   (what, material, fluid), key))
@@ -417,8 +416,7 @@ def _make(args: tuple) -> tuple[str, str]:
     """Make one product in this process: ``(what, material, fluid)`` of a fit or
     ``("sims", material, fluid)``; returns ``("ok" | "failed", message)``."""
     root, (what, material, fluid) = args
-    import warnings
-
+    # start-up time: a no-op update loads neither the fits nor the models
     from wetclutch.calibration import CalibrationError, calibrate, friction_fits
     from wetclutch.simulate.film import PAPER_E_CONTACT_MODULUS
     from wetclutch.workflows.report._products import pair_products
@@ -451,6 +449,7 @@ def _make(args: tuple) -> tuple[str, str]:
 def _render_chunk(args: tuple) -> list[tuple[str, str, str, dict | None]]:
     """Render several reports with one kernel; ``(name, status, message, result)`` each."""
     root, out, pairs = args
+    # start-up time: the report stack (papermill, nbconvert) loads only to render
     from wetclutch.workflows.report._render import render, shared_kernel
 
     results = []
@@ -583,6 +582,7 @@ def _reports(db: Store, out: Path, state: dict, later: list[Task], workers: int,
             _record(state, by_name[name], status, message, summary)
         _save_state(db, state)
     if any(t.stage == "comparison" for t in later):
+        # start-up time: the report stack loads only to render
         from wetclutch.workflows.report._compare import write
 
         rendered = []
@@ -595,17 +595,3 @@ def _reports(db: Store, out: Path, state: dict, later: list[Task], workers: int,
         if rendered:
             write(out, rendered, rank_by)
             summary.done.append(f"comparison page ({len(rendered)} reports)")
-
-
-def print_summary(summary: UpdateSummary, stream=sys.stdout) -> None:
-    """Print an update's summary (:meth:`UpdateSummary.lines`).
-
-    Parameters
-    ----------
-    summary : UpdateSummary
-        What the update did.
-    stream : file, optional
-        Where (default stdout).
-    """
-    print("\n".join(summary.lines()), file=stream)
-

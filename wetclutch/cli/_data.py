@@ -170,9 +170,10 @@ def cmd_catalog(args: argparse.Namespace) -> int:
         print(lineage_text(store, args.lineage, as_json=args.json))
         return 0
     if args.stale:
-        from wetclutch.workflows._update import plan
+        # start-up time: the planner loads only for --stale
+        from wetclutch.workflows import update
 
-        tasks = plan(store, reports=args.reports)
+        tasks = update(store.root, reports=args.reports, dry_run=True, quiet=True).planned
         if args.json:
             print(json.dumps([{"product": t.name, "why": t.why} for t in tasks], indent=2))
         else:

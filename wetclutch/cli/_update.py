@@ -22,20 +22,20 @@ def cmd_update(args: argparse.Namespace) -> int:
     int
         The exit code: 0, or 2 when a file was refused or a product failed (both listed).
     """
-    from wetclutch.workflows._update import print_summary, update
+    # start-up time: the fits and the report stack load only for an update
+    from wetclutch.workflows import update
 
     if args.workers < 1:
         raise InputError(f"--workers must be at least 1, not {args.workers}")
     summary = update(args.store, inbox=args.inbox, reports=args.reports, workers=args.workers,
                      dry_run=args.dry_run, quiet=args.quiet, rank_by=args.rank_by)
-    print_summary(summary)
+    print("\n".join(summary.lines()))
     return 2 if (summary.refused or summary.failed) and not args.dry_run else 0
 
 
 def add_update(sub) -> None:
     """Register ``wetclutch update`` on the command line's subparsers ``sub``."""
-    p = sub.add_parser("update", help="ingest new inbox files and redo the fits, simulations "
-                       "and reports their changes reach, and nothing else")
+    p = sub.add_parser("update", help="ingest new inbox files; redo only what they change")
     p.add_argument("--store", required=True, metavar="DIR", help="store folder")
     p.add_argument("--inbox", metavar="DIR", help="the lab's inbox: a folder tree whose "
                    "wetclutch.toml files say what its files are")
