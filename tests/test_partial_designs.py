@@ -5,6 +5,7 @@ label. The data come from ``datasets/partial_designs.py`` (seeded; its docstring
 the noise and why)."""
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -149,7 +150,8 @@ def test_the_single_temperature_report_section_renders(single, tmp_path, capsys)
     assert "**Held, not fitted**" in text
     assert "temperature terms (a4, a5, a6, a8) held: one temperature level, 40 degC" in text
     assert "Repeatability not judged: one series" in text
-    assert "| a4 | 0 | held | - |" in text
+    # the parameter table (parameter, unit, value, standard error, relative error)
+    assert re.search(r"\| a4 \| [^|]+ \| 0 \| held \| - \|", text), text
     assert "Fewer than two pressures were measured" in text
     assert ctx.numbers["friction_surface"]["held"] == ["a4", "a5", "a6", "a8", "n"]
     assert ctx.numbers["marks"] == {"load_exponent": "held: one pressure, 4 MPa"}
