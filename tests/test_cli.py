@@ -114,6 +114,35 @@ def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest, ledger):
     assert pack["hottest_interface"] in (2, 3) and "\npack bronze_normal/lsc_fluid" in out
     assert max(pack["peaks"]) > pack["smeared_peak"]
     assert index.count("pack: interface ") == 1
+    # the lab loop on the demo's store: a new sweep for one pair re-fits that pair only and
+    # re-renders its report and the comparison page; every other report keeps its bytes and
+    # modification time (the new file: the 8 MPa sweep's readings again, a repeat run)
+    store = tmp_path / "demo" / "store"
+    before = {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in reports.iterdir()
+              if p.is_file()}
+    repeat = tmp_path / "pod_bronze_normal_lsc_fluid_8MPa_repeat.csv"
+    source = (ROOT / "datasets" / "raw" / "pod_bronze_normal_lsc_fluid_8MPa.csv").read_text()
+    repeat.write_text(source.replace("flooded friction sweep series",
+                                     "flooded friction sweep series, repeat run", 1))
+    code, _, err = cli("ingest", "pin_on_disc", repeat, "--store", store, "--material",
+                       "bronze_normal", "--fluid", "lsc_fluid")
+    assert code == 0, err
+    code, out, err = cli("update", "--store", store, "--reports", reports, "--quiet")
+    assert code == 0, err
+    made = {line.split("made: ")[1].split(" (")[0] for line in out.splitlines()
+            if line.startswith("  made: ")}
+    assert made == {"friction bronze_normal/lsc_fluid", "matrix bronze_normal/lsc_fluid",
+                    "simulations bronze_normal/lsc_fluid", "report bronze_normal/lsc_fluid",
+                    "comparison page"}, out
+    after = {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in reports.iterdir()
+             if p.is_file()}
+    mine = ("report_bronze_normal_lsc_fluid.", "index.", "comparison.json")
+    kept = [n for n in before if not n.startswith(mine)]
+    assert len(kept) > 15 and all(after[n] == before[n] for n in kept)
+    assert after["report_bronze_normal_lsc_fluid.html"] != \
+        before["report_bronze_normal_lsc_fluid.html"]
+    code, out, _ = cli("update", "--store", store, "--reports", reports, "--quiet")
+    assert code == 0 and "everything is up to date" in out
 
 
 def test_fresh_store_replaces_an_earlier_demo_store(tmp_path, data):

@@ -8,6 +8,7 @@ the drag of the open clutch.
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import time
 import warnings
@@ -52,9 +53,9 @@ from wetclutch.wcdata.readers import sha256_of
 from wetclutch.workflows._progress import progress
 from wetclutch.workflows._screen import ranking, ranking_table, run_screen
 from wetclutch.workflows._screen_config import load_screen
+from wetclutch.workflows._update import adopt_fits, update
 from wetclutch.workflows.gap._close import close, friction_gap, plot_gap, report_json
 from wetclutch.workflows.gap._engagement import engagement_gap
-from wetclutch.workflows.report._render import render_all
 
 DATASETS = Path(__file__).resolve().parents[1] / "datasets"
 
@@ -148,7 +149,8 @@ def run_demo(out: Path, *, datasets: Path = DATASETS, quiet: bool = False) -> in
     (``screen_example``), an engagement
     (``engagement_example``), the open clutch's drag
     (``drag_example``) and a multi-disc pack
-    (``pack_example``), and renders the report of every pair. The
+    (``pack_example``), and renders the report of every pair through the lab loop
+    (:func:`wetclutch.workflows.update`, the fits recorded as current). The
     validation's and the sector model's figures go to ``out/reports/demo_summary.json``.
 
     Parameters
@@ -190,7 +192,12 @@ def run_demo(out: Path, *, datasets: Path = DATASETS, quiet: bool = False) -> in
     print()
     summary["pack"] = pack_example(store, out)
     print()
-    render_all(store.root, out / "reports")
+    # the reports through the lab loop: the store and its reports are then kept current by
+    # `wetclutch update`, which redoes only what a new file changes
+    adopt_fits(store)
+    done = update(store.root, reports=out / "reports", workers=min(2, os.cpu_count() or 1),
+                  quiet=quiet)
+    print("\n".join(done.lines()))
     (out / "reports" / "demo_summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     return 0
 

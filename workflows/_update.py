@@ -313,6 +313,10 @@ def report_pairs(records: list[Record]) -> list[tuple[str, str]]:
 
 
 def _fit_tasks(records: list[Record], state: dict) -> list[Task]:
+    return [t for t in _every_fit(records) if _stale(t, state)]
+
+
+def _every_fit(records: list[Record]) -> list[Task]:
     tasks = []
     materials = sorted({r.material for r in records if r.material_level})
     for material in materials:
@@ -329,7 +333,32 @@ def _fit_tasks(records: list[Record], state: dict) -> list[Task]:
             if key is not None:
                 tasks.append(Task(f"{what} {material}/{fluid}", "pairs",
                                   (what, material, fluid), key))
-    return [t for t in tasks if _stale(t, state)]
+    return tasks
+
+
+def adopt_fits(store: str | Path | Store) -> int:
+    """Record every fit of the store as made from its current inputs: for a store whose fits
+    were all just made by other means (the demo's ``calibrate_shipped``), so that an update
+    redoes only what changes after.
+
+    Parameters
+    ----------
+    store : str, Path or wetclutch.wcdata.Store
+        The store.
+
+    Returns
+    -------
+    int
+        How many fits were recorded.
+    """
+    db = store if isinstance(store, Store) else Store(store)
+    with _locked(db):
+        state = _load_state(db)
+        fits = _every_fit(_current(db))
+        for task in fits:
+            state["products"][task.name] = task.key
+        _save_state(db, state)
+    return len(fits)
 
 
 def _stale(task: Task, state: dict) -> bool:
