@@ -15,6 +15,7 @@ import xarray as xr
 
 from wetclutch.simulate import (
     FrictionRangeWarning,
+    case1,
     for_trace,
     from_trace,
     preset,
@@ -27,6 +28,8 @@ from wetclutch.workflows._versions import SIMULATION_VERSION
 from wetclutch.workflows.gap._engagement import simulate_trace
 
 BAND_SAMPLES = 8   # friction parameter sets drawn for the rig traces' 95 % band
+REFERENCE_FORCES = (5e3, 10.3e3, 15e3, 20e3)   # N: the reference duty's (10.3 kN: paper A's)
+REFERENCE_START = 80.0   # degC: the reference duty's start temperature
 SWEEP_DEFAULT = {"sweep": "standard"}   # fits stored before the condition existed
 
 
@@ -224,6 +227,36 @@ def engagement_runs(store: Store, material: str, fluid: str
     return runs, missing, which
 
 
+def reference_runs(store: Store, material: str, fluid: str) -> dict[float, xr.Dataset]:
+    """The report's ``reference`` section: the reference duty (Case 1 of Marklund (2008),
+    section A.3, on the ``rig`` preset from ``REFERENCE_START``) at each of
+    ``REFERENCE_FORCES``, with the pooled fit.
+
+    Parameters
+    ----------
+    store : wetclutch.wcdata.Store
+        The store.
+    material, fluid : str
+        The pair.
+
+    Returns
+    -------
+    dict
+        Force [N] -> simulation result; empty without a pooled fit.
+    """
+    friction = latest(store, "friction_surface", material, fluid, pressure="pooled")
+    if friction is None:
+        return {}
+
+    def compute(force: float) -> xr.Dataset:
+        return run(preset("rig"), case1(force, REFERENCE_START), store.open(friction.id))
+    return {f: store.product("simulation", material, fluid, [friction],
+                             {"clutch": "rig", "duty": "case1", "force": f,
+                              "start_temperature": REFERENCE_START},
+                             SIMULATION_VERSION, _quiet(lambda f=f: compute(f)))
+            for f in REFERENCE_FORCES}
+
+
 def pair_products(store: Store, material: str, fluid: str) -> int:
     """Make (or find) every simulation the pair's report shows.
 
@@ -242,4 +275,6 @@ def pair_products(store: Store, material: str, fluid: str) -> int:
     runs = rig_runs(store, material, fluid)
     models = model_runs(store, material, fluid)
     engaged, _, _ = engagement_runs(store, material, fluid)
-    return len(runs) + 2 * len(models) + sum(r is not None for _, r in engaged)
+    reference = reference_runs(store, material, fluid)
+    return (len(runs) + 2 * len(models) + sum(r is not None for _, r in engaged)
+            + len(reference))

@@ -14,21 +14,18 @@ import warnings
 import matplotlib.pyplot as plt
 import numpy as np
 
-from wetclutch.simulate import (
-    Friction,
-    FrictionRangeWarning,
-    case1,
-    describe_extrapolation,
-    preset,
-    run,
+from wetclutch.simulate import Friction, FrictionRangeWarning, describe_extrapolation
+from wetclutch.workflows.report._products import (
+    REFERENCE_FORCES,
+    REFERENCE_START,
+    reference_runs,
 )
 from wetclutch.workflows.report._registry import Context, compare_column, section
 
 SPEED = 0.2                          # m/s: the stated speed of the friction's comparison
 TEMPERATURES = (40.0, 80.0)          # degC: its fade from the first to the second
-FORCES = (5e3, 10.3e3, 15e3, 20e3)   # N: the reference duty's forces (10.3 kN: paper A's)
+FORCES, START = REFERENCE_FORCES, REFERENCE_START   # the reference duty's (stored products)
 FADE_FORCE = 10.3e3                  # N: the force of the torque fade
-START = 80.0                         # degC: the reference duty's start temperature
 
 
 @section("reference", "Reference numbers for comparing pairs (0.2 m/s; Case 1 on the rig)",
@@ -62,7 +59,7 @@ def reference(ctx: Context) -> None:
     with warnings.catch_warnings():   # the curves span the fit; the duty's range is its own
         warnings.simplefilter("ignore", FrictionRangeWarning)
         curves = {f"curve_{T:.0f}": mu(v, T, p).tolist() for T in TEMPERATURES}
-        runs = {F: run(preset("rig"), case1(F, START), ds) for F in FORCES}
+    runs = reference_runs(ctx.db, ctx.material, ctx.fluid)
     peaks = [float(r["interface_temperature_max"].max()) for r in runs.values()]
     torque = runs[FADE_FORCE]["torque"].values
     fade_torque = 1.0 - float(torque[-1]) / float(torque.max())
