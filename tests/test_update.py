@@ -274,3 +274,23 @@ def test_a_replaced_topography_redoes_its_materials_surface_products_only(loop, 
     assert {r.id for r in store.records() if r.kind in ("modulus", "friction_surface")} == kept
     rough = store.records(kind="roughness", material="bronze_normal")
     assert len(rough) == 1 and rough[0].lineage["inputs"][0]["id"] != old.id
+
+
+def test_the_catalog_marks_what_was_superseded(tmp_path, capsys):
+    store = Store(tmp_path / "store")
+    raw = DATASETS / "raw"
+    first = store.ingest(POD, raw / "pod_bronze_low_lsc_fluid_4MPa.csv", material="bronze_low",
+                         fluid="lsc_fluid").record
+    assert main(["ingest", POD, str(raw / "pod_bronze_low_lsc_fluid_6MPa.csv"), "--store",
+                 str(store.root), "--material", "bronze_low", "--fluid", "lsc_fluid",
+                 "--supersedes", first.id]) == 0
+    second = store.records(kind=POD)[0]
+    assert main(["catalog", "--store", str(store.root)]) == 0
+    listed = capsys.readouterr().out
+    assert second.id in listed and first.id not in listed
+    assert main(["catalog", "--store", str(store.root), "--superseded"]) == 0
+    assert f"[superseded by {second.id}]" in capsys.readouterr().out
+    assert main(["ingest", POD, str(raw / "pod_bronze_low_lsc_fluid_8MPa.csv"), "--store",
+                 str(store.root), "--material", "bronze_low", "--fluid", "lsc_fluid",
+                 "--supersedes", "pin_on_disc-0000000000000000"]) == 2
+    assert "no dataset with id 'pin_on_disc-0000000000000000'" in capsys.readouterr().err

@@ -487,7 +487,8 @@ def _printable(text: str) -> str:
 def catalog_table(records: list[Record]) -> str:
     """The records as a fixed-width text table (id, kind, material, fluid, source) with a
     count per kind; a derived record's source is its label in parentheses (``(pooled)``,
-    ``(per pressure 4 MPa, isothermal 40 degC)``, ``fit_label``).
+    ``(per pressure 4 MPa, isothermal 40 degC)``, ``fit_label``), a superseded one is marked
+    ``[superseded by ID]``.
 
     Parameters
     ----------
@@ -501,6 +502,8 @@ def catalog_table(records: list[Record]) -> str:
     for r in records:
         source = _printable(Path(r.source_file).name) if r.source_file else \
             f"({fit_label(r)})"
+        if r.superseded_by:
+            source += f" [superseded by {r.superseded_by}]"
         lines.append(f"{r.id:<{width}}  {r.kind:<13} {r.material:<14} {r.fluid:<10} {source}")
     counts: dict[str, int] = {}
     for r in records:
