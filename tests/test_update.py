@@ -294,3 +294,95 @@ def test_the_catalog_marks_what_was_superseded(tmp_path, capsys):
                  str(store.root), "--material", "bronze_low", "--fluid", "lsc_fluid",
                  "--supersedes", "pin_on_disc-0000000000000000"]) == 2
     assert "no dataset with id 'pin_on_disc-0000000000000000'" in capsys.readouterr().err
+
+
+def test_a_fit_removed_from_the_store_is_made_again(loop, tmp_path):
+    root, inbox, _ = loop
+    store_dir = tmp_path / "store"
+    shutil.copytree(root / "store", store_dir)
+    store = Store(store_dir)
+    modulus = store.records(kind="modulus", material="bronze_high")[0]
+    store.remove(modulus.id)
+    assert [t.name for t in plan(store_dir)] == ["modulus bronze_high",
+                                                 "simulations bronze_high/lsc_fluid"]
+    done = update(store_dir, quiet=True)
+    # made again under the same id (the same inputs): what depends on it is current
+    assert _made(done) == {"modulus bronze_high"}
+    assert store.records(kind="modulus", material="bronze_high")[0].id == modulus.id
+
+
+def test_a_failed_product_is_listed_until_its_inputs_change(loop, tmp_path, monkeypatch):
+    from wetclutch.calibration import CalibrationError
+    from wetclutch.calibration import _run
+
+    root, inbox, _ = loop
+    store_dir, box = tmp_path / "store", tmp_path / "inbox"
+    shutil.copytree(root / "store", store_dir)
+    shutil.copytree(inbox, box)
+
+    def refused(store, material):
+        raise CalibrationError(f"modulus of {material}: cannot be trusted")
+    monkeypatch.setattr(_run, "calibrate_modulus", refused)   # the bookkeeping, not the fit
+    toml = box / "bronze_high" / "none" / "compression" / "wetclutch.toml"
+    toml.write_text(toml.read_text() + '\n[attrs]\nspecimen_thickness = "0.65 mm"\n')
+    first = update(store_dir, inbox=box, quiet=True)
+    assert [f.split(":")[0] for f in first.failed] == ["modulus bronze_high"]
+    assert "cannot be trusted" in first.failed[0]
+    again = update(store_dir, inbox=box, quiet=True)   # not retried, still listed
+    assert not again.done and not again.planned
+    assert again.failed == [f"{first.failed[0]} (earlier; inputs unchanged since)"]
+    assert main(["update", "--store", str(store_dir), "--inbox", str(box), "--quiet"]) == 2
+    monkeypatch.undo()
+    toml.write_text(toml.read_text().replace("0.65 mm", "0.6 mm"))   # its input changes
+    fixed = update(store_dir, inbox=box, quiet=True)
+    assert "modulus bronze_high" in _made(fixed) and not fixed.failed
+
+
+def test_simulations_of_different_traces_are_all_current(tmp_path):
+    import numpy as np
+    import xarray as xr
+
+    store = Store(tmp_path / "store")
+    rec = store.ingest(POD, DATASETS / "raw" / "pod_bronze_low_lsc_fluid_4MPa.csv",
+                       material="bronze_low", fluid="lsc_fluid").record
+
+    def result(value: float):
+        return lambda: xr.Dataset({"torque": ("time", np.full(3, value),
+                                              {"units": "N m", "long_name": "torque"})},
+                                  coords={"time": ("time", np.arange(3.0),
+                                                   {"units": "s", "long_name": "time"})})
+    a = store.product("simulation", "bronze_low", "lsc_fluid", [rec], {"trace": "a"}, 1,
+                      result(1.0))
+    b = store.product("simulation", "bronze_low", "lsc_fluid", [rec], {"trace": "b"}, 1,
+                      result(2.0))
+    assert {r.id for r in store.records(kind="simulation")} == \
+        {a.attrs["store_id"], b.attrs["store_id"]}
+    again = store.product("simulation", "bronze_low", "lsc_fluid", [rec], {"trace": "a"}, 1,
+                          result(99.0))   # stored: not computed again
+    assert float(again["torque"][0]) == 1.0
+
+
+def test_inbox_entries_folders_and_profiles(tmp_path):
+    box = tmp_path / "inbox"
+    (box / "sub").mkdir(parents=True)
+    (box / "wetclutch.toml").write_text(
+        'kind = "pin_on_disc"\nmaterial = "m"\nfluid = "f"\n'
+        '[[files]]\npattern = "sub/*.csv"\nfluid = "from_entry"\n')
+    (box / "sub" / "wetclutch.toml").write_text('fluid = "own"\n')
+    (box / "sub" / "a.csv").write_text("x")
+    (box / "rig.toml").write_text("[profile]\n")      # configuration, never data
+    (box / "b.csv").write_text("x")
+    (box / "sub2").mkdir()
+    (box / "sub2" / "wetclutch.toml").write_text('format = "csv"\nprofile = "../rig.toml"\n')
+    (box / "sub2" / "c.csv").write_text("x")
+    files = {f.rel: f for f in scan_inbox(box)}
+    assert set(files) == {"b.csv", "sub/a.csv", "sub2/c.csv"}
+    assert files["sub/a.csv"].options["fluid"] == "own"   # the folder's own key wins
+    assert "both 'format' and 'profile'" in files["sub2/c.csv"].problem
+    before = files["b.csv"].settings_sha256
+    (box / "sub2" / "wetclutch.toml").write_text('profile = "../rig.toml"\n')
+    profiled = {f.rel: f for f in scan_inbox(box)}["sub2/c.csv"]
+    digest = profiled.settings_sha256
+    (box / "rig.toml").write_text("[profile]\n# corrected\n")   # a corrected profile
+    assert {f.rel: f for f in scan_inbox(box)}["sub2/c.csv"].settings_sha256 != digest
+    assert {f.rel: f for f in scan_inbox(box)}["b.csv"].settings_sha256 == before

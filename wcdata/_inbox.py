@@ -23,9 +23,11 @@ A ``wetclutch.toml`` in a folder says what its files are, for every file below i
     [files.attrs]
     sweep = "high_speed"
 
-A subfolder's file overrides its parent's keys (the tables key by key); ``[[files]]`` entries
-apply in order, the last match winning. Keys are checked as strictly as the other TOML files:
-an unknown one is refused naming the nearest valid key.
+A subfolder's file overrides its parent's keys (the tables key by key); a folder's ``[[files]]``
+entries apply to the files below it that match, in order, after that folder's own keys and
+before its subfolders' (the last match winning). TOML files in the inbox are configuration,
+never data. One inbox per store: a file is known by its path in the inbox. Keys are checked
+as strictly as the other TOML files: an unknown one is refused naming the nearest valid key.
 """
 
 from __future__ import annotations
@@ -45,7 +47,6 @@ CONFIG = "wetclutch.toml"
 _SCALARS = {"kind": str, "material": str, "fluid": str, "format": str, "profile": str,
             "range_check": bool, "consistency_check": bool, "confirm_units": bool}
 _TABLES = ("attrs", "units", "map", "const")
-_TOP = (*_SCALARS, *_TABLES, "ignore", "files")
 _REQUIRED = ("kind", "material", "fluid")
 
 
@@ -75,9 +76,13 @@ class InboxFile:
 
     @property
     def settings_sha256(self) -> str:
-        """sha256 of the options (a changed setting makes the file new again)."""
-        return hashlib.sha256(json.dumps(self.options, sort_keys=True, default=str)
-                              .encode()).hexdigest()
+        """sha256 of the options and of the profile's bytes (a changed setting, or a
+        corrected profile, makes the file new again)."""
+        h = hashlib.sha256(json.dumps(self.options, sort_keys=True, default=str).encode())
+        profile = self.options.get("profile")
+        if profile and Path(profile).is_file():
+            h.update(Path(profile).read_bytes())
+        return h.hexdigest()
 
 
 def _table(raw: dict, where: str, *, entry: bool) -> dict:
@@ -164,6 +169,9 @@ def _options(config: dict, where: str) -> tuple[dict, str]:
     if missing:
         return {}, (f"{', '.join(missing)} not given for this file (by a {CONFIG} in its "
                     f"folder or above: {where})")
+    if config.get("format") and config.get("profile"):
+        return {}, (f"both 'format' and 'profile' given for this file ({where}): a profile is "
+                    "the format; give one")
     return {"kind": config["kind"], "material": config["material"], "fluid": config["fluid"],
             "fmt": config.get("format"), "profile": config.get("profile"),
             "attrs": config.get("attrs", {}), "mapping": config.get("map", {}),
@@ -173,10 +181,23 @@ def _options(config: dict, where: str) -> tuple[dict, str]:
             "consistency_check": config.get("consistency_check", True)}, ""
 
 
+def _for_file(item: Path, chain: list[tuple[Path, dict]]) -> dict:
+    """A file's configuration: from the inbox down to its folder, each folder's keys, then its
+    ``[[files]]`` entries that match the file (so a subfolder's own keys override a parent's
+    entries)."""
+    config: dict = {}
+    for folder, own in chain:
+        config = _merge(config, own)
+        for entry in own.get("files", []):
+            if fnmatch.fnmatch(item.relative_to(folder).as_posix(), entry["pattern"]):
+                config = _merge(config, entry)
+    return config
+
+
 def scan_inbox(root: str | Path) -> list[InboxFile]:
     """Every data file of an inbox with what its ``wetclutch.toml`` files say it is.
 
-    Hidden files, the ``wetclutch.toml`` files, the profiles they name and the files their
+    Hidden files, TOML files (the ``wetclutch.toml`` files and profiles) and the files the
     ``ignore`` patterns match are not data. A folder whose ``wetclutch.toml`` is bad lists its
     files with the problem (the other folders are not held up).
 
@@ -200,43 +221,31 @@ def scan_inbox(root: str | Path) -> list[InboxFile]:
         raise InputError("the inbox is not a folder", file=str(root))
     found: list[InboxFile] = []
 
-    def walk(folder: Path, inherited: dict, ignore: list[tuple[Path, str]],
-             entries: list[tuple[Path, dict]], problem: str) -> None:
-        config, here = inherited, folder / CONFIG
+    def walk(folder: Path, chain: list[tuple[Path, dict]], problem: str) -> None:
+        here = folder / CONFIG
         if here.is_file() and not problem:
             try:
-                own = read_config(here)
+                chain = [*chain, (folder, read_config(here))]
             except InputError as err:
                 problem = str(err)
-            else:
-                config = _merge(inherited, own)
-                ignore = [*ignore, *((folder, p) for p in own.get("ignore", []))]
-                entries = [*entries, *((folder, e) for e in own.get("files", []))]
-                profiles = {Path(p["profile"]) for p in (own, *own.get("files", []))
-                            if "profile" in p}
-                ignore += [(folder, str(p.relative_to(folder))) for p in profiles
-                           if p.is_relative_to(folder)]
         for item in sorted(folder.iterdir()):
             if item.name.startswith("."):
                 continue
             if item.is_dir():
-                walk(item, config, ignore, entries, problem)
+                walk(item, chain, problem)
                 continue
-            if item.name == CONFIG or not item.is_file():
+            # TOML files are configuration (wetclutch.toml, the profiles), never lab data
+            if item.suffix.lower() == ".toml" or not item.is_file():
                 continue
             if any(fnmatch.fnmatch(item.relative_to(base).as_posix(), pattern)
-                   for base, pattern in ignore):
+                   for base, own in chain for pattern in own.get("ignore", [])):
                 continue
             rel = item.relative_to(root).as_posix()
             if problem:
                 found.append(InboxFile(item, rel, problem=problem))
                 continue
-            mine = config
-            for base, entry in entries:
-                if fnmatch.fnmatch(item.relative_to(base).as_posix(), entry["pattern"]):
-                    mine = _merge(mine, entry)
-            options, why = _options(mine, str(folder))
+            options, why = _options(_for_file(item, chain), str(folder))
             found.append(InboxFile(item, rel, options, why))
 
-    walk(root, {}, [], [], "")
+    walk(root, [], "")
     return sorted(found, key=lambda f: f.rel)

@@ -749,6 +749,13 @@ class Store:
                        metadata: dict, supersedes: str | None = None) -> IngestResult:
         sha = ds.attrs["source_sha256"]
         raw = self.root / "raw" / f"{sha}{path.suffix.lower()}"
+        if supersedes is not None:   # again under the write lock: another may have won
+            old = self.catalog.get(conn, supersedes)
+            if old is None or old.superseded_by:
+                raise StoreError(f"--supersedes {supersedes}: "
+                                 + ("no such dataset" if old is None else
+                                    f"it was superseded by {old.superseded_by} meanwhile"),
+                                 file=str(path))
         same = self.catalog.by_source(conn, sha)
         for old in same:
             if old.ingest_metadata == json.loads(json.dumps(metadata, sort_keys=True)):

@@ -51,6 +51,7 @@ from wetclutch.wcdata import (
     scan_inbox,
     write_text_atomic,
 )
+from wetclutch.wcdata.readers import sha256_of
 from wetclutch.workflows._progress import progress
 from wetclutch.workflows._versions import REPORT_VERSION, SIMULATION_VERSION
 
@@ -186,14 +187,6 @@ def _locked(store: Store):
 
 
 # -- the inbox ------------------------------------------------------------------------------
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        while chunk := f.read(1 << 20):
-            h.update(chunk)
-    return h.hexdigest()
-
-
 def _inbox(store: Store, inbox: Path, state: dict, summary: UpdateSummary, dry_run: bool,
            quiet: bool) -> None:
     """Ingest what is new or changed in ``inbox``; a file that fails is refused with its
@@ -201,7 +194,10 @@ def _inbox(store: Store, inbox: Path, state: dict, summary: UpdateSummary, dry_r
     files = state["files"]
     for item in progress(scan_inbox(inbox), "inbox", quiet=quiet):
         key = item.rel   # a file's name in the inbox: the same if the inbox moves
-        st = item.path.stat()
+        try:
+            st = item.path.stat()
+        except FileNotFoundError:   # taken away since the scan: seen again if it returns
+            continue
         seen = files.get(key, {})
         stamp = {"size": st.st_size, "mtime_ns": st.st_mtime_ns,
                  "settings": item.settings_sha256}
@@ -211,12 +207,15 @@ def _inbox(store: Store, inbox: Path, state: dict, summary: UpdateSummary, dry_r
             else:
                 summary.unchanged_files += 1
             continue
-        sha = _sha256(item.path)
+        sha = sha256_of(item.path)
         if seen.get("sha256") == sha and seen.get("settings") == item.settings_sha256 and \
                 not seen.get("refused"):
             summary.unchanged_files += 1
             if not dry_run:
                 files[key] = {**seen, **stamp}
+            continue
+        if dry_run and item.problem:
+            summary.refused.append(f"{item.rel}: {item.problem} (would be refused)")
             continue
         if dry_run:
             what = "changed" if seen else "new"
@@ -273,22 +272,21 @@ def _ingest(store: Store, item: InboxFile, previous: str | None
 
 
 # -- the plan -------------------------------------------------------------------------------
-def _current(store: Store) -> list[Record]:
-    return store.records()
-
-
 def _pair_records(records: list[Record], material: str, fluid: str) -> list[Record]:
     return [r for r in records if r.material == material and r.kind not in PRODUCT_KINDS
             and (r.fluid == fluid or r.material_level)]
 
 
 def _plugins() -> list[str]:
-    return sorted(ep.value for ep in entry_points(group=SECTIONS_GROUP))
+    """The report plugins installed, with their versions (a new version may draw its
+    section differently)."""
+    return sorted(f"{ep.value}=={ep.dist.version if ep.dist else ''}"
+                  for ep in entry_points(group=SECTIONS_GROUP))
 
 
-def _report_key(records: list[Record], material: str, fluid: str) -> str:
+def _report_key(records: list[Record], material: str, fluid: str, plugins: list[str]) -> str:
     return _digest(["report", material, fluid, _refs(_pair_records(records, material, fluid)),
-                    SIMULATION_VERSION, REPORT_VERSION, _plugins()])
+                    SIMULATION_VERSION, REPORT_VERSION, plugins])
 
 
 def _sim_key(records: list[Record], material: str, fluid: str) -> str:
@@ -312,8 +310,10 @@ def report_pairs(records: list[Record]) -> list[tuple[str, str]]:
                    if r.kind in ("pin_on_disc", "rig_trace")})
 
 
-def _fit_tasks(records: list[Record], state: dict) -> list[Task]:
-    return [t for t in _every_fit(records) if _stale(t, state)]
+def _fit_tasks(records: list[Record], state: dict, summary: UpdateSummary | None = None
+               ) -> list[Task]:
+    ids = {r.id for r in records}
+    return [t for t in _every_fit(records) if _stale(t, state, ids, summary)]
 
 
 def _every_fit(records: list[Record]) -> list[Task]:
@@ -354,65 +354,67 @@ def adopt_fits(store: str | Path | Store) -> int:
     db = store if isinstance(store, Store) else Store(store)
     with _locked(db):
         state = _load_state(db)
-        fits = _every_fit(_current(db))
-        for task in fits:
-            state["products"][task.name] = task.key
+        fits = _every_fit(db.records())
+        for task in fits:   # what they made is not known here: not checked against the store
+            state["products"][task.name] = {"key": task.key, "ids": []}
         _save_state(db, state)
     return len(fits)
 
 
-def _stale(task: Task, state: dict) -> bool:
-    made = state["products"].get(task.name)
+def _stale(task: Task, state: dict, ids: set, summary: UpdateSummary | None) -> bool:
+    """Whether ``task`` is to be redone: its key is not the one it was made from, or what it
+    made is no longer in the store; a product that failed on these very inputs is not tried
+    again (it is listed as failing until they change)."""
+    made = state["products"].get(task.name, {})
     failed = state["failed"].get(task.name, {})
     if failed.get("key") == task.key:
-        return False   # failed on these very inputs: tried again when they change
-    if made != task.key:
-        task.why = "never made" if made is None else "its inputs changed"
+        if summary is not None:
+            summary.failed.append(f"{task.name}: {failed['reason']} (earlier; inputs "
+                                  "unchanged since)")
+        return False
+    if made.get("key") != task.key:
+        task.why = "never made" if not made else "its inputs changed"
+        return True
+    gone = [i for i in made.get("ids", []) if i not in ids]
+    if gone:
+        task.why = f"{', '.join(gone)} is no longer in the store"
         return True
     return False
 
 
-def _pair_tasks(records: list[Record], state: dict, reports: Path | None,
-                touched: set) -> list[Task]:
+def _pair_tasks(records: list[Record], state: dict, reports: Path | None, touched: set,
+                summary: UpdateSummary | None = None, rank_by: str | None = None
+                ) -> list[Task]:
     """Simulations and reports whose key differs now (or whose material or pair has a fit
-    planned, in a dry run), and the comparison page after any report."""
-    tasks = []
-    for material, fluid in report_pairs(records):
+    planned, in a dry run), and the comparison page after any report or a new ranking."""
+    tasks, ids, plugins = [], {r.id for r in records}, _plugins()
+    pairs = report_pairs(records)
+    for material, fluid in pairs:
         planned = (material, fluid) in touched or (material, None) in touched
         sim = Task(f"simulations {material}/{fluid}", "simulations", ("sims", material, fluid),
                    _sim_key(records, material, fluid))
-        if planned or _stale(sim, state):
+        if _stale(sim, state, ids, summary) or planned:
             sim.why = sim.why or "its fits are redone"
             tasks.append(sim)
         if reports is None:
             continue
         rep = Task(f"report {material}/{fluid}", "reports", ("report", material, fluid),
-                   _report_key(records, material, fluid))
-        side = reports / f"report_{material}_{fluid}.json"
-        made = _sidecar_key(side)
-        failed = state["failed"].get(rep.name, {})
-        if planned:
-            rep.why = "its inputs are redone"
-        elif failed.get("key") == rep.key:
-            continue
-        elif made != rep.key:
-            rep.why = "never rendered" if made is None else "its inputs changed"
-        else:
-            continue
-        tasks.append(rep)
-    if reports is not None and (any(t.stage == "reports" for t in tasks)
-                                or not (reports / "index.html").is_file()):
-        tasks.append(Task("comparison page", "comparison", ("comparison", "", ""),
-                          why="a report changed" if (reports / "index.html").is_file()
-                          else "never written"))
+                   _report_key(records, material, fluid, plugins))
+        if _stale(rep, state, ids, summary) or planned:
+            rep.why = rep.why or "its inputs are redone"
+            tasks.append(rep)
+        elif not (reports / f"report_{material}_{fluid}.html").is_file():
+            rep.why = "its page is missing"
+            tasks.append(rep)
+    if reports is not None and pairs:
+        index = reports / "index.html"
+        why = ("never written" if not index.is_file() else
+               "a report changed" if any(t.stage == "reports" for t in tasks) else
+               "the ranking changed" if rank_by is not None and rank_by != state.get("rank_by")
+               else "")
+        if why:
+            tasks.append(Task("comparison page", "comparison", ("comparison", "", ""), why=why))
     return tasks
-
-
-def _sidecar_key(path: Path) -> str | None:
-    try:
-        return json.loads(path.read_text()).get("inputs_key")
-    except (OSError, ValueError, AttributeError):
-        return None
 
 
 def plan(store: str | Path | Store, *, reports: str | Path | None = None) -> list[Task]:
@@ -433,7 +435,7 @@ def plan(store: str | Path | Store, *, reports: str | Path | None = None) -> lis
     """
     store = store if isinstance(store, Store) else Store(store)
     state = _load_state(store)
-    records = _current(store)
+    records = store.records()
     fits = _fit_tasks(records, state)
     touched = {(t.args[1], t.args[2]) for t in fits}
     return fits + _pair_tasks(records, state, Path(reports).resolve() if reports
@@ -441,9 +443,9 @@ def plan(store: str | Path | Store, *, reports: str | Path | None = None) -> lis
 
 
 # -- making the products --------------------------------------------------------------------
-def _make(args: tuple) -> tuple[str, str]:
+def _make(args: tuple) -> tuple[str, str, list[str]]:
     """Make one product in this process: ``(what, material, fluid)`` of a fit or
-    ``("sims", material, fluid)``; returns ``("ok" | "failed", message)``."""
+    ``("sims", material, fluid)``; returns ``("ok" | "failed", message, ids made)``."""
     root, (what, material, fluid) = args
     # start-up time: a no-op update loads neither the fits nor the models
     from wetclutch.calibration import CalibrationError, calibrate, friction_fits
@@ -456,27 +458,26 @@ def _make(args: tuple) -> tuple[str, str]:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")   # a fit's warnings are in its dataset
             if what == "sims":
-                n = pair_products(store, material, fluid)
-                made = f"{n} simulations"
+                ids = pair_products(store, material, fluid)
+                made = f"{len(ids)} simulations"
             elif what == "friction":
-                made = f"{len(friction_fits(store, material, fluid))} fits"
-            elif what == "flow-factors":
-                calibrate(store, what, material, "none", modulus=PAPER_E_CONTACT_MODULUS)
-                made = "1 fit"
+                ids = [c.record.id for c in friction_fits(store, material, fluid)]
+                made = f"{len(ids)} fits"
             else:
-                calibrate(store, what, material, fluid)
+                options = {"modulus": PAPER_E_CONTACT_MODULUS} if what == "flow-factors" else {}
+                ids = [calibrate(store, what, material, fluid or "none", **options).record.id]
                 made = "1 fit"
     except (InputError, CalibrationError, ValueError) as err:
-        return "failed", f"{type(err).__name__}: {str(err).splitlines()[0]}"
+        return "failed", f"{type(err).__name__}: {str(err).splitlines()[0]}", []
     except Exception as err:   # a bug: reported with where it happened, the others go on
         where = traceback.extract_tb(err.__traceback__)[-1]
         return "failed", (f"{type(err).__name__}: {err} (at {Path(where.filename).name}:"
-                          f"{where.lineno}; a bug, please report it)")
-    return "ok", f"{made}, {time.monotonic() - start:.1f} s"
+                          f"{where.lineno}; a bug, please report it)"), []
+    return "ok", f"{made}, {time.monotonic() - start:.1f} s", ids
 
 
-def _render_chunk(args: tuple) -> list[tuple[str, str, str, dict | None]]:
-    """Render several reports with one kernel; ``(name, status, message, result)`` each."""
+def _render_chunk(args: tuple) -> list[tuple[str, str, str]]:
+    """Render several reports with one kernel; ``(name, status, message)`` each."""
     root, out, pairs = args
     # start-up time: the report stack (papermill, nbconvert) loads only to render
     from wetclutch.workflows.report._render import render, shared_kernel
@@ -488,11 +489,9 @@ def _render_chunk(args: tuple) -> list[tuple[str, str, str, dict | None]]:
             try:
                 r = render(root, material, fluid, out, kernel=kernel, inputs_key=key)
             except Exception as err:   # the report names the pair, cell and error
-                results.append((name, "failed", str(err).splitlines()[0], None))
+                results.append((name, "failed", str(err).splitlines()[0]))
                 continue
-            results.append((name, "ok", f"{r['seconds']:.1f} s",
-                            {"material": material, "fluid": fluid, "html": str(r["html"]),
-                             "sidecar": r["sidecar"]}))
+            results.append((name, "ok", f"{r['seconds']:.1f} s"))
     return results
 
 
@@ -540,14 +539,21 @@ def update(store: str | Path, *, inbox: str | Path | None = None,
     summary = UpdateSummary(dry_run=dry_run)
     if inbox is None:
         db.records()   # no store: bad input
+    elif not Path(inbox).is_dir():   # before the store is made
+        raise InputError("the inbox is not a folder", file=str(inbox))
+    out = Path(reports).resolve() if reports else None
     if dry_run:
         state = _load_state(db)
         if inbox is not None:
             _inbox(db, Path(inbox), state, summary, True, quiet)
-        summary.planned += plan(db, reports=reports) if db.catalog.path.exists() else []
+        if db.catalog.path.exists():
+            records = db.records()
+            fits = _fit_tasks(records, state, summary)
+            touched = {(t.args[1], t.args[2]) for t in fits}
+            summary.planned += fits + _pair_tasks(records, state, out, touched, summary,
+                                                  rank_by)
         summary.seconds = time.monotonic() - start
         return summary
-    out = Path(reports).resolve() if reports else None
     with _locked(db):
         state = _load_state(db)
         if inbox is not None:
@@ -555,28 +561,27 @@ def update(store: str | Path, *, inbox: str | Path | None = None,
         if not db.catalog.path.exists():
             summary.seconds = time.monotonic() - start
             return summary
-        records = _current(db)
-        fits = _fit_tasks(records, state)
+        fits = _fit_tasks(db.records(), state, summary)
         summary.planned += fits
         for stage in ("materials", "pairs"):
             todo = [t for t in fits if t.stage == stage]
             done = _run_stage([(str(db.root), t.args) for t in todo], _make, workers, stage,
                               quiet)
-            for task, (status, message) in zip(todo, done, strict=True):
-                _record(state, task, status, message, summary)
+            for task, result in zip(todo, done, strict=True):
+                _record(state, task, *result, summary)
             _save_state(db, state)
         touched = {(t.args[1], t.args[2]) for t in fits}
-        records = _current(db)
-        later = _pair_tasks(records, state, out, set())
-        for t in later:   # a fit redone changes the keys: the plan is made after the fits
-            if not t.why:
-                t.why = "its fits are redone" if (t.args[1], t.args[2]) in touched else ""
+        # a fit redone changes the keys: the rest is planned once the fits are in the store
+        later = _pair_tasks(db.records(), state, out, set(), summary, rank_by)
+        for t in later:
+            if (t.args[1], t.args[2]) in touched or (t.args[1], None) in touched:
+                t.why = "its fits were redone"
         summary.planned += later
         sims = [t for t in later if t.stage == "simulations"]
         done = _run_stage([(str(db.root), t.args) for t in sims], _make, workers,
                           "simulations", quiet)
-        for task, (status, message) in zip(sims, done, strict=True):
-            _record(state, task, status, message, summary)
+        for task, result in zip(sims, done, strict=True):
+            _record(state, task, *result, summary)
         _save_state(db, state)
         if out is not None:
             _reports(db, out, state, later, workers, quiet, rank_by, summary)
@@ -584,10 +589,10 @@ def update(store: str | Path, *, inbox: str | Path | None = None,
     return summary
 
 
-def _record(state: dict, task: Task, status: str, message: str,
+def _record(state: dict, task: Task, status: str, message: str, ids: list[str],
             summary: UpdateSummary) -> None:
     if status == "ok":
-        state["products"][task.name] = task.key
+        state["products"][task.name] = {"key": task.key, "ids": ids}
         state["failed"].pop(task.name, None)
         summary.done.append(f"{task.name} ({message})")
     else:
@@ -597,30 +602,31 @@ def _record(state: dict, task: Task, status: str, message: str,
 
 def _reports(db: Store, out: Path, state: dict, later: list[Task], workers: int, quiet: bool,
              rank_by: str | None, summary: UpdateSummary) -> None:
-    records = _current(db)
+    """Render the stale reports (each kept in its sidecar with its key, and recorded in the
+    state once published), then the comparison page."""
     todo = [t for t in later if t.stage == "reports"]
-    for t in todo:   # the simulations are in the store now: the key the report is made from
-        t.key = _report_key(records, t.args[1], t.args[2])
     if todo:
         n = max(1, min(workers, len(todo)))
         chunks = [[(t.args[1], t.args[2], t.key) for t in todo[i::n]] for i in range(n)]
         results = _run_stage([(str(db.root), str(out), c) for c in chunks], _render_chunk,
                              n, "reports", quiet)
         by_name = {t.name: t for t in todo}
-        for name, status, message, _ in (r for chunk in results for r in chunk):
-            _record(state, by_name[name], status, message, summary)
+        for name, status, message in (r for chunk in results for r in chunk):
+            _record(state, by_name[name], status, message, [], summary)
         _save_state(db, state)
     if any(t.stage == "comparison" for t in later):
         # start-up time: the report stack loads only to render
         from wetclutch.workflows.report._compare import write
 
-        rendered = []
-        for material, fluid in report_pairs(records):
+        rendered, ranking = [], rank_by if rank_by is not None else state.get("rank_by")
+        for material, fluid in report_pairs(db.records()):
             side = out / f"report_{material}_{fluid}.json"
             if side.is_file():
                 rendered.append({"material": material, "fluid": fluid,
                                  "html": str(side.with_suffix(".html")),
                                  "sidecar": json.loads(side.read_text())})
         if rendered:
-            write(out, rendered, rank_by)
+            write(out, rendered, ranking)
+            state["rank_by"] = ranking   # the next page ranks as this one
+            _save_state(db, state)
             summary.done.append(f"comparison page ({len(rendered)} reports)")

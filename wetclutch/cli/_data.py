@@ -166,6 +166,14 @@ def cmd_catalog(args: argparse.Namespace) -> int:
         The exit code, 0.
     """
     store = Store(args.store)
+    filters = [f"--{k}" for k in ("kind", "material", "fluid") if getattr(args, k)]
+    if args.superseded:
+        filters.append("--superseded")
+    if (args.lineage or args.stale) and filters:
+        raise InputError(f"{' '.join(filters)} filter the listing: not with "
+                         f"{'--lineage' if args.lineage else '--stale'}")
+    if args.reports and not args.stale:
+        raise InputError("--reports goes with --stale (the reports count as products then)")
     if args.lineage:
         print(lineage_text(store, args.lineage, as_json=args.json))
         return 0

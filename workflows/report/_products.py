@@ -99,8 +99,11 @@ def trace_run(store: Store, trace: Record, friction: Record, *, clutch: str = "r
         tr = valid_samples(store.open(trace.id))
         return run(for_trace(preset(clutch), tr), from_trace(tr), store.open(friction.id),
                    model=model, band_samples=band_samples)
+    # the trace in the settings: each trace's run is a slot of its own (not replaced by
+    # another trace's)
     return store.product("simulation", trace.material, trace.fluid, [friction, trace],
-                         {"clutch": clutch, "model": model, "band_samples": band_samples},
+                         {"clutch": clutch, "model": model, "band_samples": band_samples,
+                          "trace": trace.id},
                          SIMULATION_VERSION, _quiet(compute))
 
 
@@ -222,7 +225,8 @@ def engagement_runs(store: Store, material: str, fluid: str
                                   flow_factors=store.open(flow.id),
                                   permeability=bulk_permeability(store.open(perm.id)))
         runs.append((tr, store.product("engagement_simulation", material, fluid,
-                                       [friction, flow, perm, rec], {"clutch": "rig"},
+                                       [friction, flow, perm, rec],
+                                       {"clutch": "rig", "trace": rec.id},
                                        SIMULATION_VERSION, _quiet(compute))))
     return runs, missing, which
 
@@ -257,7 +261,7 @@ def reference_runs(store: Store, material: str, fluid: str) -> dict[float, xr.Da
             for f in REFERENCE_FORCES}
 
 
-def pair_products(store: Store, material: str, fluid: str) -> int:
+def pair_products(store: Store, material: str, fluid: str) -> list[str]:
     """Make (or find) every simulation the pair's report shows.
 
     Parameters
@@ -269,12 +273,11 @@ def pair_products(store: Store, material: str, fluid: str) -> int:
 
     Returns
     -------
-    int
-        How many simulations the report shows.
+    list of str
+        Their store ids.
     """
-    runs = rig_runs(store, material, fluid)
-    models = model_runs(store, material, fluid)
-    engaged, _, _ = engagement_runs(store, material, fluid)
-    reference = reference_runs(store, material, fluid)
-    return (len(runs) + 2 * len(models) + sum(r is not None for _, r in engaged)
-            + len(reference))
+    made = [sim for _, sim in rig_runs(store, material, fluid)]
+    made += [sim for _, _, sims in model_runs(store, material, fluid) for sim in sims.values()]
+    made += [sim for _, sim in engagement_runs(store, material, fluid)[0] if sim is not None]
+    made += list(reference_runs(store, material, fluid).values())
+    return [sim.attrs["store_id"] for sim in made]
