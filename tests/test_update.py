@@ -312,8 +312,7 @@ def test_a_fit_removed_from_the_store_is_made_again(loop, tmp_path):
 
 
 def test_a_failed_product_is_listed_until_its_inputs_change(loop, tmp_path, monkeypatch):
-    from wetclutch.calibration import CalibrationError
-    from wetclutch.calibration import _run
+    from wetclutch.calibration import CalibrationError, _run
 
     root, inbox, _ = loop
     store_dir, box = tmp_path / "store", tmp_path / "inbox"
