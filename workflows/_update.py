@@ -17,13 +17,17 @@ report                      the same, and the report's version and plugins
 comparison page             every report
 ==========================  ==========================================================
 
-A product's *key* is the hash of its inputs' ids and sha256, its settings and the algorithm
-version of its kind; the update keeps the key each product was last made from
-(``STORE/update.json``) and redoes a product when its key is not the one it would have now. The
-fits and simulations themselves are stored under content-addressed ids, so a product redone
-after a crash finds what the killed run stored instead of adding a copy; a report carries its
-key in its sidecar (``inputs_key``) and is published whole. A product that failed is not tried
-again until its key changes; a file refused at ingest stays refused until it changes.
+A product's *key* is the hash of its inputs' ids and content sha256 and the algorithm version
+of its kind (the update runs each fit with its default settings, so they are part of the
+version); the update keeps the key each product was last made from, and what it made
+(``STORE/update.json``), and redoes a product when its key is not the one it would have now or
+what it made is no longer in the store. The fits and simulations themselves are stored under
+content-addressed ids (inputs, settings, version), so a product redone after a crash finds
+what the killed run stored instead of adding a copy. A report is published whole, then its key
+recorded (its sidecar keeps it too, as ``inputs_key``). A product that failed is not tried
+again until its key changes, and is listed as failing in every summary until then; a file
+refused at ingest stays refused until it or its settings change. One inbox per store: a file
+is known by its path in the inbox.
 """
 
 from __future__ import annotations
