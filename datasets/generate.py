@@ -197,8 +197,12 @@ def _quantize(x, step):
     return np.round(np.asarray(x) / step) * step
 
 
-def _pin_run(rng, fluid, material, pressure, t, speed, t_start, sweep="standard"):
-    """Record one run: friction at the recorded (quantized) speed and temperature."""
+def _pin_run(rng, fluid, material, pressure, t, speed, t_start, sweep="standard", mu_of=None):
+    """Record one run: friction at the recorded (quantized) speed and temperature; ``mu_of(v,
+    T, p)`` is the truth where given (the benchmark pairs), else ``friction_truth``."""
+    if mu_of is None:
+        def mu_of(v, T, p):
+            return friction_truth(v, T, p, fluid, material, sweep)
     load = pressure * np.pi * PIN_DIAMETER**2 / 4
     radius = TRACK_RADIUS if sweep == "standard" else HIGH_SPEED["track_radius"]
     gain = HEATING_GAIN if sweep == "standard" else HIGH_SPEED["heating_gain"]
@@ -209,11 +213,11 @@ def _pin_run(rng, fluid, material, pressure, t, speed, t_start, sweep="standard"
     temp = np.empty_like(t)
     for k in range(t.size):
         if k:
-            mu_prev = friction_truth(v_rec[k - 1], temp[k - 1], pressure, fluid, material, sweep)
+            mu_prev = mu_of(v_rec[k - 1], temp[k - 1], pressure)
             power = mu_prev * load * v_rec[k - 1]
             rise[k] = rise[k - 1] + dt[k] * (gain * power - rise[k - 1]) / HEATING_TAU
         temp[k] = _quantize(t_start + rise[k], TEMPERATURE_RESOLUTION)
-    mu = friction_truth(v_rec, temp, pressure, fluid, material, sweep)
+    mu = mu_of(v_rec, temp, pressure)
     loads = _quantize(load + rng.normal(0.0, 0.05, t.size), 0.01)
     force = _quantize(mu * loads + rng.normal(0.0, FORCE_NOISE, t.size), FORCE_RESOLUTION)
     return rpm, v_rec, loads, force, temp
@@ -469,16 +473,19 @@ def write_topography(raw: Path, h: np.ndarray, material: str) -> dict:
 # ---------------------------------------------------------------------------------------------
 # Compression
 # ---------------------------------------------------------------------------------------------
-def lining_strain(p, material: str) -> np.ndarray:
+def lining_strain(p, material: str, e_at_max: float | None = None) -> np.ndarray:
     """Strain of the lining under nominal pressure p for the tangent modulus
-    E(p) = E_max (p / p_max)^m, i.e. eps = p^(1-m) p_max^m / ((1-m) E_max)."""
+    E(p) = E_max (p / p_max)^m, i.e. eps = p^(1-m) p_max^m / ((1-m) E_max); E_max is the
+    material's (``COMPRESSION``) unless ``e_at_max`` [Pa] is given."""
     c = COMPRESSION
     p_max = c["max_load"] / c["specimen_area"]
     m = c["E_exponent"]
-    return np.asarray(p) ** (1 - m) * p_max**m / ((1 - m) * c["E_at_max"][material])
+    e_max = c["E_at_max"][material] if e_at_max is None else e_at_max
+    return np.asarray(p) ** (1 - m) * p_max**m / ((1 - m) * e_max)
 
 
-def compression_readings(rng, material: str) -> dict[str, np.ndarray]:
+def compression_readings(rng, material: str, e_at_max: float | None = None
+                         ) -> dict[str, np.ndarray]:
     """One load-unload cycle of the specimen and of the empty machine, with the machine's
     noise: load [N] and displacement [m] of each."""
     c = COMPRESSION
@@ -488,7 +495,7 @@ def compression_readings(rng, material: str) -> dict[str, np.ndarray]:
     direction = np.concatenate([np.ones(n + 1), -np.ones(n)])
     shape = np.sin(np.pi * load / c["max_load"])  # hysteresis opens mid-range, closes at ends
     machine = load / c["machine_stiffness"] - direction * c["machine_hysteresis"] * shape
-    lining = lining_strain(load / c["specimen_area"], material) * c["lining_thickness"]
+    lining = lining_strain(load / c["specimen_area"], material, e_at_max) * c["lining_thickness"]
     return {
         "load": np.maximum(load + rng.normal(0, c["load_noise"], load.size), 0.0),
         "displacement": machine + lining + rng.normal(0, c["displacement_noise"], load.size),
@@ -497,9 +504,9 @@ def compression_readings(rng, material: str) -> dict[str, np.ndarray]:
     }
 
 
-def write_compression(raw: Path, rng, material: str) -> dict:
+def write_compression(raw: Path, rng, material: str, e_at_max: float | None = None) -> dict:
     c = COMPRESSION
-    r = compression_readings(rng, material)
+    r = compression_readings(rng, material, e_at_max)
     name = f"compression_{material}.csv"
     lines = ["# Dartec 100 compression test (section 6.1); specimen compressed twice before",
              f"specimen: {material[7:].upper()}-E1", f"material: {material}",
@@ -973,6 +980,186 @@ def generate(root: Path = HERE, rig_traces: bool = False,
     return manifest
 
 
+# ---------------------------------------------------------------------------------------------
+# Benchmark pairs (``--benchmark-pairs OUT_DIR``): a lab's inbox of many pairs, not shipped
+# ---------------------------------------------------------------------------------------------
+# Fluid k takes the lsc_fluid shape (odd k) or the atf shape (even k) of Eq. 7.1 with its tanh
+# rate a3 times a factor in BENCHMARK["a3_factor"]; each pair scales every other coefficient so
+# that its friction over the sweeps (v 0..0.5 m/s, T 20..110 degC, the shipped pressures) lies
+# within BENCHMARK["mu_range"], where in that room is set by the fluid's and the material's
+# draws. Every number comes from the seed: one random stream per fluid, per material and per
+# file, so a file's bytes do not depend on which others are written.
+BENCHMARK = {"seed": SEED, "materials": 10, "fluids": 6, "pressures": PRESSURES,
+             "mu_range": (0.08, 0.16), "a3_factor": (0.8, 1.25), "E_at_max": (5.2e9, 6.8e9),
+             "domain": {"speed_m_s": (0.0, 0.5), "temperature_degC": (20.0, 110.0)}}
+
+
+def _benchmark_rng(*what: str) -> np.random.Generator:
+    return np.random.default_rng([SEED, zlib.crc32(" ".join(("benchmark", *what)).encode())])
+
+
+def benchmark_names(materials: int = 10, fluids: int = 6) -> tuple[list[str], list[str]]:
+    """The benchmark's material names (``bronze_m01``, ...) and fluid names (``fluid_f1``, ...).
+
+    Parameters
+    ----------
+    materials, fluids : int
+        How many of each.
+
+    Returns
+    -------
+    (list of str, list of str)
+    """
+    return ([f"bronze_m{i:02d}" for i in range(1, materials + 1)],
+            [f"fluid_f{k}" for k in range(1, fluids + 1)])
+
+
+def _extremes(a: dict) -> tuple[float, float]:
+    """Smallest and largest Eq. 7.1 x load factor over the benchmark's sweep domain."""
+    d = BENCHMARK["domain"]
+    v, T = np.meshgrid(np.linspace(*d["speed_m_s"], 201), np.linspace(*d["temperature_degC"], 91))
+    mu = eq71(v, T, a)
+    loads = [(p / LOAD_P_REF) ** (-LOAD_EXPONENT_N) for p in BENCHMARK["pressures"]]
+    return float(mu.min() * min(loads)), float(mu.max() * max(loads))
+
+
+def benchmark_truth(materials: int = 10, fluids: int = 6) -> dict:
+    """Every true parameter of the benchmark pairs (written as ``truth.json`` beside them).
+
+    Parameters
+    ----------
+    materials, fluids : int
+        How many materials and fluids (every material with every fluid).
+
+    Returns
+    -------
+    dict
+        ``seed``, ``settings`` (``BENCHMARK``), ``materials`` (each with ``E_at_max`` [Pa] and
+        its draw ``u``), ``fluids`` (the shape, ``a3_factor`` and draw ``u``) and ``pairs``
+        (``"MATERIAL/FLUID"``: the Eq. 7.1 coefficients, ``scale`` and the friction's
+        ``mu_min`` and ``mu_max`` over the domain).
+    """
+    names_m, names_f = benchmark_names(materials, fluids)
+    lo, hi = BENCHMARK["mu_range"]
+    out: dict = {"seed": SEED, "settings": BENCHMARK, "materials": {}, "fluids": {},
+                 "pairs": {}}
+    for material in names_m:
+        rng = _benchmark_rng("material", material)
+        out["materials"][material] = {"u": float(rng.uniform()),
+                                      "E_at_max": float(rng.uniform(*BENCHMARK["E_at_max"]))}
+    for k, fluid in enumerate(names_f, 1):
+        rng = _benchmark_rng("fluid", fluid)
+        shape = "lsc_fluid" if k % 2 else "atf"
+        out["fluids"][fluid] = {"shape": shape, "u": float(rng.uniform()),
+                                "a3_factor": float(rng.uniform(*BENCHMARK["a3_factor"]))}
+    for fluid, f in out["fluids"].items():
+        base = {**FRICTION[f["shape"]]}
+        base["a3"] *= f["a3_factor"]
+        m0, m1 = _extremes(base)
+        smin, smax = lo / m0, hi / m1
+        for material, m in out["materials"].items():
+            w = 0.5 * (f["u"] + m["u"])
+            scale = smin + w * (smax - smin)
+            a = {key: (val if key == "a3" else val * scale) for key, val in base.items()}
+            out["pairs"][f"{material}/{fluid}"] = {"eq_7_1": a, "scale": scale,
+                                                   "mu_min": m0 * scale, "mu_max": m1 * scale}
+    return out
+
+
+def write_benchmark_sweep(folder: Path, material: str, fluid: str, pressure: float,
+                          truth: dict | None = None) -> Path:
+    """One flooded pin-on-disc file of 16 sweeps of a benchmark pair (the ``lsc_fluid`` file's
+    CSV layout), with its own random stream.
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        Where it goes (created).
+    material, fluid : str
+        The pair (names from ``benchmark_names``).
+    pressure : float
+        Nominal pressure [Pa]; a whole number of MPa.
+    truth : dict, optional
+        ``benchmark_truth()`` (made if not given; large enough for the pair).
+
+    Returns
+    -------
+    pathlib.Path
+        The file.
+    """
+    if truth is None:
+        truth = benchmark_truth(int(material[-2:]), int(fluid.removeprefix("fluid_f")))
+    a = truth["pairs"][f"{material}/{fluid}"]["eq_7_1"]
+    mpa = int(round(pressure / 1e6))
+    rng = _benchmark_rng(material, fluid, f"{mpa}MPa")
+    t = np.arange(0.0, SWEEP_DURATION + 1e-9, 1.0 / SAMPLE_RATE)
+    speed = _sweep_speed(t)
+
+    def mu_of(v, T, p):
+        return eq71(v, T, a) * (p / LOAD_P_REF) ** (-LOAD_EXPONENT_N)
+
+    lines = ["# Phoenix Tribology TE67 pin-on-disc, flooded friction sweep series",
+             f"material: {material}", f"fluid: {fluid}", "pin_diameter: 3.0 mm",
+             "track_radius: 15.0 mm", "lubrication: flooded", "edge: porous",
+             f"nominal_pressure_setpoint: {mpa} MPa",
+             "run,time [s],speed [rpm],load [N],friction force [N],temperature [degC]"]
+    for run, t0 in enumerate(START_TEMPERATURES, 1):
+        t_start = t0 + rng.normal(0.0, 0.3)
+        rpm, _, loads, force, temp = _pin_run(rng, fluid, material, pressure, t, speed, t_start,
+                                              mu_of=mu_of)
+        lines += [f"{run},{t[k]:.1f},{rpm[k]:.0f},{loads[k]:.2f},{force[k]:.3f},{temp[k]:.1f}"
+                  for k in range(t.size)]
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"pod_{material}_{fluid}_{mpa}MPa.csv"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def benchmark_pairs(out: Path, materials: int = 10, fluids: int = 6) -> dict:
+    """Write the benchmark's inbox at ``out``: ``MATERIAL/FLUID/pin_on_disc/`` with the flooded
+    sweeps at the shipped pressures for every pair and ``MATERIAL/none/compression/`` with one
+    compression test per material, a ``wetclutch.toml`` at each level (as the shipped
+    datasets' inbox, ``wetclutch.workflows._shipped_inbox``), and ``truth.json`` (ignored by
+    the inbox's top ``wetclutch.toml``). No topography: flow factors take about 45 s each.
+
+    Parameters
+    ----------
+    out : pathlib.Path
+        The inbox (created; files already there are replaced).
+    materials, fluids : int
+        How many materials and fluids (every material with every fluid).
+
+    Returns
+    -------
+    dict
+        ``benchmark_truth()``.
+    """
+    out = Path(out)
+    truth = benchmark_truth(materials, fluids)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "wetclutch.toml").write_text('# benchmark pairs (datasets/generate.py)\n'
+                                        'ignore = ["truth.json"]\n')
+    (out / "truth.json").write_text(json.dumps(truth, indent=1) + "\n")
+    names_m, names_f = benchmark_names(materials, fluids)
+    for material in names_m:
+        (out / material).mkdir(exist_ok=True)
+        (out / material / "wetclutch.toml").write_text(f'material = "{material}"\n')
+        leaf = out / material / "none" / "compression"
+        leaf.mkdir(parents=True, exist_ok=True)
+        (out / material / "none" / "wetclutch.toml").write_text('fluid = "none"\n')
+        (leaf / "wetclutch.toml").write_text('kind = "compression"\n')
+        write_compression(leaf, _benchmark_rng("compression", material), material,
+                          truth["materials"][material]["E_at_max"])
+        for fluid in names_f:
+            leaf = out / material / fluid / "pin_on_disc"
+            leaf.mkdir(parents=True, exist_ok=True)
+            (out / material / fluid / "wetclutch.toml").write_text(f'fluid = "{fluid}"\n')
+            (leaf / "wetclutch.toml").write_text('kind = "pin_on_disc"\n')
+            for pressure in BENCHMARK["pressures"]:
+                write_benchmark_sweep(leaf, material, fluid, pressure, truth)
+    return truth
+
+
 if __name__ == "__main__":
     import argparse
 
@@ -982,7 +1169,20 @@ if __name__ == "__main__":
                              "README.md, 'Rig traces')")
     parser.add_argument("--engagement-traces", action="store_true",
                         help="also regenerate the frozen engagement traces")
+    parser.add_argument("--benchmark-pairs", metavar="OUT_DIR",
+                        help="write the update benchmark's inbox (every material with every "
+                             "fluid: flooded sweeps, a compression test per material) into "
+                             "OUT_DIR instead; the shipped files are not touched")
+    parser.add_argument("--materials", type=int, default=BENCHMARK["materials"],
+                        help="benchmark materials (default %(default)s)")
+    parser.add_argument("--fluids", type=int, default=BENCHMARK["fluids"],
+                        help="benchmark fluids (default %(default)s)")
     args = parser.parse_args()
+    if args.benchmark_pairs:
+        made = benchmark_pairs(Path(args.benchmark_pairs), args.materials, args.fluids)
+        print(f"wrote {len(made['pairs'])} pairs ({len(made['materials'])} materials x "
+              f"{len(made['fluids'])} fluids) to {args.benchmark_pairs}")
+        raise SystemExit(0)
     files = generate(rig_traces=args.rig_traces, engagement_traces=args.engagement_traces)
     total = sum((HERE / f["path"]).stat().st_size for f in files)
     print(f"wrote {len(files)} files, {total / 1e6:.1f} MB, to {HERE / 'raw'}")
