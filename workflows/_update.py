@@ -159,7 +159,13 @@ def _load_state(store: Store) -> dict:
 
 
 def _save_state(store: Store, state: dict) -> None:
-    write_text_atomic(json.dumps(state, indent=1, sort_keys=True) + "\n", store.root / STATE)
+    text = json.dumps(state, indent=1, sort_keys=True) + "\n"
+    try:
+        if (store.root / STATE).read_text() == text:
+            return   # as it is: an update that did nothing touches no file
+    except (OSError, UnicodeDecodeError):
+        pass
+    write_text_atomic(text, store.root / STATE)
 
 
 @contextmanager
