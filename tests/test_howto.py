@@ -92,3 +92,37 @@ def test_report_section_example_registers_and_renders(monkeypatch, capsys):
     assert len(energies) == 8 and all(e > 0 for e in energies.values())
     assert re.search(r"most energetic trace [\d.]+ kJ", ns["ctx"].numbers["verdicts"][
         "trace_energy"])
+
+
+def test_lab_loop_redoes_only_what_its_changes_reach():
+    from wetclutch.wcdata import Store
+
+    ns = runpy.run_path(str(HOWTO / "run_lab.py"))
+    first, idle, second, third = ns["first"], ns["idle"], ns["second"], ns["third"]
+
+    def made(summary):
+        return [line.split(" (")[0] for line in summary.done]
+
+    assert len(first.ingested) == 5 and not first.refused and not first.failed
+    assert "modulus bronze_normal" in made(first)
+    # nothing new: nothing planned, nothing made
+    assert not (idle.ingested or idle.planned or idle.done or idle.refused)
+    assert idle.unchanged_files == 5
+    # a new file: its pair's products only
+    assert len(second.ingested) == 1 and ns["NEW"] in second.ingested[0]
+    assert made(second) == ["friction bronze_normal/lsc_fluid", "matrix bronze_normal/lsc_fluid",
+                            "simulations bronze_normal/lsc_fluid"]
+    assert second.unchanged_files == 5
+    # the [[files]] entry reached the 8 MPa file, and only it
+    db = Store(ns["store"])
+    pods = {r.source_file.rsplit("/", 1)[-1]: r for r in db.records(
+        kind="pin_on_disc", material="bronze_normal", fluid="lsc_fluid")}
+    assert "normal_load_setpoint" in db.open(pods[ns["NEW"]].id)
+    assert "normal_load_setpoint" not in db.open(pods["pod_bronze_normal_lsc_fluid_4MPa.csv"].id)
+    # the new pooled fit was made from the new file
+    parents, _ = db.lineage(ns["pooled"].id)
+    assert pods[ns["NEW"]].id in {getattr(r, "id", r) for _, r in parents}
+    # a changed setting: the compression test again (superseding), what reads it redone
+    assert len(third.ingested) == 1 and "supersedes" in third.ingested[0]
+    assert made(third) == ["modulus bronze_normal", "simulations bronze_normal/atf",
+                           "simulations bronze_normal/lsc_fluid"]
