@@ -600,7 +600,7 @@ def _reports(db: Store, out: Path, state: dict, later: list[Task], workers: int,
             summary.done.append(f"comparison page ({len(rendered)} reports)")
 
 
-def print_summary(summary: UpdateSummary, stream=sys.stdout) -> None:
+def print_summary(summary: UpdateSummary, stream=None) -> None:
     """Print an update's summary (:meth:`UpdateSummary.lines`).
 
     Parameters
@@ -608,7 +608,7 @@ def print_summary(summary: UpdateSummary, stream=sys.stdout) -> None:
     summary : UpdateSummary
         What the update did.
     stream : file, optional
-        Where (default stdout).
+        Where (default: ``sys.stdout`` as it is when called, so a redirected one too).
     """
-    print("\n".join(summary.lines()), file=stream)
+    print("\n".join(summary.lines()), file=stream or sys.stdout)
 

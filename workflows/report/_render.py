@@ -76,7 +76,7 @@ def render(store: str | Path, material: str, fluid: str, out: str | Path,
     template : Path, optional
         Another template notebook (default: ``TEMPLATE``).
     kernel : SharedKernel, optional
-        A kernel that runs several reports (:func:`shared_kernel`); default: one started for
+        A kernel that runs several reports (``shared_kernel``); default: one started for
         this report.
     inputs_key : str, optional
         The hash of what the report was made from (``wetclutch update``), kept in its sidecar
