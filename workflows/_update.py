@@ -172,9 +172,12 @@ def _load_state(store: Store) -> dict:
 
 def _save_state(store: Store, state: dict) -> None:
     text = json.dumps(state, indent=1, sort_keys=True) + "\n"
-    path = store.root / STATE
-    if not path.is_file() or path.read_text() != text:   # an update with nothing to do
-        write_text_atomic(text, path)                     # touches nothing
+    try:
+        if (store.root / STATE).read_text() == text:
+            return   # as it is: an update that did nothing touches no file
+    except (OSError, UnicodeDecodeError):
+        pass
+    write_text_atomic(text, store.root / STATE)
 
 
 @contextmanager
