@@ -13,7 +13,7 @@ __getattr__, __dir__, __all__ = lazy.attach(
         "_errors": ["CalibrationError"],
         "_friction": ["Samples", "SurfaceFit", "fit_load_exponent", "fit_surface",
             "flooded_samples", "surface_dataset"],
-        "_lineage": ["fit_key"],
+        "_lineage": ["FIT_INPUTS", "fit_key"],
         "_matrix": ["published_matrix"],
         "_modulus": ["lining_displacement"],
         "_permeability": ["permeability_dataset"],

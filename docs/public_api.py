@@ -133,6 +133,8 @@ def public_constants() -> Iterator[tuple[str, object]]:
 # type's, ``float``'s or ``dict``'s), so the API reference takes these (``docs/conf.py``), and a
 # test checks that every constant of a face has one.
 CONSTANTS = {
+    "wetclutch.calibration.FIT_INPUTS": "The lab kinds each fit reads, by the fit's name "
+    "(``wetclutch calibrate WHAT``): what makes ``wetclutch update`` redo it.",
     "wetclutch.wcdata.CONVENTIONS": "The CF conventions every canonical dataset follows "
     "(its ``Conventions`` attribute).",
     "wetclutch.wcdata.KINDS": "The canonical kinds of lab and fitted datasets by name: each "

@@ -89,9 +89,11 @@ def test_a_new_sweep_refits_its_pair_only(loop, tmp_path):
     assert [t.name for t in plan(store_dir)] == []   # the store alone does not know yet
     dry = update(store_dir, inbox=box, dry_run=True, quiet=True)
     assert any("8MPa" in line for line in dry.ingested) and not dry.done
+    expected = {"friction bronze_normal/lsc_fluid", "matrix bronze_normal/lsc_fluid",
+                "simulations bronze_normal/lsc_fluid"}
+    assert {t.name for t in dry.planned} == expected   # the plan names what the update does
     done = update(store_dir, inbox=box, quiet=True)
-    assert _made(done) == {"friction bronze_normal/lsc_fluid", "matrix bronze_normal/lsc_fluid",
-                           "simulations bronze_normal/lsc_fluid"}
+    assert _made(done) == expected
     store = Store(store_dir)
     assert {r.id for r in store.records() if r.material == "bronze_high"} == other
     pooled = [r for r in store.records(kind="friction_surface", material="bronze_normal")

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 from importlib.metadata import entry_points
 from pathlib import Path
 
-from wetclutch.calibration import fit_key
+from wetclutch.calibration import FIT_INPUTS, fit_key
 from wetclutch.wcdata import (
     InboxFile,
     InputError,
@@ -114,6 +114,8 @@ class UpdateSummary:
         Wall time.
     dry_run : bool
         Nothing was written.
+    arriving : list of tuple
+        A dry run's new or changed inbox files: ``(material, fluid, kind, path)``.
     """
 
     ingested: list[str] = field(default_factory=list)
@@ -124,6 +126,7 @@ class UpdateSummary:
     unchanged_files: int = 0
     seconds: float = 0.0
     dry_run: bool = False
+    arriving: list[tuple[str, str, str, str]] = field(default_factory=list)
 
     def lines(self) -> list[str]:
         """The one-screen summary, as lines.
@@ -228,11 +231,8 @@ def _inbox(store: Store, inbox: Path, state: dict, summary: UpdateSummary, dry_r
             what = "changed" if seen else "new"
             summary.ingested.append(f"{item.rel} ({what}; would be ingested)")
             if item.options:
-                summary.planned.append(Task(
-                    f"what is made from {item.options['material']}/{item.options['fluid']}"
-                    f" {item.options['kind']} data", "pairs", ("new", item.options["material"],
-                                                                item.options["fluid"]),
-                    why=f"{item.rel} is {what}"))
+                summary.arriving.append((item.options["material"], item.options["fluid"],
+                                         item.options["kind"], item.rel))
             continue
         entry = {**stamp, "sha256": sha}
         try:
@@ -366,6 +366,20 @@ def adopt_fits(store: str | Path | Store) -> int:
             state["products"][task.name] = {"key": task.key, "ids": []}
         _save_state(db, state)
     return len(fits)
+
+
+def _fed(every: list[Task], planned: list[Task], arriving: list[tuple]) -> list[Task]:
+    """The fits a dry run's arriving files would redo: those reading their kind, for their
+    pair (or material)."""
+    names, out = {t.name for t in planned}, []
+    for task in every:
+        what, material, fluid = task.args
+        why = next((rel for m, f, kind, rel in arriving if m == material
+                    and (fluid is None or f == fluid) and kind in FIT_INPUTS[what]), None)
+        if why and task.name not in names:
+            task.why = f"{why} is new"
+            out.append(task)
+    return out
 
 
 def _stale(task: Task, state: dict, ids: set, summary: UpdateSummary | None) -> bool:
@@ -553,12 +567,18 @@ def update(store: str | Path, *, inbox: str | Path | None = None,
         state = _load_state(db)
         if inbox is not None:
             _inbox(db, Path(inbox), state, summary, True, quiet)
-        if db.catalog.path.exists():
-            records = db.records()
-            fits = _fit_tasks(records, state, summary)
-            touched = {(t.args[1], t.args[2]) for t in fits}
-            summary.planned += fits + _pair_tasks(records, state, out, touched, summary,
-                                                  rank_by)
+        records = db.records() if db.catalog.path.exists() else []
+        fits = _fit_tasks(records, state, summary)
+        fits += _fed(_every_fit(records), fits, summary.arriving)
+        touched = {(t.args[1], t.args[2]) for t in fits}
+        touched |= {(m, f) for m, f, _, _ in summary.arriving}
+        pairs = {(r.material, r.fluid) for r in records}
+        for m, f, kind, rel in summary.arriving:   # a pair the store does not have yet
+            if (m, f) not in pairs and kind in ("pin_on_disc", "rig_trace"):
+                pairs.add((m, f))
+                summary.planned.append(Task(f"fits, simulations and report of {m}/{f}",
+                                            "pairs", ("new", m, f), why=f"new pair ({rel})"))
+        summary.planned += fits + _pair_tasks(records, state, out, touched, summary, rank_by)
         summary.seconds = time.monotonic() - start
         return summary
     with _locked(db):
