@@ -35,12 +35,13 @@ from __future__ import annotations
 import fcntl
 import hashlib
 import json
+import multiprocessing
 import time
 import traceback
 import warnings
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
 from pathlib import Path
@@ -170,6 +171,9 @@ def _load_state(store: Store) -> dict:
         return {"files": {}, "products": {}, "failed": {}}
     for key in ("files", "products", "failed"):
         state.setdefault(key, {})
+    for name, made in state["products"].items():   # as the first updates wrote it
+        if isinstance(made, str):
+            state["products"][name] = {"key": made, "ids": []}
     return state
 
 
@@ -236,7 +240,10 @@ def _inbox(store: Store, inbox: Path, state: dict, summary: UpdateSummary, dry_r
             continue
         entry = {**stamp, "sha256": sha}
         try:
-            record, status, superseded = _ingest(store, item, seen.get("id"))
+            # a path supersedes only the dataset it brought (not one an identical file
+            # elsewhere brought first)
+            record, status, superseded = _ingest(store, item,
+                                                 seen.get("id") if seen.get("owner") else None)
         except InputError as err:
             reason = item.problem if item.problem else str(err).splitlines()[0]
             entry["refused"] = reason
@@ -244,6 +251,8 @@ def _inbox(store: Store, inbox: Path, state: dict, summary: UpdateSummary, dry_r
             summary.refused.append(f"{item.rel}: {reason}")
         else:
             entry["id"] = record.id
+            entry["owner"] = status != "unchanged" or bool(superseded) or (
+                bool(seen.get("owner")) and seen.get("id") == record.id)
             line = f"{item.rel} -> {record.id}"
             if superseded:
                 line += f" (supersedes {superseded})"
@@ -501,25 +510,34 @@ def _render_chunk(args: tuple) -> list[tuple[str, str, str]]:
     """Render several reports with one kernel; ``(name, status, message)`` each."""
     root, out, pairs = args
     # start-up time: the report stack (papermill, nbconvert) loads only to render
-    from wetclutch.workflows.report._render import render, shared_kernel
+    from wetclutch.workflows.report._render import shared_kernel
+
+    with shared_kernel(out) as kernel:
+        return _render_pairs(root, out, pairs, kernel)
+
+
+def _render_pairs(root: str, out: str, pairs: list, kernel) -> list[tuple[str, str, str]]:
+    # start-up time: the report stack (papermill, nbconvert) loads only to render
+    from wetclutch.workflows.report._render import render
 
     results = []
-    with shared_kernel(out) as kernel:
-        for material, fluid, key in pairs:
-            name = f"report {material}/{fluid}"
-            try:
-                r = render(root, material, fluid, out, kernel=kernel, inputs_key=key)
-            except Exception as err:   # the report names the pair, cell and error
-                results.append((name, "failed", str(err).splitlines()[0]))
-                continue
-            results.append((name, "ok", f"{r['seconds']:.1f} s"))
+    for material, fluid, key in pairs:
+        name = f"report {material}/{fluid}"
+        try:
+            r = render(root, material, fluid, out, kernel=kernel, inputs_key=key)
+        except Exception as err:   # the report names the pair, cell and error
+            results.append((name, "failed", str(err).splitlines()[0]))
+            continue
+        results.append((name, "ok", f"{r['seconds']:.1f} s"))
     return results
 
 
 def _run_stage(jobs: list, work: Callable, workers: int, label: str, quiet: bool) -> list:
     if workers <= 1 or len(jobs) <= 1:
         return [work(j) for j in progress(jobs, label, quiet=quiet)]
-    with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
+    # forkserver: the workers are not forked from a process with threads (a report kernel's)
+    with ProcessPoolExecutor(max_workers=min(workers, len(jobs)),
+                             mp_context=multiprocessing.get_context("forkserver")) as pool:
         return list(progress(pool.map(work, jobs), label, quiet=quiet, total=len(jobs)))
 
 
@@ -581,7 +599,7 @@ def update(store: str | Path, *, inbox: str | Path | None = None,
         summary.planned += fits + _pair_tasks(records, state, out, touched, summary, rank_by)
         summary.seconds = time.monotonic() - start
         return summary
-    with _locked(db):
+    with _locked(db), ExitStack() as stack:
         state = _load_state(db)
         if inbox is not None:
             _inbox(db, Path(inbox), state, summary, False, quiet)
@@ -589,6 +607,14 @@ def update(store: str | Path, *, inbox: str | Path | None = None,
             summary.seconds = time.monotonic() - start
             return summary
         fits = _fit_tasks(db.records(), state, summary)
+        kernel = None
+        if out is not None and (fits or _pair_tasks(db.records(), state, out, set())):
+            # the report kernel starts and imports while the fits and simulations run
+            # start-up time: the report stack loads only when a report will be rendered
+            from wetclutch.workflows.report._render import shared_kernel
+
+            kernel = stack.enter_context(shared_kernel(out))
+            kernel.warm_up()
         summary.planned += fits
         for stage in ("materials", "pairs"):
             todo = [t for t in fits if t.stage == stage]
@@ -611,7 +637,7 @@ def update(store: str | Path, *, inbox: str | Path | None = None,
             _record(state, task, *result, summary)
         _save_state(db, state)
         if out is not None:
-            _reports(db, out, state, later, workers, quiet, rank_by, summary)
+            _reports(db, out, state, later, workers, quiet, rank_by, summary, kernel)
     summary.seconds = time.monotonic() - start
     return summary
 
@@ -628,15 +654,18 @@ def _record(state: dict, task: Task, status: str, message: str, ids: list[str],
 
 
 def _reports(db: Store, out: Path, state: dict, later: list[Task], workers: int, quiet: bool,
-             rank_by: str | None, summary: UpdateSummary) -> None:
+             rank_by: str | None, summary: UpdateSummary, kernel=None) -> None:
     """Render the stale reports (each kept in its sidecar with its key, and recorded in the
     state once published), then the comparison page."""
     todo = [t for t in later if t.stage == "reports"]
     if todo:
         n = max(1, min(workers, len(todo)))
         chunks = [[(t.args[1], t.args[2], t.key) for t in todo[i::n]] for i in range(n)]
-        results = _run_stage([(str(db.root), str(out), c) for c in chunks], _render_chunk,
-                             n, "reports", quiet)
+        if n == 1 and kernel is not None:   # here, in the kernel warmed up meanwhile
+            results = [_render_pairs(str(db.root), str(out), chunks[0], kernel)]
+        else:
+            results = _run_stage([(str(db.root), str(out), c) for c in chunks], _render_chunk,
+                                 n, "reports", quiet)
         by_name = {t.name: t for t in todo}
         for name, status, message in (r for chunk in results for r in chunk):
             _record(state, by_name[name], status, message, [], summary)

@@ -165,6 +165,8 @@ def _execute(nb: nbformat.NotebookNode, staging: Path, stem: str, parameters: di
     own = kernel is None
     kernel = kernel or SharedKernel(staging)
 
+    kernel.ready()
+
     def run() -> None:
         papermill.execute_notebook(
             _literal(built), _literal(executed), kernel_name=KERNEL, progress_bar=False,
@@ -233,6 +235,41 @@ class SharedKernel:
     def __init__(self, folder: Path):
         self.folder = Path(folder)
         self._km = None
+        self._warming: threading.Thread | None = None
+
+    def warm_up(self) -> None:
+        """Start the kernel and import the report's modules in it, in a background thread,
+        while the caller does other work (an update's fits): the first report then starts at
+        once. A failed warm-up is harmless: the report starts the kernel as usual."""
+        if self._warming is not None:
+            return
+        # start-up time: papermill loads only to render
+        import papermill
+
+        nb = nbformat.v4.new_notebook()
+        nb.cells.append(nbformat.v4.new_code_cell(
+            "%matplotlib inline\nimport matplotlib.pyplot as plt\n"
+            "from wetclutch.workflows import report\n"
+            + "".join(f"import {m}\n" for m in sorted({s.render.__module__
+                                                       for s in registered()}))))
+        built = self.folder / "warm-up.ipynb"
+        nbformat.write(nb, built)
+
+        def run() -> None:
+            try:
+                papermill.execute_notebook(
+                    _literal(built), _literal(built), kernel_name=KERNEL, progress_bar=False,
+                    cwd=str(self.folder), km=self.manager(),
+                    extra_arguments=["--IPKernelApp.log_level=ERROR"])
+            except Exception:   # the report then starts its kernel itself, and says why
+                self.kill()
+        self._warming = threading.Thread(target=run, name="wetclutch-warm-up", daemon=True)
+        self._warming.start()
+
+    def ready(self) -> None:
+        """Wait for a warm-up under way to end."""
+        if self._warming is not None:
+            self._warming.join()
 
     def manager(self):
         """The kernel manager, made on first use (nbclient starts its kernel then, and leaves
