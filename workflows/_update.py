@@ -62,7 +62,8 @@ from wetclutch.workflows._versions import REPORT_VERSION, SIMULATION_VERSION
 
 STATE = "update.json"
 LOCK = ".update.lock"
-PRODUCT_KINDS = frozenset({"simulation", "engagement_simulation"})
+# the report's own products (made from the pair's datasets, so not among its inputs)
+PRODUCT_KINDS = frozenset({"report_simulation", "engagement_simulation"})
 MATERIAL_FITS = ("roughness", "permeability", "modulus", "flow-factors")
 PAIR_FITS = ("friction", "matrix", "drag")
 SECTIONS_GROUP = "wetclutch.report_sections"

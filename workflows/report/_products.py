@@ -101,7 +101,7 @@ def trace_run(store: Store, trace: Record, friction: Record, *, clutch: str = "r
                    model=model, band_samples=band_samples)
     # the trace in the settings: each trace's run is a slot of its own (not replaced by
     # another trace's)
-    return store.product("simulation", trace.material, trace.fluid, [friction, trace],
+    return store.product("report_simulation", trace.material, trace.fluid, [friction, trace],
                          {"clutch": clutch, "model": model, "band_samples": band_samples,
                           "trace": trace.id},
                          SIMULATION_VERSION, _quiet(compute))
@@ -254,7 +254,7 @@ def reference_runs(store: Store, material: str, fluid: str) -> dict[float, xr.Da
 
     def compute(force: float) -> xr.Dataset:
         return run(preset("rig"), case1(force, REFERENCE_START), store.open(friction.id))
-    return {f: store.product("simulation", material, fluid, [friction],
+    return {f: store.product("report_simulation", material, fluid, [friction],
                              {"clutch": "rig", "duty": "case1", "force": f,
                               "start_temperature": REFERENCE_START},
                              SIMULATION_VERSION, _quiet(lambda f=f: compute(f)))
