@@ -898,7 +898,8 @@ class Store:
         return record
 
     def product(self, kind: str, material: str, fluid: str, inputs: list[Record],
-                settings: dict, version: int, compute: Callable[[], xr.Dataset]) -> xr.Dataset:
+                settings: dict, version: int, compute: Callable[[], xr.Dataset], *,
+                label: str = "") -> xr.Dataset:
         """The stored product of these inputs and settings; computed and stored when the store
         does not hold it (a simulation a report shows, made once for its inputs).
 
@@ -917,6 +918,8 @@ class Store:
         compute : callable
             Makes the dataset (``units`` and ``long_name`` on every variable) when it is
             missing.
+        label : str, optional
+            What it is, for the catalog (``"axisym on rig_trace-..., rig preset"``).
 
         Returns
         -------
@@ -934,6 +937,8 @@ class Store:
                         settings=json.dumps(settings, sort_keys=True),
                         algorithm_version=int(version))
         ds.attrs.pop("inputs", None)
+        if label:
+            ds.attrs["label"] = label
         self.add(ds)
         return ds
 

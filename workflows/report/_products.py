@@ -104,7 +104,9 @@ def trace_run(store: Store, trace: Record, friction: Record, *, clutch: str = "r
     return store.product("report_simulation", trace.material, trace.fluid, [friction, trace],
                          {"clutch": clutch, "model": model, "band_samples": band_samples,
                           "trace": trace.id},
-                         SIMULATION_VERSION, _quiet(compute))
+                         SIMULATION_VERSION, _quiet(compute),
+                         label=f"{model} on {trace.id}, {clutch} preset"
+                               + (f", {band_samples}-sample band" if band_samples else ""))
 
 
 def rig_runs(store: Store, material: str, fluid: str) -> list[tuple[xr.Dataset, xr.Dataset]]:
@@ -227,7 +229,8 @@ def engagement_runs(store: Store, material: str, fluid: str
         runs.append((tr, store.product("engagement_simulation", material, fluid,
                                        [friction, flow, perm, rec],
                                        {"clutch": "rig", "trace": rec.id},
-                                       SIMULATION_VERSION, _quiet(compute))))
+                                       SIMULATION_VERSION, _quiet(compute),
+                                       label=f"engagement on {rec.id}, rig preset")))
     return runs, missing, which
 
 
@@ -257,7 +260,9 @@ def reference_runs(store: Store, material: str, fluid: str) -> dict[float, xr.Da
     return {f: store.product("report_simulation", material, fluid, [friction],
                              {"clutch": "rig", "duty": "case1", "force": f,
                               "start_temperature": REFERENCE_START},
-                             SIMULATION_VERSION, _quiet(lambda f=f: compute(f)))
+                             SIMULATION_VERSION, _quiet(lambda f=f: compute(f)),
+                             label=f"reference duty: Case 1 at {f / 1e3:g} kN from "
+                                   f"{REFERENCE_START:g} degC, rig preset")
             for f in REFERENCE_FORCES}
 
 
