@@ -19,9 +19,10 @@ from pathlib import Path
 
 from wetclutch.cli import main
 from wetclutch.wcdata import Store
-from wetclutch.workflows import DATASETS
+from wetclutch.workflows import DATASETS, update
+
+# lays the shipped files out as an inbox (a lab's instruments would have written it)
 from wetclutch.workflows._shipped_inbox import shipped_inbox
-from wetclutch.workflows._update import update
 
 FIRST = {"pod_bronze_normal_lsc_fluid_4MPa.csv", "pod_bronze_normal_lsc_fluid_6MPa.csv",
          "pod_bronze_normal_atf_4MPa.txt", "pod_bronze_normal_atf_6MPa.txt",
