@@ -234,9 +234,12 @@ def main() -> None:
         material, fluid = names_m[0], names_f[1 % len(names_f)]
         pair = f"{material}/{fluid}"
         stem = f"report_{material}_{fluid}."
-        page = {"index.html", "comparison.json"}
-        before = {p: v for p, v in snapshot(reports, digest=True).items()
-                  if Path(p).name not in page and not Path(p).name.startswith(stem)}
+        # the pair's own files (its page, notebook, sidecar, workbook and tables folder) and
+        # the comparison page's (index.html, .csv, .xlsx, comparison.json) are redone
+        def redone(path: str) -> bool:
+            rel = Path(path).relative_to(reports)
+            return rel.parts[0].startswith((stem, "index.", "comparison.json", "."))
+        before = {p: v for p, v in snapshot(reports, digest=True).items() if not redone(p)}
         generate.write_benchmark_sweep(inbox / material / fluid / "pin_on_disc", material,
                                        fluid, EXTRA_PRESSURE)
         start = time.perf_counter()
