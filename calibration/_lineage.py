@@ -46,11 +46,17 @@ FIT_KIND = {"friction": "friction_surface", "matrix": "friction_matrix",
             "cooling-flow": "cooling_flow"}
 
 
+def _reads(records: list[Record], what: str, material: str, fluid: str | None
+           ) -> list[Record]:
+    """Of ``records``, those a fit reads: its input kinds for the pair, with the material's
+    material-level ones."""
+    return [r for r in records if r.kind in FIT_INPUTS[what] and r.material == material
+            and (r.material_level or r.fluid == fluid)]
+
+
 def fit_inputs(store: Store, what: str, material: str, fluid: str) -> list[Record]:
-    """The current datasets a fit reads: every one of its input kinds for the pair (with the
-    material-level ones of the material)."""
-    return [r for kind in FIT_INPUTS[what]
-            for r in store.records(kind=kind, material=material, fluid=fluid)]
+    """The current datasets a fit reads (``_reads`` of the material's records)."""
+    return _reads(store.records(material=material), what, material, fluid)
 
 
 def fit_key(records: list[Record], what: str, material: str, fluid: str | None) -> str | None:
@@ -73,10 +79,8 @@ def fit_key(records: list[Record], what: str, material: str, fluid: str | None) 
     str or None
         64 hex digits.
     """
-    kinds = FIT_INPUTS[what]
-    inputs = [r for r in records if r.kind in kinds and r.material == material
-              and (r.material_level or r.fluid == fluid)]
-    if not any(r.kind == kinds[0] for r in inputs):
+    inputs = _reads(records, what, material, fluid)
+    if not any(r.kind == FIT_INPUTS[what][0] for r in inputs):
         return None
     blob = json.dumps([what, material, fluid, sorted([r.id, r.content_sha256] for r in inputs),
                        ALGORITHM_VERSIONS[FIT_KIND[what]]])

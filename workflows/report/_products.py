@@ -109,6 +109,17 @@ def trace_run(store: Store, trace: Record, friction: Record, *, clutch: str = "r
                                + (f", {band_samples}-sample band" if band_samples else ""))
 
 
+def _pooled_and_traces(store: Store, material: str, fluid: str
+                       ) -> tuple[Record | None, list[tuple[Record, xr.Dataset]]]:
+    """The pair's pooled fit and its rig traces (valid samples, in id order); no traces
+    without a pooled fit."""
+    friction = latest(store, "friction_surface", material, fluid, pressure="pooled")
+    if friction is None:
+        return None, []
+    recs = _by_id(store.records(kind="rig_trace", material=material, fluid=fluid))
+    return friction, [(rec, valid_samples(store.open(rec.id))) for rec in recs]
+
+
 def rig_runs(store: Store, material: str, fluid: str) -> list[tuple[xr.Dataset, xr.Dataset]]:
     """The report's ``simulation`` section: every rig trace but paper E's with the rig preset
     and the pooled fit's band.
@@ -125,15 +136,9 @@ def rig_runs(store: Store, material: str, fluid: str) -> list[tuple[xr.Dataset, 
     list of (xarray.Dataset, xarray.Dataset)
         ``(trace, simulation)``; empty without a pooled fit or traces.
     """
-    friction = latest(store, "friction_surface", material, fluid, pressure="pooled")
-    if friction is None:
-        return []
-    out = []
-    for rec in _by_id(store.records(kind="rig_trace", material=material, fluid=fluid)):
-        tr = valid_samples(store.open(rec.id))
-        if trace_duty_name(tr) != "paper_e":
-            out.append((tr, trace_run(store, rec, friction, band_samples=BAND_SAMPLES)))
-    return out
+    friction, traces = _pooled_and_traces(store, material, fluid)
+    return [(tr, trace_run(store, rec, friction, band_samples=BAND_SAMPLES))
+            for rec, tr in traces if trace_duty_name(tr) != "paper_e"]
 
 
 def model_runs(store: Store, material: str, fluid: str
@@ -152,12 +157,9 @@ def model_runs(store: Store, material: str, fluid: str
     list of (xarray.Dataset, str, dict)
         ``(trace, preset name, {model: simulation})``.
     """
-    friction = latest(store, "friction_surface", material, fluid, pressure="pooled")
-    if friction is None:
-        return []
+    friction, traces = _pooled_and_traces(store, material, fluid)
     out = []
-    for rec in _by_id(store.records(kind="rig_trace", material=material, fluid=fluid)):
-        tr = valid_samples(store.open(rec.id))
+    for rec, tr in traces:
         duty = trace_duty_name(tr)
         if duty not in ("case1", "paper_e"):
             continue
