@@ -353,3 +353,33 @@ def test_gap_cli_bad_input_exits_2(gap_inputs, cli, tmp_path):
                        "--json", tmp_path / "g.json")
     assert code == 2 and "variable 'torque' is missing" in err
     assert not (tmp_path / "g.json").exists()
+
+
+def test_traces_simulated_by_the_pool_are_those_of_one_process():
+    """The workflow's parallel simulations (``TracePool``) give the serial arrays bit for bit,
+    an effect registered after the children started included (they start anew)."""
+    import dataclasses
+    import uuid
+
+    from wetclutch.simulate.thermal.effects import register
+    from wetclutch.simulate.thermal.effects._discrepancy import discrepancy_effect
+    from wetclutch.workflows.gap._runs import TracePool
+
+    cfg, traces = preset("rig"), prepare(traces_with({}))[:3]
+    with TracePool(cfg, mu, 0.2, "axisym", traces, workers=2) as pool:
+        for k in range(2):
+            if k == 0:
+                fx = {"axial_heat_loss": {"alpha_z": 2000.0}}
+            else:   # a term proposed while the workflow runs: unknown to the children
+                late = register(dataclasses.replace(discrepancy_effect("boundary_heat"),
+                                                    name=f"pool_check_{uuid.uuid4().hex[:8]}"))
+                fx = {late.name: {"constant_1": 500.0, "constant_scale": 1.0}}
+            pooled = Model(cfg, fx, mu, pool=pool)
+            assert pool.serves(cfg, mu, 0.2, "axisym")
+            pooled.prefetch(traces)
+            assert len(pooled.cache) == len(traces)   # the pool ran them all
+            for tr in traces:
+                serial = Model(cfg, fx, mu).run(tr)
+                for a, b in zip(pooled.run(tr), serial, strict=True):
+                    np.testing.assert_array_equal(a, b)
+    assert not pool.serves(cfg, mu, 0.2, "axisym")   # closed: the model simulates itself

@@ -77,6 +77,7 @@ from wetclutch.workflows.gap._model import (
     signature,
 )
 from wetclutch.workflows.gap._predict import calibrate_band
+from wetclutch.workflows.gap._runs import TracePool
 
 PAIR_BUDGET = 6   # candidate pairs tried when no single candidate is accepted
 
@@ -308,7 +309,7 @@ def close(cfg: ClutchConfig | str | Path, traces_ds: list[xr.Dataset], mu, *,
           baseline: dict[str, dict] | str | None = None,
           candidates: list[str] | None = None, step: float = 0.2,
           progress=print, model: str = "axisym",
-          friction_sha256: str | None = None) -> dict:
+          friction_sha256: str | None = None, workers: int | None = None) -> dict:
     """Run the workflow with the thermal ``model`` (``axisym`` or ``sector3d``); returns the
     JSON-ready report (the gap contract, plus details).
 
@@ -342,6 +343,9 @@ def close(cfg: ClutchConfig | str | Path, traces_ds: list[xr.Dataset], mu, *,
         The sha256 of the friction dataset's file, recorded so that a later step (``simulate
         --band N --gap GAP.json``) can check it uses the same friction (default: that of the
         fitted dataset, where it was read from a file).
+    workers : int, optional
+        Processes that simulate the traces of each evaluation at once (default: the cores
+        available; 1: all in this process). The numbers do not depend on it.
 
     Returns
     -------
@@ -378,12 +382,14 @@ def close(cfg: ClutchConfig | str | Path, traces_ds: list[xr.Dataset], mu, *,
     effects = dict(cfg.effects if baseline is None else baseline)
     defaults = _defaults(cfg, mu, traces)
     pool = _pool(candidates, effects)
-    model = Model(cfg, effects, mu, step, defaults=defaults, model=model)
-    report, parts, floor, sigmas = _baseline_report(cfg, model, effects, traces)
-    folds = [traces[0::2], traces[1::2]]
-    model, parts, info, gap_now = _add_effects(model, pool, traces, folds, parts, floor, sigmas,
-                                               report, progress)
-    return _finish(report, model, traces, folds, parts, info, gap_now, floor, friction_sha256)
+    with TracePool(cfg, mu, step, model, traces, workers) as runs:
+        model = Model(cfg, effects, mu, step, defaults=defaults, model=model, pool=runs)
+        report, parts, floor, sigmas = _baseline_report(cfg, model, effects, traces)
+        folds = [traces[0::2], traces[1::2]]
+        model, parts, info, gap_now = _add_effects(model, pool, traces, folds, parts, floor,
+                                                   sigmas, report, progress)
+        return _finish(report, model, traces, folds, parts, info, gap_now, floor,
+                       friction_sha256)
 
 
 def report_json(report: dict) -> dict:

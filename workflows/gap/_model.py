@@ -5,8 +5,7 @@ is ``wetclutch.workflows.gap``; the method is in its docstring).
 
 from __future__ import annotations
 
-import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from itertools import product
 
 import numpy as np
@@ -14,11 +13,8 @@ import xarray as xr
 
 from wetclutch.calibration import CalibrationError
 from wetclutch.simulate import (
-    MODELS,
     ClutchConfig,
     DutyCycle,
-    FrictionRangeWarning,
-    for_trace,
     from_trace,
 )
 from wetclutch.simulate.thermal.effects import get
@@ -30,6 +26,7 @@ from wetclutch.workflows.gap._fit import (
     joint_covariance,
     subspace_fit,
 )
+from wetclutch.workflows.gap._runs import TracePool, simulate_trace
 
 METRIC = ("g_k = sqrt(((rms dM/ptp M)^2 + (rms dT/ptp T)^2)/2); gap = sqrt(mean_k g_k^2)")
 TORQUE_OFFSET = 0.02     # of the trace's torque range
@@ -165,6 +162,9 @@ class Model:
         :meth:`wetclutch.workflows.gap._model.Model.run`).
     model : str, optional
         The thermal model, a key of ``wetclutch.simulate.MODELS`` (``axisym`` or ``sector3d``).
+    pool : wetclutch.workflows.gap._runs.TracePool, optional
+        Processes that simulate several traces at once (:meth:`prefetch`); the model's copies
+        share it.
     """
 
     cfg: ClutchConfig
@@ -174,6 +174,7 @@ class Model:
     defaults: dict = field(default_factory=dict)   # per-effect parameter defaults (p_ref)
     cache: dict = field(default_factory=dict)
     model: str = "axisym"                          # the thermal model (wetclutch.simulate.MODELS)
+    pool: TracePool | None = None
 
     def with_effect(self, name: str, params: dict) -> Model:
         """A copy with the effect ``name`` added, or its parameters replaced.
@@ -197,8 +198,7 @@ class Model:
         # like the node temperature does (the sensor hooks run in the effects' order)
         effects = ({name: params, **self.effects} if name.startswith("discrepancy_")
                    and name not in self.effects else {**self.effects, name: params})
-        return Model(self.cfg, effects, self.mu, self.step, self.defaults, self.cache,
-                     model=self.model)
+        return replace(self, effects=effects)
 
     def with_defaults(self, name: str, params: dict) -> Model:
         """A copy whose parameter defaults of effect ``name`` include ``params`` (a
@@ -217,8 +217,7 @@ class Model:
             The new model (same effects, the same simulation cache).
         """
         defaults = {**self.defaults, name: {**self.defaults.get(name, {}), **params}}
-        return Model(self.cfg, dict(self.effects), self.mu, self.step, defaults, self.cache,
-                     model=self.model)
+        return replace(self, effects=dict(self.effects), defaults=defaults)
 
     def run(self, trace: Trace) -> tuple[np.ndarray, np.ndarray]:
         """Simulated torque and thermocouple temperature for the trace's duty.
@@ -241,15 +240,33 @@ class Model:
         T : numpy.ndarray
             Simulated thermocouple temperature [degC].
         """
-        key = (trace.id, repr(sorted((k, sorted(v.items())) for k, v in self.effects.items())))
+        key = self._key(trace)
         if key not in self.cache:
-            cfg = for_trace(self.cfg, trace.dataset).with_effects(self.effects)
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", FrictionRangeWarning)
-                r = MODELS[self.model](cfg, trace.duty, self.mu, dt=self.step)
-            self.cache[key] = (r.time, r.series["torque"], r.series["temperature"])
+            self.cache[key] = simulate_trace(self.cfg, trace, self.effects, self.mu, self.step,
+                                             self.model)
         t, M, T = self.cache[key]
         return t, M, T
+
+    def _key(self, trace: Trace) -> tuple[str, str]:
+        return trace.id, repr(sorted((k, sorted(v.items())) for k, v in self.effects.items()))
+
+    def prefetch(self, traces: list[Trace]) -> None:
+        """Simulate the traces not yet in the cache together, in the model's ``pool`` where
+        it runs (else :meth:`run` simulates each when asked).
+
+        Parameters
+        ----------
+        traces : list of wetclutch.workflows.gap._close.Trace
+            The traces about to be compared.
+        """
+        missing = [tr for tr in {tr.id: tr for tr in traces}.values()
+                   if self._key(tr) not in self.cache]
+        pool = self.pool
+        if len(missing) < 2 or pool is None or not pool.serves(self.cfg, self.mu, self.step,
+                                                                self.model):
+            return
+        for tr, out in zip(missing, pool.map(missing, self.effects), strict=True):
+            self.cache[self._key(tr)] = out
 
 
 def _aligned(model: Model, trace: Trace) -> tuple[np.ndarray, np.ndarray, dict]:
@@ -318,6 +335,7 @@ def gap_of(model: Model, traces: list[Trace]) -> tuple[float, list]:
         after alignment, and the fitted ``time_shift`` [s], ``torque_offset`` [N m] and
         ``temperature_bias`` [K].
     """
+    model.prefetch(traces)
     parts = [_aligned(model, tr) for tr in traces]
     g = [trace_gap(dM, dT, tr) for (dM, dT, _), tr in zip(parts, traces, strict=True)]
     return float(np.sqrt(np.mean(np.square(g)))), parts
@@ -700,10 +718,12 @@ def signature(model: Model, name: str, traces: list[Trace]) -> float:
     effect = get(name)
     corners = [dict(zip(effect.fitted_params, c, strict=True)) for c in product(
         *[(effect.param(p).lower, effect.param(p).upper) for p in effect.fitted_params])]
+    model.prefetch(traces)
     base = [model.run(tr) for tr in traces]
     best = 0.0
     for values in corners or [{}]:
         trial = model.with_effect(name, _params_for(model, name, values))
+        trial.prefetch(traces)
         g = []
         for tr, (t, M, T) in zip(traces, base, strict=True):
             _, M2, T2 = trial.run(tr)
