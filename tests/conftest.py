@@ -138,7 +138,16 @@ def roundoff(x: float, below: float) -> str:
     return f"below {below:g}" if abs(x) < below else f"{x:.1e}"
 
 
+@pytest.hookimpl(optionalhook=True)
+def pytest_testnodedown(node, error):
+    """The figures a pytest-xdist worker's tests measured join the controller's."""
+    FIGURES.update(json.loads(node.workeroutput.get("ledger_figures", "{}")))
+
+
 def pytest_sessionfinish(session):
+    if hasattr(session.config, "workeroutput"):   # an xdist worker: the controller checks
+        session.config.workeroutput["ledger_figures"] = json.dumps(FIGURES)
+        return
     path = session.config.getoption("--ledger")
     if not FIGURES:
         return
