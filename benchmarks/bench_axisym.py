@@ -48,6 +48,10 @@ def mu(v, T, p):
 class AxisymODE:
     """The axisymmetric model's semi-discretisation as an ODE in (T, T_sump).
 
+    The cells' rate and Newton matrix are the prepared model's own (``AxisymModel.rhs`` and
+    ``AxisymModel.jacobian``); this class adds what the model core does around them: the
+    duty, the friction at the interface temperature (solved to 1e-11 K) and the sump.
+
     Parameters
     ----------
     cfg : wetclutch.simulate.ClutchConfig
@@ -62,7 +66,6 @@ class AxisymODE:
         self.m = m = AxisymModel(cfg)
         self.eff = eff = prepared(m, cfg, duty, friction, SUPPORTED)
         self.duty, self.mu, self.T0 = duty, friction, duty.start_temperature
-        self.n = m.n
         self.flow = eff.params.get("interface_cooling_flow")
         self.capacity = eff.reservoir()
         _, t_amb = eff.axial_faces()
@@ -70,62 +73,50 @@ class AxisymODE:
         self.fixed = t_amb * (bG[0] + bG[1]) + self.T0 * bG[2]   # W, the sump's rim apart
         self.g3 = bG[3]
         self.weights = m.area / m.area.sum()
-        self.inv_c = 1 / m.C
         self.span = (float(duty.time[0]), float(duty.time[-1]))
-        self.y0 = np.full(self.n + 1, self.T0)
-        # Newton matrix: conduction, boundaries and upwind advection (per unit flow) exactly;
-        # the friction's and the limiter's derivatives are left out (they change the iteration
-        # count, not the solution)
-        self.J_cond = (sp.diags(-self.inv_c) @ m.K_total).tocsr()
-        self.J_adv = (sp.diags(-self.inv_c) @ m.M_adv).tocsr()
-        self.col = sp.csr_matrix((self.g3 * self.inv_c)[:, None])
+        self.y0 = np.full(m.n + 1, self.T0)
         cap = self.capacity or np.inf
+        self.col = sp.csr_matrix((self.g3 / m.C)[:, None])
         self.row = sp.csr_matrix(self.g3[None, :] / cap)
-        self.corner = -self.g3.sum() / cap
+        self.corner = sp.csr_matrix([[-self.g3.sum() / cap]])
 
     def interface(self, t, T):
-        """Slip [rad/s], interface temperature T_f [degC] and heat Q [W] of each ring, and the
-        cooling flow [m3/s] at time ``t``."""
+        """Interface temperature T_f [degC] and heat Q [W] of each ring, and the cooling flow
+        [m3/s] at time ``t``."""
         m = self.m
         slip, force = (float(x) for x in self.duty.at(t))
         p = force / m.contact_area
         v = m.radius * slip
-        base = m._film(T)
-        Tf = base
+        Tf = m.surface(T, 0.0, 0.0)
         for _ in range(50):   # T_f = W T + Q(T_f) / g: a contraction (Q / g is a few K)
             Q = self.mu(v, self.eff.friction_temperature(Tf), p) * p * v * m.area
-            new = base + Q / m.op.g_sum
+            new = m.surface(T, Q, 0.0)
             done = np.max(np.abs(new - Tf)) < 1e-11
             Tf = new
             if done:
                 break
         q = cooling_flow(self.flow, slip, float(self.weights @ Tf)) if self.flow else 0.0
-        return slip, Tf, Q, q
+        return Tf, Q, q
 
     def rhs(self, t, y):
         """dy/dt of (T, T_sump) [K/s]."""
-        m, T, Ts = self.m, y[:-1], y[-1]
-        _, Tf, Q, q = self.interface(t, T)
-        c = m._faces(Tf, Ts)
-        adv = m._upwind(Tf + c)
-        adv[0] -= self.T0                       # the oil enters at the start temperature
-        dT = (-(m.K_total @ T) + self.fixed + self.g3 * Ts
-              + m._spread(Q - m.rho_c_oil * q * adv)) * self.inv_c
+        T, Ts = y[:-1], y[-1]
+        _, Q, q = self.interface(t, T)
+        dT, oil = self.m.rhs(T, Q, q, self.fixed + self.g3 * Ts, Ts)
         dTs = 0.0
         if self.capacity is not None:
-            oil = m.rho_c_oil * q * (Tf[-1] + c[-1] - self.T0)
             dTs = (oil + self.g3 @ T - self.g3.sum() * Ts) / self.capacity
         return np.r_[dT, dTs]
 
     def jac(self, t, y):
         """The sparse Newton matrix at (t, y)."""
-        q = self.interface(t, y[:-1])[3]
-        return sp.bmat([[self.J_cond + q * self.J_adv, self.col],
-                        [self.row, sp.csr_matrix([[self.corner]])]], format="csc")
+        q = self.interface(t, y[:-1])[2]
+        return sp.bmat([[self.m.jacobian(q), self.col], [self.row, self.corner]],
+                       format="csc")
 
     def thermocouple(self, t, Y):
         """Thermocouple temperature [degC] at each time of ``t`` (columns of ``Y``)."""
-        return np.array([self.m.node(Y[:-1, k], self.interface(tk, Y[:-1, k])[1])
+        return np.array([self.m.node(Y[:-1, k], self.interface(tk, Y[:-1, k])[0])
                          for k, tk in enumerate(t)])
 
 

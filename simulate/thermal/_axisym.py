@@ -581,6 +581,68 @@ class AxisymModel:
             return np.full(self.radius.size, 0.0 if q_oil is None else float(q_oil))
         return np.repeat(np.asarray(q_oil, dtype=float), self.nr)
 
+    def rhs(self, T: np.ndarray, heat: np.ndarray, q_oil, source: np.ndarray,
+            rim_temperature: float) -> tuple[np.ndarray, float]:
+        """The semi-discretisation's time derivative at given interface heat and flow.
+
+        ``C dT/dt = -K T + source + E (Q - rho c_p q D (T_f + c - T_in))``: conduction and the
+        boundaries, the interface heat split by continuity, and the interface flow advected
+        at the interface temperature ``T_f`` with its face corrections ``c``
+        (Eqs. A.3, A.9-A.11). The explicit scheme steps it; a peer ODE solver integrates it.
+
+        Parameters
+        ----------
+        T : numpy.ndarray
+            Temperatures of every cell [degC], flattened z-major.
+        heat : numpy.ndarray
+            Interface heat of each ring [W] (friction, film and effects: ``heat_b + heat_f``
+            of :meth:`advance`).
+        q_oil : float, numpy.ndarray or None
+            Oil flow radially through the interface [m3 s-1], or through each interface of a
+            pack; None: none.
+        source : numpy.ndarray
+            Source of each cell from the boundaries [W] (``rhs`` of :meth:`advance`).
+        rim_temperature : float
+            Temperature of the outer rim [degC] (the sump's, where there is one).
+
+        Returns
+        -------
+        rate : numpy.ndarray
+            dT/dt of every cell [K s-1].
+        oil_power : float
+            Heat the oil carries out at the outer rings [W].
+        """
+        rc, T0 = self.rho_c_oil, self.T0
+        q = self._per_ring(q_oil)
+        y = self.surface(T, heat, 0.0)
+        c = self._faces(y, rim_temperature)
+        sink = q * rc * (self._upwind(y + c) - self.inlet * T0)
+        out = slice(self.nr - 1, None, self.nr)        # each interface's outer ring
+        rate = (-(self.K_total @ T) + source + self._spread(heat - sink)) / self.C
+        return rate, rc * float(q[out] @ (y[out] + c[out] - T0))
+
+    def jacobian(self, q_oil) -> sp.csr_matrix:
+        """The derivative of :meth:`rhs`'s rate by ``T`` at fixed heat: conduction, the
+        boundaries and the first-order (upwind) advection of the flow ``q_oil``.
+
+        The heat's dependence on the temperature (through the friction) and the face
+        corrections' (the limiter) are left out, as in the implicit scheme's matrix: a Newton
+        matrix, exact for upwind advection and temperature-independent heat.
+
+        Parameters
+        ----------
+        q_oil : float, numpy.ndarray or None
+            Oil flow radially through the interface [m3 s-1], or through each interface of a
+            pack; None: none.
+
+        Returns
+        -------
+        scipy.sparse.csr_matrix
+            n x n [s-1].
+        """
+        M = self.K_total + self._advection(self._per_ring(q_oil))
+        return sp.csr_matrix(sp.diags(-1 / self.C) @ M)
+
     def advance(self, T, T_prev, st, heat_b, heat_f, film, q_oil, rhs) -> Advance:
         """One time step: conduction (Eq. A.3) with the interface source split by continuity
         and the interface oil flow advected in the consistent form of Eqs. A.9-A.11.
@@ -624,11 +686,8 @@ class AxisymModel:
         rc, T0, dt = self.rho_c_oil, self.T0, st.dt
         out = slice(self.nr - 1, None, self.nr)        # each interface's outer ring
         if not self.implicit:
-            y = self._film(T) + q_source
-            c = self._faces(y, st.rim_temperature)
-            sink = q * rc * (self._upwind(y + c) - self.inlet * T0)
-            T_new = T + dt * (-(self.K_total @ T) + rhs + self._spread(Q - sink)) / self.C
-            return Advance(T_new, rc * float(q[out] @ (y[out] + c[out] - T0)), T, q_flow)
+            rate, p_oil = self.rhs(T, Q, q_oil, rhs, st.rim_temperature)
+            return Advance(T + dt * rate, p_oil, T, q_flow)
         first = st.index == 1
         if self.q_ref is None or np.any(np.abs(q - self.q_ref)
                                         > 0.2 * np.maximum(self.q_ref, 1e-12)):
