@@ -393,21 +393,21 @@ def face_correction(y: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     y : numpy.ndarray
-        Film temperature of each ring [degC], ``r_in`` first.
+        Film temperature of each ring [degC], ``r_in`` first; a 2-D array: one film per row.
 
     Returns
     -------
     numpy.ndarray
-        The correction ``c`` of each ring's outer face [K].
+        The correction ``c`` of each ring's outer face [K], shaped as ``y``.
     """
-    if y.size < 2:
+    if y.shape[-1] < 2:
         return np.zeros_like(y)
-    a = y[1:] - y[:-1]
-    back, fwd = a[:-1], a[1:]
+    a = np.diff(y, axis=-1)
+    back, fwd = a[..., :-1], a[..., 1:]
     prod = back * fwd
     # the harmonic mean of same-signed slopes (half of van Leer's 2ab/(a+b)); 0 at extrema
     inner = np.divide(prod, back + fwd, out=np.zeros_like(prod), where=prod > 0)
-    return np.concatenate(([0.5 * a[0]], inner, [0.5 * a[-1]]))
+    return np.concatenate((0.5 * a[..., :1], inner, 0.5 * a[..., -1:]), axis=-1)
 
 
 class AxisymModel:
@@ -513,10 +513,16 @@ class AxisymModel:
         self.T0 = eff.ctx.start_temperature
         self.rho_c_oil = eff.ctx.oil_density * self.cfg.fluid.cp
         self.K_total = op.K + sp.diags(op.boundary_G.sum(axis=0))
-        self._EDW = (op.E, op.D @ op.W)
+        self._w_fl = 1 - op.w_sd
+        # the upwind sink of each interface per unit flow, so that a new reference flow
+        # assembles only their weighted sum (a pack's interfaces carry flows of their own)
+        DW, nr = op.D @ op.W, self.nr
+        self._sink = [self.rho_c_oil * (op.E[:, k * nr:(k + 1) * nr] @ DW[k * nr:(k + 1) * nr])
+                      for k in range(self.interfaces)]
         self.inlet = np.zeros(self.radius.size)
         self.inlet[::self.nr] = 1.0  # the oil enters each film at r_in at the start temperature
-        self.q_ref = None
+        self.q_ref: tuple[float, ...] | None = None
+        self._q_ref_ring = np.zeros(self.radius.size)
         self._lu: dict = {}
         self._faces = self._van_leer if self.cfg.advection == "van_leer" else self._upwind_faces
 
@@ -526,7 +532,7 @@ class AxisymModel:
 
     def _van_leer(self, y: np.ndarray, rim: float) -> np.ndarray:
         rows = y.reshape(self.interfaces, self.nr)
-        c = np.array([face_correction(row) for row in rows])
+        c = face_correction(rows)
         if self.cfg.radial_boundary == "fixed":   # the film leaves at the rim's temperature
             c[:, -1] = rim - rows[:, -1]
         return c.ravel()
@@ -543,8 +549,8 @@ class AxisymModel:
             return float(self.dt or self.cfg.dt)
         return 0.99 * float(np.min(self.C / self.K_total.diagonal()))
 
-    def _factor(self, coef: float, q_ref: np.ndarray, dt: float):
-        key = (coef, dt, q_ref.tobytes())
+    def _factor(self, coef: float, q_ref: tuple[float, ...], dt: float):
+        key = (coef, dt, q_ref)
         if key not in self._lu:
             A = sp.diags(coef * self.C / dt) + self.K_total + self._advection(q_ref)
             self._lu.clear()
@@ -556,17 +562,17 @@ class AxisymModel:
         op = self.op
         vec = np.zeros(self.n)
         vec[op.i_sd] = op.w_sd * x
-        vec[op.i_fl] = (1 - op.w_sd) * x
+        vec[op.i_fl] = self._w_fl * x
         return vec
 
     def _film(self, T: np.ndarray) -> np.ndarray:
         """Conduction part of the interface temperature (without the source term)."""
-        return self.op.w_sd * T[self.op.i_sd] + (1 - self.op.w_sd) * T[self.op.i_fl]
+        return self.op.w_sd * T[self.op.i_sd] + self._w_fl * T[self.op.i_fl]
 
-    def _advection(self, q: np.ndarray) -> sp.csr_matrix:
-        """The upwind advection sink [W K-1] at the flow ``q`` of each ring [m3 s-1]."""
-        E, DW = self._EDW
-        return self.rho_c_oil * (E @ sp.diags(q) @ DW)
+    def _advection(self, flows: tuple[float, ...]) -> sp.csr_matrix:
+        """The upwind advection sink [W K-1] at the flow of each interface [m3 s-1]."""
+        return sum((f * sink for f, sink in zip(flows, self._sink, strict=True)),
+                   sp.csr_matrix((self.n, self.n)))
 
     def _upwind(self, y: np.ndarray) -> np.ndarray:
         """y_i - y_(i-1) along r within each interface, the inlet values excluded."""
@@ -575,11 +581,16 @@ class AxisymModel:
         d[::self.nr] = y[::self.nr]
         return d
 
-    def _per_ring(self, q_oil) -> np.ndarray:
-        """The interface flow [m3 s-1] on every ring: one value, or one per interface."""
-        if q_oil is None or np.ndim(q_oil) == 0:   # one flow for every ring (or none)
-            return np.full(self.radius.size, 0.0 if q_oil is None else float(q_oil))
-        return np.repeat(np.asarray(q_oil, dtype=float), self.nr)
+    def _flows(self, q_oil) -> tuple[float, ...]:
+        """The interface flow [m3 s-1] of each interface: of one value, or one per interface
+        (as plain floats: the step compares and keys them, cheaper than arrays)."""
+        if q_oil is None or np.ndim(q_oil) == 0:   # one flow for every interface (or none)
+            return (0.0 if q_oil is None else float(q_oil),) * self.interfaces
+        return tuple(float(f) for f in q_oil)
+
+    def _per_ring(self, flows: tuple[float, ...]) -> np.ndarray:
+        """Each interface's flow [m3 s-1] on each of its rings."""
+        return np.repeat(flows, self.nr)
 
     def rhs(self, T: np.ndarray, heat: np.ndarray, q_oil, source: np.ndarray,
             rim_temperature: float) -> tuple[np.ndarray, float]:
@@ -613,7 +624,7 @@ class AxisymModel:
             Heat the oil carries out at the outer rings [W].
         """
         rc, T0 = self.rho_c_oil, self.T0
-        q = self._per_ring(q_oil)
+        q = self._per_ring(self._flows(q_oil))
         y = self.surface(T, heat, 0.0)
         c = self._faces(y, rim_temperature)
         sink = q * rc * (self._upwind(y + c) - self.inlet * T0)
@@ -640,7 +651,7 @@ class AxisymModel:
         scipy.sparse.csr_matrix
             n x n [s-1].
         """
-        M = self.K_total + self._advection(self._per_ring(q_oil))
+        M = self.K_total + self._advection(self._flows(q_oil))
         return sp.csr_matrix(sp.diags(-1 / self.C) @ M)
 
     def advance(self, T, T_prev, st, heat_b, heat_f, film, q_oil, rhs) -> Advance:
@@ -680,32 +691,34 @@ class AxisymModel:
             [m3 s-1].
         """
         Q = heat_b + heat_f
-        q = self._per_ring(q_oil)
-        q_flow = float(q.mean())
-        q_source = Q / self.op.g_sum
-        rc, T0, dt = self.rho_c_oil, self.T0, st.dt
-        out = slice(self.nr - 1, None, self.nr)        # each interface's outer ring
+        flows = self._flows(q_oil)
+        q_flow = sum(flows) / len(flows)
         if not self.implicit:
             rate, p_oil = self.rhs(T, Q, q_oil, rhs, st.rim_temperature)
-            return Advance(T + dt * rate, p_oil, T, q_flow)
+            return Advance(T + st.dt * rate, p_oil, T, q_flow)
         first = st.index == 1
-        if self.q_ref is None or np.any(np.abs(q - self.q_ref)
-                                        > 0.2 * np.maximum(self.q_ref, 1e-12)):
-            self.q_ref = q
-        coef, hist = core.bdf2(self.C, T, T_prev, dt, first)
-        lu = self._factor(coef, self.q_ref, dt)
-        if not q.any() and not self.q_ref.any():
+        ref = self.q_ref
+        if ref is None or any(abs(f - r) > 0.2 * max(r, 1e-12)
+                              for f, r in zip(flows, ref, strict=True)):
+            self.q_ref = ref = flows
+            self._q_ref_ring = self._per_ring(ref)
+        coef, hist = core.bdf2(self.C, T, T_prev, st.dt, first)
+        lu = self._factor(coef, ref, st.dt)
+        if not any(flows) and not any(ref):
             return Advance(lu.solve(hist + rhs + self._spread(Q)), 0.0, None, 0.0)
         # the matrix holds the first-order (upwind) advection at q_ref; the departure of the
         # flow from q_ref and the second-order face corrections act on the extrapolated film
         # temperature (second order, no iteration)
+        rc, T0, out = self.rho_c_oil, self.T0, slice(self.nr - 1, None, self.nr)
+        q = self._per_ring(flows)
+        q_source = Q / self.op.g_sum
         y_ext = self._film(T if first else 2 * T - T_prev)
-        dq = q - self.q_ref
+        dq = q - self._q_ref_ring
         c = self._faces(y_ext + q_source, st.rim_temperature)
         explicit = self._upwind(q * (q_source + c) + dq * y_ext) - self.inlet * q * T0
         T_new = lu.solve(hist + rhs + self._spread(Q - rc * explicit))
         out_ring = self._film(T_new)[out]
-        p_oil = rc * float(self.q_ref[out] @ out_ring + dq[out] @ y_ext[out]
+        p_oil = rc * float(self._q_ref_ring[out] @ out_ring + dq[out] @ y_ext[out]
                            + q[out] @ (q_source[out] + c[out] - T0))
         return Advance(T_new, p_oil, None, q_flow)
 
