@@ -1,18 +1,18 @@
 """Benchmark: the axisymmetric model against ``scipy.integrate.solve_ivp(method="BDF")`` with a
 sparse Jacobian on the same semi-discretisation, at equal accuracy, in one process.
 
-Run: ``python benchmarks/bench_axisym.py`` (or ``benchmarks/run_all.py``). Case 2 (30 s) at
-25.3 kN from 77 degC on preset paper_a (its effects: temperature-dependent friction, the A.12
-interface cooling flow with van Leer faces, the sump), default 20 x 14 grid, the shipped
+Run: ``python benchmarks/bench_axisym.py [--quick]`` (or ``benchmarks/run_all.py``). Case 2 (30
+s) at 25.3 kN from 77 degC on preset paper_a (its effects: temperature-dependent friction, the
+A.12 interface cooling flow with van Leer faces, the sump), default 20 x 14 grid, the shipped
 lsc_fluid friction truth (datasets/generate.py); a second row with the sump switched off.
 
-The peer's right-hand side is the model's own assembled semi-discretisation (``AxisymModel``
-after ``prepare``: capacities C, conduction and boundary operator K, the interface's split and
-advection operators), C dT/dt = -K T + G_b T_ref + E (Q(T_f) - A(q, T_f)) with the interface
-temperature T_f = W T + Q(T_f) / g solved to 1e-11 K, and the sump's own ODE. Our BDF2 with
-extrapolated nonlinear terms converges to it (second order; first order with the sump, whose
-update is explicit). Errors and tuning: ``ode_compare``. Extra line (not a peer): the thesis'
-explicit scheme at its stability limit, the old benchmark's baseline.
+The peer's right-hand side is the model's own semi-discretisation (``AxisymModel.rhs`` and
+``AxisymModel.jacobian`` after ``prepare``: capacities C, conduction and boundary operator K,
+the interface's split and advection operators), C dT/dt = -K T + G_b T_ref + E (Q(T_f) - A(q,
+T_f)) with the interface temperature T_f = W T + Q(T_f) / g solved to 1e-11 K, and the sump's
+own ODE. Our BDF2 with extrapolated nonlinear terms converges to it (second order; first order
+with the sump, whose update is explicit). Errors and tuning: ``ode_compare``. Extra line (not a
+peer): the thesis' explicit scheme at its stability limit, the old benchmark's baseline.
 """
 
 import sys
@@ -120,7 +120,7 @@ class AxisymODE:
                          for k, tk in enumerate(t)])
 
 
-def case(cfg, label, repeats=3):
+def case(cfg, label: str, repeats: int) -> dict:
     """One equal-accuracy row for ``cfg`` on Case 2 at 25.3 kN from 77 degC."""
     duty = case2(25300, 77)
     row = compare(lambda dt: simulate(cfg, duty, mu, dt=dt), lambda: AxisymODE(cfg, duty, mu),
@@ -130,26 +130,28 @@ def case(cfg, label, repeats=3):
             "case": f"Case 2, 25.3 kN, 77 degC, {g.r.size} x {g.z.size} cells (r x z)"}
 
 
-def run(repeats=3, explicit=True):
-    """The benchmark's rows: paper_a as shipped, and without the sump.
+def run(quick: bool = False) -> dict:
+    """The benchmark (``benchmarks/run_all.py`` states the contract).
 
     Parameters
     ----------
-    repeats : int
-        Timed calls of each solver.
-    explicit : bool
-        Also time the explicit scheme once (the extra line).
+    quick : bool
+        paper_a as shipped only, one timed call each, no explicit run; else also without
+        the sump, best of 3, and the explicit scheme once (the extra line).
 
     Returns
     -------
     dict
-        ``rows`` and ``extra``.
+        ``title``, ``peer``, ``peer_short``, ``criterion``, ``rows`` and ``extra``.
     """
     cfg = preset("paper_a")
-    no_sump = cfg.with_effects({k: v for k, v in cfg.effects.items() if k != "sump_heating"})
-    rows = [case(cfg, "paper_a", repeats), case(no_sump, "paper_a without the sump", repeats)]
+    repeats = 1 if quick else 3
+    rows = [case(cfg, "paper_a", repeats)]
     extra = {}
-    if explicit:
+    if not quick:
+        no_sump = cfg.with_effects({k: v for k, v in cfg.effects.items()
+                                    if k != "sump_heating"})
+        rows.append(case(no_sump, "paper_a without the sump", repeats))
         duty = case2(25300, 77)
         t_exp, res = best_of(lambda: simulate(cfg, duty, mu, scheme="explicit"), 1)
         extra["explicit_scheme"] = {
@@ -166,4 +168,4 @@ def run(repeats=3, explicit=True):
 
 if __name__ == "__main__":
     from run_all import print_result
-    print_result("axisym", run())
+    print_result("axisym", run(quick="--quick" in sys.argv))

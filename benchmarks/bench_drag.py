@@ -1,38 +1,35 @@
-"""Benchmark: a drag curve of 100 speeds (the issue's limit: under 1 s), and its calibration.
+"""Benchmark: the film edges of a drag curve of 100 speeds, our vectorized bisection against
+SciPy's ``brentq`` one speed at a time, in one process (the issue's limit for the whole curve:
+under 1 s).
 
-Run: ``python benchmarks/bench_drag.py``; writes ``benchmarks/bench_drag.json``. The curve: the
+Run: ``python benchmarks/bench_drag.py [--quick]`` (or ``benchmarks/run_all.py``). The curve: the
 rig clutch's grooved discs (Marklund 2008, Table A.1 radii), 2 gaps of 0.1 mm, 600 mL/min at
-40 degC, 0..5000 rpm, the plain model with an aerated shear of 0.12. The baseline run in this
-process finds each speed's film edge with SciPy's ``brentq`` one speed at a time (ratio =
-the vectorized bisection's edges / per-speed brentq's; the curve's time adds the torque and the
-labelled dataset). The calibration: both
-factors fitted to the four shipped model-form curves (404 points). Times are best of 5.
+40 degC, 0..5000 rpm, the plain model with an aerated shear of 0.12. Equal accuracy: both solve
+each speed's flow balance for its wetted radius to the bracket's rounding; the largest
+difference is reported. Extra lines, ours only: the whole curve (edges, torque and the labelled
+dataset) and the calibration of both factors to the four shipped model-form curves (404 points).
+Best of 5 calls each; quick: one call each.
 """
 
-import json
-import platform
 import sys
 from pathlib import Path
 
+import _threads  # noqa: F401  (before numpy: one BLAS thread)
+import numpy as np
+from scipy.optimize import brentq
+from timing import best_of
+
+import wetclutch.wcdata
+from wetclutch.calibration import fit_drag
+from wetclutch.simulate import RPM, preset
+from wetclutch.simulate.drag import ML_MIN, DragFactors, DragGap, drag, flow_demand, wetted_radius
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "benchmarks"))
-
-import numpy as np  # noqa: E402
-from scipy.optimize import brentq  # noqa: E402
-from timing import best_of  # noqa: E402
-
-import wetclutch.wcdata  # noqa: E402
-from wetclutch.calibration import fit_drag  # noqa: E402
-from wetclutch.simulate import (  # noqa: E402
-    RPM,  # noqa: E402
-    preset,  # noqa: E402
-)
-from wetclutch.simulate.drag import ML_MIN, DragFactors, DragGap, drag, flow_demand, wetted_radius  # noqa: E402
-
 CFG = preset("rig")
 SPEEDS = np.linspace(0.0, 5000.0, 100)
 FACTORS = DragFactors(1.0, 0.12)
 FLOW, GAPS, CLEARANCE, T = 600 * ML_MIN, 2, 0.1e-3, 40.0
+LIMIT_S = 1.0
 
 
 def curve():
@@ -41,6 +38,7 @@ def curve():
 
 
 def edges_by_brentq() -> np.ndarray:
+    """Each speed's wetted radius [m] by ``brentq`` on its flow balance."""
     gap = DragGap.of(CFG, CLEARANCE)
     eta, rho, q = float(CFG.fluid.viscosity(T)), float(CFG.fluid.density(T)), FLOW / GAPS
     out = []
@@ -57,32 +55,49 @@ def edges_by_brentq() -> np.ndarray:
     return np.array(out)
 
 
-def main() -> None:
-    t_curve, ds = best_of(curve, 5)
-    t_brentq, edges = best_of(edges_by_brentq, 5)
-    gap = DragGap.of(CFG, CLEARANCE)
-    t_edges, ours = best_of(lambda: wetted_radius(float(CFG.fluid.density(T)),
-                                                  float(CFG.fluid.viscosity(T)), SPEEDS * RPM,
-                                                  FLOW / GAPS, gap, FACTORS), 5)
+def edges_ours() -> np.ndarray:
+    """Every speed's wetted radius [m] by the vectorized bisection."""
+    return wetted_radius(float(CFG.fluid.density(T)), float(CFG.fluid.viscosity(T)),
+                         SPEEDS * RPM, FLOW / GAPS, DragGap.of(CFG, CLEARANCE), FACTORS)
+
+
+def run(quick: bool = False) -> dict:
+    """The benchmark (``benchmarks/run_all.py`` states the contract).
+
+    Parameters
+    ----------
+    quick : bool
+        One call of each; else best of 5.
+
+    Returns
+    -------
+    dict
+        ``title``, ``peer``, ``peer_short``, ``criterion``, ``rows`` and ``extra``.
+    """
+    repeats = 1 if quick else 5
+    t_ours, ours = best_of(edges_ours, repeats)
+    t_peer, peer = best_of(edges_by_brentq, repeats)
+    diff = float(np.max(np.abs(ours - peer)))
+    t_curve, ds = best_of(curve, repeats)
     curves = [wetclutch.wcdata.read("drag_curve", p)
               for p in sorted((ROOT / "datasets" / "raw").glob("drag_bronze_normal_atf_*"))]
-    t_fit, fit = best_of(lambda: fit_drag(CFG, curves), 5)
-    result = {
-        "machine": platform.processor() or platform.machine(), "python": platform.python_version(),
-        "curve_100_speeds_s": t_curve, "limit_s": 1.0,
-        "edges_bisection_s": t_edges, "baseline_brentq_per_speed_s": t_brentq,
-        "ratio_edges_vs_brentq": t_edges / t_brentq,
-        "edge_difference_m": float(np.max(np.abs(ours - edges))),
-        "calibration_4_curves_s": t_fit, "calibration_evaluations": int(fit["result"].nfev),
-        "breakup_speed_rpm": ds.attrs["breakup_speed_rpm"],
-    }
-    (ROOT / "benchmarks" / "bench_drag.json").write_text(json.dumps(result, indent=1) + "\n")
-    print(f"drag curve of 100 speeds: {t_curve * 1e3:.2f} ms (limit 1 s); its film edges "
-          f"{t_edges * 1e3:.2f} ms against {t_brentq * 1e3:.2f} ms by per-speed brentq (ratio "
-          f"{t_edges / t_brentq:.2f}); the edges "
-          f"agree to {result['edge_difference_m']:.1e} m; calibration on 4 curves "
-          f"{t_fit:.2f} s ({result['calibration_evaluations']} model evaluations)")
+    t_fit, fit = best_of(lambda: fit_drag(CFG, curves), repeats)
+    return {"title": "Drag curve (wetted radius per speed)", "peer_short": "scipy brentq per speed",
+            "peer": "scipy.optimize.brentq on each speed's flow balance, one speed at a time",
+            "criterion": "both bracket each speed's root to rounding; edges compared",
+            "rows": [{"name": "film edges, 100 speeds, rig discs", "ours_s": t_ours,
+                      "peer_s": t_peer, "ratio": t_peer / t_ours,
+                      "ours_setting": "vectorized bisection, all speeds at once",
+                      "peer_setting": "brentq, xtol 1e-15 m",
+                      "accuracy": f"edges agree to {diff:.1g} m", "edge_difference_m": diff}],
+            "extra": {"curve": {"label": "ours only: the whole curve of 100 speeds (limit "
+                                         f"{LIMIT_S:g} s)", "time_s": t_curve,
+                                "breakup_speed_rpm": ds.attrs["breakup_speed_rpm"]},
+                      "calibration": {"label": "ours only: both factors fitted to 4 curves",
+                                      "time_s": t_fit,
+                                      "evaluations": int(fit["result"].nfev)}}}
 
 
 if __name__ == "__main__":
-    main()
+    from run_all import print_result
+    print_result("drag", run(quick="--quick" in sys.argv))

@@ -1,7 +1,7 @@
 """Benchmark: the flow-factor cell problems (E.34) on the shipped 256 x 256 lining patch,
 ours against scipy's default sparse LU, both factorising once per gap, in one process.
 
-Run: ``python benchmarks/bench_flow_factors.py`` (or ``benchmarks/run_all.py``). The
+Run: ``python benchmarks/bench_flow_factors.py [--quick]`` (or ``benchmarks/run_all.py``). The
 bronze_normal topography (Wyko OPD, 4 um pixels), plane-levelled, E* of paper E's 5.0 GPa
 lining with Poisson 0.3. Eight gap fields of the table's range: the elastic contact gaps at
 four of its 22 nominal pressures (1e-5 and 0.02 E* and two between) and four of its eight
@@ -13,10 +13,12 @@ operator is symmetric), the peer ``scipy.sparse.linalg.splu`` at its defaults (C
 pivoting, what ``factorized`` and ``spsolve`` use without UMFPACK); each factorises once per gap and
 solves the three right-hand sides with it. Equal accuracy: direct solves, so the factors (A, C,
 D, e) of both agree to rounding; the largest relative difference is reported. Extra line: the
-whole 30-separation table (22 contact solutions and 8 film gaps), ours only.
+whole 30-separation table (22 contact solutions and 8 film gaps), ours only. Quick: one contact
+and one film gap, one pass each side, no table.
 """
 
 import functools
+import sys
 from pathlib import Path
 from unittest import mock
 
@@ -66,14 +68,15 @@ def lining_table():
     return best_of(lambda: ffm.flow_factor_table(z, dx, dx, PAPER_E_CONTACT_MODULUS), 1)
 
 
-def gaps():
-    """The eight gap fields [m] and h_min [m], as ``flow_factor_table`` makes them."""
+def gaps(pressure_index=PRESSURE_INDEX, film_index=FILM_INDEX):
+    """The gap fields [m] at the table's pressures and separations of these indices, h_min [m]
+    and the pixel [m], as ``flow_factor_table`` makes them."""
     z, dx = patch()
     zf = contact.fill_missing(z)
     zf = zf - zf.mean()
     E = PAPER_E_CONTACT_MODULUS
-    pressures = np.geomspace(1e-5 * E, 0.02 * E, 22)[list(PRESSURE_INDEX)]
-    film = (zf.max() + zf.std() * np.geomspace(0.02, 3.0, 8))[list(FILM_INDEX)]
+    pressures = np.geomspace(1e-5 * E, 0.02 * E, 22)[list(pressure_index)]
+    film = (zf.max() + zf.std() * np.geomspace(0.02, 3.0, 8))[list(film_index)]
     fields = [contact.solve(zf, dx, dx, float(p), E).gap for p in pressures]
     fields += [float(s) - zf for s in film]
     return fields, ffm.slope_resolution(zf, dx, dx), dx
@@ -83,22 +86,22 @@ def _vector(f):
     return np.r_[f.A.ravel(), f.C, f.D, f.e]
 
 
-def run(repeats=2, table=True):
-    """The benchmark's row and, as an extra, the whole table's time.
+def run(quick: bool = False) -> dict:
+    """The benchmark (``benchmarks/run_all.py`` states the contract).
 
     Parameters
     ----------
-    repeats : int
-        Timed passes over the eight gaps, each side.
-    table : bool
-        Also time the whole table once (ours).
+    quick : bool
+        Two gaps (the lightest contact, the thinnest film), one pass each side, no table;
+        else the eight gaps, best of 2 passes, and the whole table once (ours, the extra).
 
     Returns
     -------
     dict
-        ``rows`` and ``extra``.
+        ``title``, ``peer``, ``peer_short``, ``criterion``, ``rows`` and ``extra``.
     """
-    fields, h_min, dx = gaps()
+    repeats = 1 if quick else 2
+    fields, h_min, dx = gaps(PRESSURE_INDEX[:1], FILM_INDEX[:1]) if quick else gaps()
     t_ours, ours = best_of(lambda: [ffm.cell_factors(h, dx, dx, h_min) for h in fields],
                            repeats)
     t_peer, peer = best_of(lambda: [peer_cell_factors(h, dx, dx, h_min) for h in fields],
@@ -106,14 +109,15 @@ def run(repeats=2, table=True):
     diff = max(float(np.max(np.abs(_vector(a) - _vector(b))) / np.max(np.abs(_vector(a))))
                for a, b in zip(ours, peer, strict=True))
     n = fields[0].size
-    row = {"name": "flow factors, 8 gaps x 3 cell problems", "ours_s": t_ours,
+    pairs = len(fields) // 2
+    row = {"name": f"flow factors, {len(fields)} gaps x 3 cell problems", "ours_s": t_ours,
            "peer_s": t_peer, "ratio": t_peer / t_ours,
            "ours_setting": "SuperLU, MMD on A^T + A, symmetric mode, one LU per gap",
            "peer_setting": "SuperLU at scipy's defaults (COLAMD), one LU per gap",
            "accuracy": f"factors agree to {diff:.1g} (relative)", "max_relative_difference": diff,
-           "case": f"256 x 256 patch ({n} unknowns), 4 contact + 4 film gaps"}
+           "case": f"256 x 256 patch ({n} unknowns), {pairs} contact + {pairs} film gaps"}
     extra = {}
-    if table:
+    if not quick:
         t_table, ds = lining_table()
         extra["table_ours"] = {"label": "ours only: the whole table, 22 contact solutions and "
                                         "8 film gaps", "time_s": t_table,
@@ -127,4 +131,4 @@ def run(repeats=2, table=True):
 
 if __name__ == "__main__":
     from run_all import print_result
-    print_result("flow_factors", run())
+    print_result("flow_factors", run(quick="--quick" in sys.argv))

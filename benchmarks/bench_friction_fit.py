@@ -1,19 +1,20 @@
-"""Benchmark: the Eq. 7.1 fit (variable projection, then lmfit with the analytic Jacobian)
-against plain lmfit on all nine coefficients started from the linear least-squares solution,
-on 60,000 points, same data, in one process.
+"""Benchmark: the Eq. 7.1 fit (variable projection, then lmfit with the analytic Jacobian) against
+plain lmfit on all nine coefficients started from the linear least-squares solution, on 60,000
+points, same data, in one process.
 
-Run: ``python benchmarks/bench_friction_fit.py`` (or ``benchmarks/run_all.py``). The data are
-Eq. 7.1 with the shipped truths (datasets/generate.py) at 60,000 uniformly random (v, T) with
-the generator's 8 MPa noise; four cases: the lsc_fluid and atf truths, and lsc_fluid with a
-sharp (a3 = 80 s/m) and a very sharp (300 s/m) knee.
+Run: ``python benchmarks/bench_friction_fit.py [--quick]`` (or ``benchmarks/run_all.py``). The
+data are Eq. 7.1 with the shipped truths (datasets/generate.py) at 60,000 uniformly random (v,
+T) with the generator's 8 MPa noise; four cases: the lsc_fluid and atf truths, and lsc_fluid
+with a sharp (a3 = 80 s/m) and a very sharp (300 s/m) knee.
 
 Ours: ``wetclutch.calibration.fit_surface`` (a3 by a log-grid and Brent search on the projected
 residual, the other eight by linear least squares, then all nine by lmfit ``leastsq`` with the
 analytic Jacobian in scaled variables). Peer: ``lmfit.Model(eq_7_1).fit`` (``leastsq``, lmfit's
-finite-difference Jacobian, unbounded) from a1, a2, a4..a9 of the linear least-squares fit at
-a3 = 10 s/m (Eq. 7.1 is linear in all but a3; 10 s/m is a round knee near the shipped ones),
-the start included in its time. Equal accuracy: both final residual sums of squares within
-1e-8 (relative) of the smaller; a peer that stops above is reported as not converged.
+finite-difference Jacobian, unbounded) from a1, a2, a4..a9 of the linear least-squares fit at a3
+= 10 s/m (Eq. 7.1 is linear in all but a3; 10 s/m is a round knee near the shipped ones), the
+start included in its time. Equal accuracy: both final residual sums of squares within 1e-8
+(relative) of the smaller; a peer that stops above is reported as not converged. Best of 5 calls
+each; quick: 10,000 points, one call each.
 """
 
 import sys
@@ -30,8 +31,7 @@ import generate  # noqa: E402
 from wetclutch.calibration import Samples, fit_surface  # noqa: E402
 from wetclutch.simulate import SURFACE_PARAMS, friction_surface  # noqa: E402
 
-N = 60_000
-REPEATS = 5
+N, N_QUICK = 60_000, 10_000
 A3_START = 10.0     # s/m, the peer's knee for its linear start
 RSS_TOLERANCE = 1e-8
 CASES = (("lsc_fluid truth", "lsc_fluid", None), ("atf truth", "atf", None),
@@ -46,17 +46,17 @@ def eq_7_1(v, T, a1, a2, a3, a4, a5, a6, a7, a8, a9):
 MODEL = lmfit.Model(eq_7_1, independent_vars=["v", "T"])
 
 
-def data(fluid, seed=1, a3=None):
-    """(v, T, mu) samples of Eq. 7.1 with the generator's noise."""
+def data(fluid, seed=1, a3=None, n=N):
+    """``n`` (v, T, mu) samples of Eq. 7.1 with the generator's noise."""
     rng = np.random.default_rng(seed)
-    v = rng.uniform(0.0, 0.5, N)
-    T = rng.uniform(22.0, 105.0, N)
+    v = rng.uniform(0.0, 0.5, n)
+    T = rng.uniform(22.0, 105.0, n)
     coef = dict(generate.FRICTION[fluid])
     if a3 is not None:
         coef["a3"] = a3
     truth = np.array([coef[k] for k in SURFACE_PARAMS])
     sigma = np.hypot(generate.FORCE_NOISE, generate.FORCE_RESOLUTION / np.sqrt(12)) / 56.5
-    return v, T, friction_surface(v, T, truth) + rng.normal(0, sigma, N)
+    return v, T, friction_surface(v, T, truth) + rng.normal(0, sigma, n)
 
 
 def peer_fit(v, T, mu):
@@ -77,23 +77,24 @@ def rss(v, T, mu, a):
     return float(r @ r)
 
 
-def run(repeats=REPEATS):
-    """One row per case.
+def run(quick: bool = False) -> dict:
+    """The benchmark (``benchmarks/run_all.py`` states the contract): one row per case.
 
     Parameters
     ----------
-    repeats : int
-        Timed calls of each fit.
+    quick : bool
+        10,000 points and one call of each fit; else 60,000 and best of 5.
 
     Returns
     -------
     dict
-        ``rows``.
+        ``title``, ``peer``, ``peer_short``, ``criterion``, ``rows`` and ``extra``.
     """
+    n, repeats = (N_QUICK, 1) if quick else (N, 5)
     rows = []
     for title, fluid, a3 in CASES:
-        v, T, mu = data(fluid, a3=a3)
-        s = Samples(v, T, np.full(N, 8e6), mu, np.zeros(N, int))
+        v, T, mu = data(fluid, a3=a3, n=n)
+        s = Samples(v, T, np.full(n, 8e6), mu, np.zeros(n, int))
         t_ours, ours = best_of(lambda s=s: fit_surface(s), repeats)
         t_peer, peer = best_of(lambda v=v, T=T, mu=mu: peer_fit(v, T, mu), repeats)
         a_peer = np.array([peer.params[k].value for k in SURFACE_PARAMS])
@@ -108,7 +109,7 @@ def run(repeats=REPEATS):
             "converged": ok,
             "ours_setting": f"1-D search, then lmfit {ours.result.nfev} f",
             "peer_setting": f"lmfit {peer.nfev} f (finite differences), a3 {a_peer[2]:.4g} s/m",
-            "case": f"{N} points"})
+            "case": f"{n} points"})
     return {"peer_short": "plain lmfit from the linear LS start",
             "title": "Friction fit (Eq. 7.1, paper B)",
             "peer": "plain lmfit.Model.fit (leastsq) from the linear least-squares start",
@@ -119,4 +120,4 @@ def run(repeats=REPEATS):
 
 if __name__ == "__main__":
     from run_all import print_result
-    print_result("friction_fit", run())
+    print_result("friction_fit", run(quick="--quick" in sys.argv))
