@@ -9,10 +9,10 @@ today's as ``simulate_baseline``, so both run in this process, interleaved, 30 t
 sector 3; quick: once); the medians are compared.
 
 Rows, the same scheme on the same grid: the axisymmetric model (paper A, Case 2 at 25.3 kN from
-77 degC, the first round's upwind advection) and the sector model (paper E, 0 -> 100 rpm in
-10 s at 20 kN, pads touching; quick: 0 -> 20 rpm in 2 s). Extra lines (full run only): the default grid with today's van
-Leer faces and with the first round's upwind ones, their thermocouple error against a converged
-solution (8x the cells, a 4x smaller step).
+77 degC, the first round's upwind advection) and the sector model (paper E, 0 -> 100 rpm in 10 s
+at 20 kN, pads touching; quick: 0 -> 20 rpm in 2 s). Extra lines (full run only): the default
+grid with today's van Leer faces and with the first round's upwind ones, their thermocouple
+error against a converged solution (8x the cells, a 4x smaller step).
 """
 
 import importlib
