@@ -1,9 +1,17 @@
-"""Benchmark: what the gap workflow identifies, what it claims on null data, how far it closes
-the gap, how well its bands cover, and how long it takes.
+"""Benchmark: the gap workflow's time against the previous version's on the same traces, and
+(the study, from the command line) what it identifies, what it claims on null data, how far it
+closes the gap and how well its bands cover.
 
-Run: ``python benchmarks/bench_gap.py [--seeds N] [--library-seeds N] [--null N] [--sector]``
-(defaults 2, 1, 20; ``--sector`` adds the out-of-library effects at their middle size on traces
-made by the sector model, one seed). Writes ``benchmarks/bench_gap.json``.
+``run(quick)`` (``benchmarks/run_all.py``): ``close`` on four traces with a friction drift
+hidden (0.3, seed 0), the whole library as candidates (quick: two traces, two candidates), today's against the
+previous version's (``previous.PREVIOUS``, taken from git by ``previous`` and imported beside
+today's in this process), alternately, on the same traces; equal accuracy: the same effects
+added and discovered, the final gaps compared. One call each.
+
+The study: ``python benchmarks/bench_gap.py [--seeds N] [--library-seeds N] [--null N]
+[--sector]`` (defaults 2, 1, 20; ``--sector`` adds the out-of-library effects at their middle
+size on traces made by the sector model, one seed; about 30 minutes). Writes
+``benchmarks/bench_gap.json``.
 
 Traces (datasets/hidden.py): Case 1 and Case 2 at several forces and start temperatures and a
 dwell with cool-down, by the axisymmetric rig model (a consistency check: our generator), or
@@ -29,7 +37,10 @@ import sys
 import time
 from pathlib import Path
 
+import _threads  # noqa: F401  (before numpy: one BLAS thread)
 import numpy as np
+from previous import PREVIOUS, previous
+from timing import best_of
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "datasets"))
@@ -47,6 +58,7 @@ from wetclutch.simulate.thermal.effects import BUILTIN  # noqa: E402
 from wetclutch.workflows.gap import close, effects_of, predictive_band, prepare  # noqa: E402  # noqa: E402
 
 LIBRARY = [e.name for e in BUILTIN]
+QUICK_CANDIDATES = ["load_dependent_friction", "hydrodynamic_torque"]
 RIG = preset("rig").effects
 LAG = generate.RIG["thermocouple_lag"]
 BASELINE = {**RIG, "thermocouple_lag": {"tau": LAG}}
@@ -109,6 +121,52 @@ def one(truth, baseline, scenario, size, noise, seed, model, candidates=None):
     report = close(preset("rig"), traces, mu, baseline=baseline,
                            candidates=candidates, progress=lambda _: None)
     return report, floor_of(traces, noise), time.perf_counter() - t0
+
+
+def run(quick: bool = False) -> dict:
+    """The benchmark (``benchmarks/run_all.py`` states the contract; the module's text).
+
+    Parameters
+    ----------
+    quick : bool
+        Two traces and two candidates; else four and the whole library.
+
+    Returns
+    -------
+    dict
+        ``title``, ``peer``, ``peer_short``, ``criterion``, ``rows`` and ``extra``.
+    """
+    n = 2 if quick else 4   # the workflow holds one trace out: two at least
+    candidates = QUICK_CANDIDATES if quick else LIBRARY
+    traces = hidden.traces("friction_drift", 0.3, 0, RIG, duty_set=hidden.duties()[:n])
+
+    def ours():
+        return close(preset("rig"), traces, mu, baseline=BASELINE, candidates=candidates,
+                     progress=lambda _: None)
+    with previous(PREVIOUS) as old:
+        old_close = old.module("wetclutch.workflows.gap").close
+        old_preset = old.module("wetclutch.simulate").preset
+
+        def peer():
+            with old.active():
+                return old_close(old_preset("rig"), traces, mu, baseline=BASELINE,
+                                 candidates=candidates, progress=lambda _: None)
+        t_ours, mine = best_of(ours, 1)
+        t_peer, theirs = best_of(peer, 1)
+    same = (mine["added"] == theirs["added"]
+            and [(d["channel"], d["driver"]) for d in mine["discovered"]]
+            == [(d["channel"], d["driver"]) for d in theirs["discovered"]])
+    return {"title": "Gap workflow (close)", "peer_short": f"previous version ({PREVIOUS})",
+            "peer": f"the package at {PREVIOUS}, imported beside today's, the same traces",
+            "criterion": "the same effects added and discovered; final gaps compared",
+            "rows": [{"name": f"close on {n} traces, friction drift hidden, "
+                              f"{len(candidates)} candidates", "ours_s": t_ours, "peer_s": t_peer,
+                      "ratio": t_peer / t_ours, "ours_setting": "the workflow's defaults",
+                      "peer_setting": "the same",
+                      "accuracy": f"{'same' if same else 'DIFFERENT'} effects; final gap "
+                                  f"{mine['gap_final']:.4g} / {theirs['gap_final']:.4g}",
+                      "same_effects": same}],
+            "extra": {}}
 
 
 def main():
@@ -184,11 +242,6 @@ def main():
         report, floor, dt = one(None, BASELINE, None, 0.0, 1.0, seed, "axisym", LIBRARY)
         record("null", "nothing", 0, seed, "axisym", report, floor, dt)
         pool(coverage(report, hidden.traces(None, 0.0, 200 + seed, RIG, duty_set=HELD_OUT)))
-    four = hidden.traces("friction_drift", 0.3, 0, RIG, duty_set=hidden.duties()[:4])
-    t0 = time.perf_counter()
-    close(preset("rig"), four, mu, baseline=BASELINE, candidates=LIBRARY,
-                  progress=lambda _: None)
-    runtime = time.perf_counter() - t0
     summary = {}
     for kind in ("in_library", "out_of_library", "null"):
         for model in models:
@@ -203,7 +256,6 @@ def main():
                         [r["gap_final_over_floor"] for r in scored]))}
     summary["band_coverage_held_out"] = {str(lv): c[0] / c[1] for lv, c in sorted(band.items())}
     summary["band_samples_held_out"] = int(band[0.95][1])
-    summary["runtime_4_traces_s"] = runtime
     for key, value in summary.items():
         print(f"{key}: {value}")
     (ROOT / "benchmarks" / "bench_gap.json").write_text(json.dumps(

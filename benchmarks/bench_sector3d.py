@@ -166,11 +166,13 @@ def film_friction():
                                     parents=[]))
 
 
-def run(repeats=3, film=True):
+def run(quick: bool = False, repeats=3, film=True):
     """The benchmark's row (pads touching) and, as an extra, ours with the film.
 
     Parameters
     ----------
+    quick : bool
+        One timed call each and no film run (``benchmarks/run_all.py``'s quick run).
     repeats : int
         Timed calls of each solver.
     film : bool
@@ -181,6 +183,8 @@ def run(repeats=3, film=True):
     dict
         ``rows`` and ``extra``.
     """
+    if quick:
+        repeats, film = 1, False
     cfg, duty = preset("paper_e"), duty_20kn()
     row = compare(lambda dt: simulate(cfg, duty, mu, dt=dt), lambda: SectorODE(cfg, duty, mu),
                   (0.0, 10.0), TARGET, repeats)

@@ -1,9 +1,10 @@
 """Benchmark: ``wetclutch update`` on a lab of 60 material/fluid pairs, against today's
 ``wetclutch report --all`` on the same pairs, in one run.
 
-Run: ``python benchmarks/bench_update.py [--quick] [--baseline-pairs N] [--workers 2]``; writes
-``benchmarks/bench_update.json`` (``--quick``: 2 materials x 3 fluids, written only with
-``--out``). About 25 minutes on 2 cores, most of it the baseline.
+``run(quick)`` (``benchmarks/run_all.py``): 2 materials x 3 fluids (quick: one pair, without
+(b)); the row is (a) against (d), seconds per pair. The study of 60 pairs: ``python
+benchmarks/bench_update.py [--baseline-pairs N] [--workers 2]``, writes
+``benchmarks/bench_update.json``; about 25 minutes on 2 cores, most of it the baseline.
 
 Prepared first, not counted: the inbox of ``datasets/generate.py --benchmark-pairs`` (10
 materials x 6 fluids: flooded sweeps at 4, 6 and 8 MPa per pair, a compression test per
@@ -20,11 +21,9 @@ fits). Then, timed:
     (its catalog is schema 1) and runs ``python -m wetclutch report --store S --all --out D``.
     ``--baseline-pairs N`` takes the first N pairs only (the ratio is then per pair).
 
-The old code runs from a folder laid out as the installed package (``wetclutch/`` with links to
-the worktree's ``wcdata``, ``simulate``, ``calibration`` and ``workflows``) put first on
-``PYTHONPATH``: the worktree itself on ``PYTHONPATH`` would give the old ``wetclutch/`` only, and
-the editable install's finder would import this checkout's subpackages under it. The report's
-kernel inherits the ``PYTHONPATH``. Not part of the test run.
+The previous version runs in processes of its own (the command and the report's kernel), in
+the same benchmark run, from a folder laid out as the installed package (``previous.layout``)
+put first on ``PYTHONPATH``. Not part of the test run.
 """
 
 from __future__ import annotations
@@ -39,6 +38,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from previous import layout
 
 ROOT = Path(__file__).resolve().parents[1]
 BEFORE = "3ae2cbc"   # the last commit before issue 40 (the update, schema 2)
@@ -114,24 +115,13 @@ def notebook_times(path: Path) -> dict[str, float]:
                               if any(t.startswith("section:") for t in c.metadata.get("tags", [])))}
 
 
-def old_package(worktree: Path, folder: Path) -> Path:
-    """A folder where ``import wetclutch`` finds the old code whole (see the module's text)."""
-    pkg = folder / "wetclutch"
-    pkg.mkdir(parents=True)
-    for name in ("__init__.py", "__main__.py", "cli"):
-        (pkg / name).symlink_to(worktree / "wetclutch" / name)
-    for name in ("wcdata", "simulate", "calibration", "workflows"):
-        (pkg / name).symlink_to(worktree / name)
-    return folder
-
-
 def baseline(tmp: Path, files: list[list[str]], before: str) -> dict:
     """(d): the old code ingests, calibrates and renders ``report --all`` of ``files``."""
     worktree = tmp / "before"
     subprocess.run(["git", "worktree", "add", "--detach", str(worktree), before], cwd=ROOT,
                    check=True, capture_output=True)
     try:
-        env = {**os.environ, "PYTHONPATH": str(old_package(worktree, tmp / "oldpkg"))}
+        env = {**os.environ, "PYTHONPATH": str(layout(worktree, tmp / "oldpkg"))}
         check = subprocess.run([sys.executable, "-c", "import wetclutch.wcdata as w; "
                                 "print(w.__file__)"], env=env, cwd=tmp, check=True,
                                capture_output=True, text=True).stdout.strip()
@@ -156,23 +146,31 @@ def baseline(tmp: Path, files: list[list[str]], before: str) -> dict:
             "pairs": rendered, "s_per_pair": seconds / max(rendered, 1)}
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--quick", action="store_true", help="2 materials x 3 fluids")
-    parser.add_argument("--materials", type=int)
-    parser.add_argument("--fluids", type=int)
-    parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--baseline-pairs", type=int, metavar="N",
-                        help="the baseline renders the first N pairs only (default: all)")
-    parser.add_argument("--before", default=BEFORE, help="the baseline's revision")
-    parser.add_argument("--out", type=Path, help="the JSON (default: "
-                        "benchmarks/bench_update.json; --quick: none)")
-    args = parser.parse_args()
+def measure(materials: int, fluids: int, *, workers: int = 2, baseline_pairs: int | None = None,
+            before: str = BEFORE, one_file: bool = True) -> dict:
+    """(a) to (d) of the module's text on a lab of ``materials`` x ``fluids`` pairs.
+
+    Parameters
+    ----------
+    materials, fluids : int
+        The lab's size.
+    workers : int
+        The update's workers.
+    baseline_pairs : int, optional
+        The baseline renders the first so many pairs (default: all).
+    before : str
+        The baseline's revision.
+    one_file : bool
+        Also (b), one more file in one pair's folder.
+
+    Returns
+    -------
+    dict
+        Every measurement, the targets and which are met.
+    """
     import generate
     from wetclutch.workflows._update import update
 
-    materials = args.materials or (2 if args.quick else generate.BENCHMARK["materials"])
-    fluids = args.fluids or (3 if args.quick else generate.BENCHMARK["fluids"])
     names_m, names_f = generate.benchmark_names(materials, fluids)
     pairs = [f"{m}/{f}" for m in names_m for f in names_f]
     result: dict = {"machine": {"platform": platform.platform(),
@@ -181,8 +179,8 @@ def main() -> None:
                     "python": platform.python_version(),
                     "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
                                              capture_output=True, text=True).stdout.strip(),
-                    "quick": args.quick, "materials": materials, "fluids": fluids,
-                    "pairs": len(pairs), "workers": args.workers,
+                    "materials": materials, "fluids": fluids,
+                    "pairs": len(pairs), "workers": workers,
                     "load_average": {"start": os.getloadavg()}}
     with tempfile.TemporaryDirectory(prefix="bench_update.") as tmp:
         tmp = Path(tmp)
@@ -202,7 +200,7 @@ def main() -> None:
 
         # (a) every report from an up-to-date store
         start = time.perf_counter()
-        a = update(store, reports=reports, workers=args.workers, quiet=True)
+        a = update(store, reports=reports, workers=workers, quiet=True)
         seconds = time.perf_counter() - start
         each = report_seconds(a.done)
         assert not a.failed and len(each) == len(pairs), a.lines()
@@ -216,12 +214,12 @@ def main() -> None:
 
         result["load_average"]["after_a"] = os.getloadavg()
         # (d) the baseline, on the same files (before (b) adds one)
-        n = args.baseline_pairs or len(pairs)
+        n = baseline_pairs or len(pairs)
         chosen = set(pairs[:n])
         subset = [f for f in files if f"{f[2]}/{f[3]}" in chosen or
                   (f[0] == "compression" and any(p.startswith(f[2] + "/") for p in chosen))]
-        print(f"(d) baseline: {n} pairs with the code of {args.before}...", flush=True)
-        old = baseline(tmp, subset, args.before)
+        print(f"(d) baseline: {n} pairs with the code of {before}...", flush=True)
+        old = baseline(tmp, subset, before)
         old["subset"] = n < len(pairs)
         result["d_baseline"] = old
         result["ratio_new_over_old"] = result["a_all_reports"]["s_per_pair"] / old["s_per_pair"]
@@ -230,39 +228,40 @@ def main() -> None:
               flush=True)
 
         result["load_average"]["after_d"] = os.getloadavg()
-        # (b) one new file in one pair's folder
-        material, fluid = names_m[0], names_f[1 % len(names_f)]
-        pair = f"{material}/{fluid}"
-        stem = f"report_{material}_{fluid}."
-        # the pair's own files (its page, notebook, sidecar, workbook and tables folder) and
-        # the comparison page's (index.html, .csv, .xlsx, comparison.json) are redone
-        def redone(path: str) -> bool:
-            rel = Path(path).relative_to(reports)
-            return rel.parts[0].startswith((stem, "index.", "comparison.json", "."))
-        before = {p: v for p, v in snapshot(reports, digest=True).items() if not redone(p)}
-        generate.write_benchmark_sweep(inbox / material / fluid / "pin_on_disc", material,
-                                       fluid, EXTRA_PRESSURE)
-        start = time.perf_counter()
-        b = update(store, inbox=inbox, reports=reports, workers=args.workers, quiet=True)
-        seconds = time.perf_counter() - start
-        after = {p: v for p, v in snapshot(reports, digest=True).items() if p in before}
-        made = [line.split(" (")[0] for line in b.done]
-        expected = [f"friction {pair}", f"matrix {pair}", f"simulations {pair}",
-                    f"report {pair}", "comparison page"]
-        result["b_one_pair"] = {
-            "pair": pair, "update_s": seconds, "report_s": report_seconds(b.done).get(pair),
-            "made": made, "only_that_pair": made == expected and len(b.ingested) == 1,
-            "other_reports_kept": changed(before, after) == [] and len(after) == len(before),
-            "other_report_files": len(before), "target_report_s": TARGETS["b_one_report_s"],
-            "report_breakdown": notebook_times(reports / f"{stem}ipynb")}
-        print(f"(b) one new file: update {seconds:.1f} s, report {pair} "
-              f"{result['b_one_pair']['report_s']} s; made {made}", flush=True)
+        if one_file:
+            # (b) one new file in one pair's folder
+            material, fluid = names_m[0], names_f[1 % len(names_f)]
+            pair = f"{material}/{fluid}"
+            stem = f"report_{material}_{fluid}."
+            # the pair's own files (its page, notebook, sidecar, workbook and tables folder) and
+            # the comparison page's (index.html, .csv, .xlsx, comparison.json) are redone
+            def redone(path: str) -> bool:
+                rel = Path(path).relative_to(reports)
+                return rel.parts[0].startswith((stem, "index.", "comparison.json", "."))
+            before = {p: v for p, v in snapshot(reports, digest=True).items() if not redone(p)}
+            generate.write_benchmark_sweep(inbox / material / fluid / "pin_on_disc", material,
+                                           fluid, EXTRA_PRESSURE)
+            start = time.perf_counter()
+            b = update(store, inbox=inbox, reports=reports, workers=workers, quiet=True)
+            seconds = time.perf_counter() - start
+            after = {p: v for p, v in snapshot(reports, digest=True).items() if p in before}
+            made = [line.split(" (")[0] for line in b.done]
+            expected = [f"friction {pair}", f"matrix {pair}", f"simulations {pair}",
+                        f"report {pair}", "comparison page"]
+            result["b_one_pair"] = {
+                "pair": pair, "update_s": seconds, "report_s": report_seconds(b.done).get(pair),
+                "made": made, "only_that_pair": made == expected and len(b.ingested) == 1,
+                "other_reports_kept": changed(before, after) == [] and len(after) == len(before),
+                "other_report_files": len(before), "target_report_s": TARGETS["b_one_report_s"],
+                "report_breakdown": notebook_times(reports / f"{stem}ipynb")}
+            print(f"(b) one new file: update {seconds:.1f} s, report {pair} "
+                  f"{result['b_one_pair']['report_s']} s; made {made}", flush=True)
 
         result["load_average"]["after_b"] = os.getloadavg()
         # (c) nothing new
         before = snapshot(reports, store)
         start = time.perf_counter()
-        c = update(store, inbox=inbox, reports=reports, workers=args.workers, quiet=True)
+        c = update(store, inbox=inbox, reports=reports, workers=workers, quiet=True)
         seconds = time.perf_counter() - start
         touched = changed(before, snapshot(reports, store))
         result["c_noop"] = {"seconds": seconds, "planned": len(c.planned), "made": len(c.done),
@@ -270,19 +269,74 @@ def main() -> None:
                             "target_s": TARGETS["c_noop_s"]}
         print(f"(c) no-op update: {seconds:.2f} s, {len(touched)} files touched", flush=True)
 
-    a, b, c = result["a_all_reports"], result["b_one_pair"], result["c_noop"]
+    a, c = result["a_all_reports"], result["c_noop"]
     result["pass"] = {
         "a_all_reports": a["seconds"] <= a["target_s"],
-        "b_one_report": b["report_s"] is not None and b["report_s"] <= b["target_report_s"]
-        and b["only_that_pair"] and b["other_reports_kept"],
         "c_noop": c["seconds"] < c["target_s"] and not c["files_touched"] and not c["made"]}
+    if one_file:
+        b = result["b_one_pair"]
+        result["pass"]["b_one_report"] = (b["report_s"] is not None and b["report_s"]
+                                          <= b["target_report_s"] and b["only_that_pair"]
+                                          and b["other_reports_kept"])
     result["targets"] = {"a_all_reports_s": a["target_s"], "b_one_report_s": TARGETS[
         "b_one_report_s"], "c_noop_s": TARGETS["c_noop_s"]}
     print(json.dumps(result["pass"]))
-    out = args.out or (None if args.quick else ROOT / "benchmarks" / "bench_update.json")
-    if out is not None:
-        Path(out).write_text(json.dumps(result, indent=1) + "\n")
-        print(f"wrote {out}")
+    return result
+
+
+def run(quick: bool = False) -> dict:
+    """The benchmark (``benchmarks/run_all.py`` states the contract): (a) against (d), per pair.
+
+    Parameters
+    ----------
+    quick : bool
+        One pair, without (b); else 2 materials x 3 fluids with (b).
+
+    Returns
+    -------
+    dict
+        ``title``, ``peer``, ``peer_short``, ``criterion``, ``rows`` and ``extra``.
+    """
+    r = measure(1, 1, one_file=False) if quick else measure(2, 3)
+    a, d = r["a_all_reports"], r["d_baseline"]
+    extra = {"c_noop": {"label": "ours only: the update with nothing new (target 2 s)",
+                        "time_s": r["c_noop"]["seconds"],
+                        "files_touched": len(r["c_noop"]["files_touched"])}}
+    if "b_one_pair" in r:
+        extra["b_one_pair"] = {"label": "ours only: one more file in one pair's folder",
+                               "time_s": r["b_one_pair"]["update_s"],
+                               "report_s": r["b_one_pair"]["report_s"],
+                               "only_that_pair": r["b_one_pair"]["only_that_pair"]}
+    return {"title": "Update of a lab's reports", "peer_short": f"previous version ({BEFORE})",
+            "peer": f"report --all of the code at {BEFORE} (before the update), on a store it "
+                    "ingested and fitted itself, in a process of its own",
+            "criterion": "every pair's report rendered by both; seconds per pair compared",
+            "rows": [{"name": f"every report of {r['pairs']} pairs, per pair",
+                      "ours_s": a["s_per_pair"], "peer_s": d["s_per_pair"],
+                      "ratio": d["s_per_pair"] / a["s_per_pair"],
+                      "ours_setting": f"update(store, reports=R, workers={r['workers']})",
+                      "peer_setting": "report --all",
+                      "accuracy": f"reports {r['pairs']} / {d['pairs']}", "pass": r["pass"]}],
+            "extra": extra}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--materials", type=int)
+    parser.add_argument("--fluids", type=int)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--baseline-pairs", type=int, metavar="N",
+                        help="the baseline renders the first N pairs only (default: all)")
+    parser.add_argument("--before", default=BEFORE, help="the baseline's revision")
+    parser.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "bench_update.json")
+    args = parser.parse_args()
+    import generate
+
+    result = measure(args.materials or generate.BENCHMARK["materials"],
+                     args.fluids or generate.BENCHMARK["fluids"], workers=args.workers,
+                     baseline_pairs=args.baseline_pairs, before=args.before)
+    args.out.write_text(json.dumps(result, indent=1) + "\n")
+    print(f"wrote {args.out}")
 
 
 if __name__ == "__main__":
