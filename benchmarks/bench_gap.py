@@ -1,12 +1,12 @@
-"""Benchmark: the gap workflow's time against the previous version's on the same traces, and
-(the study, from the command line) what it identifies, what it claims on null data, how far it
-closes the gap and how well its bands cover.
+"""Benchmark: the gap workflow's time against the previous version's on the same traces, and (the
+study, from the command line) what it identifies, what it claims on null data, how far it closes
+the gap and how well its bands cover.
 
 ``run(quick)`` (``benchmarks/run_all.py``): ``close`` on four traces with a friction drift
-hidden (0.3, seed 0), the whole library as candidates (quick: two traces, two candidates), today's against the
-previous version's (``previous.PREVIOUS``, taken from git by ``previous`` and imported beside
-today's in this process), alternately, on the same traces; equal accuracy: the same effects
-added and discovered, the final gaps compared. One call each.
+hidden (0.3, seed 0), the whole library as candidates (quick: two traces, two candidates),
+today's against the previous version's (``previous.PREVIOUS``, taken from git by ``previous``
+and imported beside today's in this process), alternately, on the same traces; equal accuracy:
+the same effects added and discovered, the final gaps compared. One call each.
 
 The study: ``python benchmarks/bench_gap.py [--seeds N] [--library-seeds N] [--null N]
 [--sector]`` (defaults 2, 1, 20; ``--sector`` adds the out-of-library effects at their middle
