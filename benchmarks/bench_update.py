@@ -311,7 +311,7 @@ def run(quick: bool = False) -> dict:
             "peer": f"report --all of the code at {BEFORE} (before the update), on a store it "
                     "ingested and fitted itself, in a process of its own",
             "criterion": "every pair's report rendered by both; seconds per pair compared",
-            "rows": [{"name": f"every report of {r['pairs']} pairs, per pair",
+            "rows": [{"name": f"every report of a lab of {r['pairs']}, per pair",
                       "ours_s": a["s_per_pair"], "peer_s": d["s_per_pair"],
                       "ratio": d["s_per_pair"] / a["s_per_pair"],
                       "ours_setting": f"update(store, reports=R, workers={r['workers']})",
