@@ -26,6 +26,7 @@ them.
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import copy
 import itertools
 import json
@@ -77,7 +78,7 @@ PACK_METRICS = {
     "interface_peak_spread": ("K", "peak temperature of the hottest interface minus that of "
                               "the coolest (0 without a pack)"),
 }
-SCREEN_MODELS = (*MODELS, "engagement")
+SCREEN_MODELS = (*MODELS, "engagement", "rom")
 # every factor's coordinate: units and long name
 COORDINATES = {
     "pair": ("1", "pair"), "r_in": ("m", "inner radius"), "r_out": ("m", "outer radius"),
@@ -142,6 +143,11 @@ class Screen:
         The duty levels that are files, to ``{"path": ..., "own_temperature": bool}`` (a file
         with a temperature column starts at its first value; the others at
         ``start_temperature``); the other levels are Cases 1 and 2.
+    rom : dict, optional
+        With ``model = "rom"``: the ``[rom]`` table (``model``, the full model reduced;
+        ``force`` [N], ``slip`` [rad s-1] and ``start_temperature`` [degC] envelopes;
+        ``states``, ``tolerance``, ``sample`` per geometry, ``seed``, ``cache`` folder;
+        :mod:`wetclutch.workflows._screen_rom`).
     """
 
     preset: str
@@ -157,6 +163,7 @@ class Screen:
     pack: dict | None = None       # the ``[pack]`` table of the pack = true combinations
     clutch: dict | None = None     # the clutch the variants start from (None: the preset's)
     duty_files: dict | None = None  # duty level -> its file and whether it has its own start
+    rom: dict | None = None        # model = "rom": the [rom] table
 
     @property
     def factor_names(self) -> tuple[str, ...]:
@@ -324,6 +331,117 @@ def run_combination(screen: Screen, combo: dict) -> dict:
     return result
 
 
+def duty_of(screen: Screen, combo: dict):
+    """The duty of one combination: a case of section A.3 at its force, or a duty file.
+
+    Parameters
+    ----------
+    screen : wetclutch.workflows.Screen
+        The screen (its duty files and start temperature).
+    combo : dict
+        One combination (``duty``, ``force`` [N], NaN: a duty file's own).
+
+    Returns
+    -------
+    wetclutch.simulate.DutyCycle
+    """
+    file = (screen.duty_files or {}).get(combo["duty"])
+    force = None if math.isnan(combo["force"]) else combo["force"]
+    if file:
+        start = None if file["own_temperature"] else screen.start_temperature
+        return choose(file["path"], force, start)
+    return CASES[combo["duty"]](force, screen.start_temperature)
+
+
+def friction_of(screen: Screen, combo: dict) -> Friction:
+    """The friction of a combination's pair, a new :class:`wetclutch.simulate.Friction` (its
+    own record of range excursions) of the dataset each worker reads once.
+
+    Parameters
+    ----------
+    screen : wetclutch.workflows.Screen
+        The screen (its pairs).
+    combo : dict
+        One combination (``pair``).
+
+    Returns
+    -------
+    wetclutch.simulate.Friction
+    """
+    return Friction(_friction_dataset(screen.pairs[combo["pair"]]))
+
+
+def duty_metrics(screen: Screen, cfg, mu: Friction, series: dict, dt: float) -> dict:
+    """``METRICS`` of one simulated duty (the full model's or the reduced model's series).
+
+    Parameters
+    ----------
+    screen : wetclutch.workflows.Screen
+        The screen (its start temperature and limits).
+    cfg : wetclutch.simulate.ClutchConfig
+        The combination's clutch.
+    mu : wetclutch.simulate.Friction
+        Its friction (range excursions of the slope and fade evaluations recorded in it).
+    series : dict
+        ``slip_speed`` [rad s-1], ``axial_force`` [N], ``torque`` [N m],
+        ``interface_temperature_mean`` and ``interface_temperature_max`` [degC] and
+        ``energy_generated`` [J] on the run's time steps.
+    dt : float
+        The time step [s].
+
+    Returns
+    -------
+    dict
+        Each metric of ``METRICS``.
+    """
+    s = series
+    slipping = s["slip_speed"] > 0
+    r_mid = 0.5 * (cfg.r_in + cfg.r_out)
+    v = s["slip_speed"] * r_mid
+    p = s["axial_force"] / cfg.net_area
+    T_i = s["interface_temperature_mean"]
+    h = 1e-4
+    slope = (mu(v + h, T_i, p) - mu(np.maximum(v - h, 0), T_i, p)) / (2 * h)
+    # heating's share of the torque loss, at the mean radius
+    fade = 1 - mu(v, T_i, p) / mu(v, np.full_like(T_i, screen.start_temperature), p)
+    torque = s["torque"]
+    limit = screen.limits["max_interface_temperature"]
+    return {"peak_interface_temperature": float(s["interface_temperature_max"].max()),
+            "final_torque": float(torque[-1]),
+            "min_torque": float(torque[slipping].min()),
+            "torque_fade": float(100 * fade[slipping].max()),
+            "energy": float(s["energy_generated"][-1]),
+            "worst_friction_slope": float(slope.min()),
+            "time_above_limit": float(dt * np.sum(s["interface_temperature_max"] > limit))}
+
+
+def simulate_duty(screen: Screen, combo: dict, model: str | None = None):
+    """The full model's run of one duty combination.
+
+    Parameters
+    ----------
+    screen : wetclutch.workflows.Screen
+        The screen.
+    combo : dict
+        One combination of :meth:`wetclutch.workflows.Screen.combinations`.
+    model : str, optional
+        The thermal model, a key of ``wetclutch.simulate.MODELS`` (default the screen's).
+
+    Returns
+    -------
+    cfg : wetclutch.simulate.ClutchConfig
+        The combination's clutch.
+    mu : wetclutch.simulate.Friction
+        Its friction.
+    result : wetclutch.simulate.thermal.ThermalResult
+        The run.
+    """
+    cfg = _config(screen, combo)
+    mu = friction_of(screen, combo)
+    result = MODELS[model or screen.model](cfg, duty_of(screen, combo), mu)
+    return cfg, mu, result
+
+
 def run_duty(screen: Screen, combo: dict) -> dict:
     """Simulate one duty combination; the metrics, or the error that stopped it.
 
@@ -344,47 +462,38 @@ def run_duty(screen: Screen, combo: dict) -> dict:
         message.
     """
     try:
-        cfg = _config(screen, combo)
-        file = (screen.duty_files or {}).get(combo["duty"])
-        force = None if math.isnan(combo["force"]) else combo["force"]
-        if file:
-            start = None if file["own_temperature"] else screen.start_temperature
-            duty = choose(file["path"], force, start)
-        else:
-            duty = CASES[combo["duty"]](force, screen.start_temperature)
-        mu = Friction(_friction_dataset(screen.pairs[combo["pair"]]))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", FrictionRangeWarning)
-            r = MODELS[screen.model](cfg, duty, mu)
+            cfg, mu, r = simulate_duty(screen, combo)
             beyond = describe_extrapolation(r.extrapolation)
-            s = r.series
-            slipping = s["slip_speed"] > 0
-            r_mid = 0.5 * (cfg.r_in + cfg.r_out)
-            v = s["slip_speed"] * r_mid
-            p = s["axial_force"] / cfg.net_area
-            T_i = s["interface_temperature_mean"]
-            h = 1e-4
-            slope = (mu(v + h, T_i, p) - mu(np.maximum(v - h, 0), T_i, p)) / (2 * h)
-            # heating's share of the torque loss, at the mean radius
-            fade = 1 - mu(v, T_i, p) / mu(v, np.full_like(T_i, screen.start_temperature), p)
-        torque = s["torque"]
-        limit = screen.limits["max_interface_temperature"]
-        result = {"peak_interface_temperature": float(s["interface_temperature_max"].max()),
-                  "final_torque": float(torque[-1]),
-                  "min_torque": float(torque[slipping].min()),
-                  "torque_fade": float(100 * fade[slipping].max()),
-                  "energy": float(s["energy_generated"][-1]),
-                  "worst_friction_slope": float(slope.min()),
-                  "time_above_limit": float(r.dt * np.sum(s["interface_temperature_max"]
-                                                          > limit)),
-                  "error": "", "extrapolation": beyond}
+            result = duty_metrics(screen, cfg, mu, r.series, r.dt)
+        result.update(error="", extrapolation=beyond)
         if "pack" in combo:
             result.update(_pack_metrics(r.per_interface))
         return result
     except Exception as err:  # a failing combination is recorded, the screen goes on
-        failed = {**METRICS, **(PACK_METRICS if "pack" in combo else {})}
-        return {**{m: float("nan") for m in failed}, "error": f"{type(err).__name__}: {err}",
-                "extrapolation": ""}
+        return failed_duty(combo, err)
+
+
+def failed_duty(combo: dict, err: Exception) -> dict:
+    """The record of a duty combination that failed: every metric NaN, and the error.
+
+    Parameters
+    ----------
+    combo : dict
+        The combination.
+    err : Exception
+        What stopped it.
+
+    Returns
+    -------
+    dict
+        Each metric of ``METRICS`` (and ``PACK_METRICS`` with a ``pack`` factor) NaN,
+        ``error`` the exception's type and message, an empty ``extrapolation``.
+    """
+    failed = {**METRICS, **(PACK_METRICS if "pack" in combo else {})}
+    return {**{m: float("nan") for m in failed}, "error": f"{type(err).__name__}: {err}",
+            "extrapolation": ""}
 
 
 def _pack_metrics(per_interface: dict) -> dict:
@@ -454,38 +563,54 @@ def run_screen(screen: Screen, out: str | Path, *, scheduler: str | None = None,
                 entry = json.loads(line)
                 done[entry["key"]] = entry["result"]
     combos = screen.combinations()
-    todo = [c for c in combos if _key(c) not in done]
+    keys = {_key(c) for c in combos}
     scheduler = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
 
-    def record(combo, result):
-        done[_key(combo)] = result
+    finished = [len(keys & done.keys())]
+
+    def record(key: str, result: dict) -> None:
+        if key in keys and key not in done:   # the reduced model's builds and samples are not
+            finished[0] += 1                   # combinations
+        done[key] = result
         with open(journal, "a") as f:
-            f.write(json.dumps({"key": _key(combo), "result": result}) + "\n")
-        if progress:
-            progress(len(done), len(combos))
+            f.write(json.dumps({"key": key, "result": result}) + "\n")
+        if progress and key in keys:
+            progress(finished[0], len(combos))
 
-    if todo and scheduler:
-        from dask.distributed import as_completed  # start-up time, as in _client
+    if screen.model == "rom":
+        from wetclutch.workflows._screen_rom import screen_rom  # it imports this module
 
-        client, cluster = _client(scheduler)
-        try:
-            client.run(_pin_threads)
-            futures = {client.submit(run_combination, screen, c, pure=False): c for c in todo}
-            for fut in as_completed(futures):
-                record(futures[fut], fut.result())
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
-    elif todo:
-        with concurrent.futures.ProcessPoolExecutor(max_workers=workers or os.cpu_count(),
-                                                    initializer=_pin_threads) as pool:
-            futures = {pool.submit(run_combination, screen, c): c for c in todo}
-            for fut in concurrent.futures.as_completed(futures):
-                record(futures[fut], fut.result())
-    ds = results_dataset(screen, done)
+        ds = screen_rom(screen, done, record, lambda: _executor(scheduler, workers))
+    else:
+        todo = [c for c in combos if _key(c) not in done]
+        if todo:
+            with _executor(scheduler, workers) as pool:
+                futures = {pool.submit(run_combination, screen, c): c for c in todo}
+                for fut in concurrent.futures.as_completed(futures):
+                    record(_key(futures[fut]), fut.result())
+        ds = results_dataset(screen, done)
     write_netcdf_atomic(ds, out)
     return ds
+
+
+@contextlib.contextmanager
+def _executor(scheduler: str | None, workers: int | None):
+    """Where the combinations run, as a ``concurrent.futures`` executor: a Dask cluster's
+    (``scheduler``), else local processes; one BLAS thread each."""
+    if not scheduler:
+        with concurrent.futures.ProcessPoolExecutor(max_workers=workers or os.cpu_count(),
+                                                    initializer=_pin_threads) as pool:
+            yield pool
+        return
+    client, cluster = _client(scheduler)
+    try:
+        client.run(_pin_threads)
+        with client.get_executor(pure=False) as pool:
+            yield pool
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
 
 
 def results_dataset(screen: Screen, done: dict[str, dict]) -> xr.Dataset:

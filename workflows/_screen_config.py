@@ -5,7 +5,8 @@ the screen), ``model``; ``[[pairs]]`` (``name``, ``friction``, ``drag_fit``, ``f
 ``permeability``); ``[geometry]`` levels of ``r_in``, ``r_out`` [m], ``net_fraction``,
 ``interfaces`` and ``pack``; ``[duty]`` ``cases`` (``case1``, ``case2`` or duty files),
 ``forces`` [N] and ``start_temperature`` [degC]; ``[engagement]``, ``[drag]``, ``[limits]``,
-``[effects]`` and ``[pack]``. A number may carry its unit (``"60 mm"``, ``"20kN"``); a value
+``[effects]``, ``[pack]`` and, with ``model = "rom"``, ``[rom]``
+(:mod:`wetclutch.workflows._screen_rom`). A number may carry its unit (``"60 mm"``, ``"20kN"``); a value
 outside its plausible range is refused naming the range.
 """
 
@@ -20,17 +21,18 @@ from pathlib import Path
 
 import numpy as np
 
-from wetclutch.simulate import CASES, from_dict, load_clutch
+from wetclutch.simulate import CASES, MODELS, RPM, from_dict, load_clutch
 from wetclutch.simulate.drag import ML_MIN
 from wetclutch.simulate.thermal.effects import effect_parameters
 from wetclutch.wcdata import Field, InputError, open_dataset, unknown_keys, value_of
 from wetclutch.wcdata.readers import read_duty_table
 from wetclutch.workflows._screen import SCREEN_MODELS, Screen
+from wetclutch.workflows._screen_rom import refuse, rom_options
 
 LENGTH = Field("m", (1e-3, 1.0))
 SCHEMA = {
     "": ("preset", "model", "pairs", "geometry", "duty", "engagement", "drag", "limits",
-         "effects", "pack"),
+         "effects", "pack", "rom"),
     "pairs": ("name", "friction", "drag_fit", "flow_factors", "permeability"),
     "geometry": {"r_in": LENGTH, "r_out": LENGTH, "net_fraction": Field("1", (0.01, 1.5)),
                  "interfaces": Field("1", (1, 100), kind="int"), "pack": None},
@@ -42,6 +44,13 @@ SCHEMA = {
     "drag": {"speed_rpm": Field("rpm", (0.0, 3e4)), "clearance": Field("m", (1e-8, 1e-2)),
              "flow_ml_min": Field("mL/min", (1e-3, 1e5)),
              "temperature": Field("degC", (-40.0, 400.0))},
+    "rom": {"model": None, "force": Field("N", (100.0, 1e6)),
+            "slip_rpm": Field("rpm", (0.0, 3e4)),
+            "start_temperature": Field("degC", (-40.0, 400.0)),
+            "states": Field("1", (1, 10_000), kind="int"),
+            "tolerance": Field("K", (1e-6, 100.0)),
+            "sample": Field("1", (1, 1_000_000), kind="int"),
+            "seed": Field("1", (0, 2**63 - 1), kind="int"), "cache": None},
     "limits": {"max_interface_temperature": Field("degC", (-40.0, 1000.0)),
                "torque_fade": Field("%", (0.0, 100.0)),
                "rooster_tail_ratio": Field("1", (0.0, 100.0))},
@@ -263,9 +272,45 @@ def _screen(raw: dict, path: str | Path, r: _Values) -> Screen:
     limits = {"max_interface_temperature": 150.0, "torque_fade": 20.0,
               "rooster_tail_ratio": 1.2,
               **{k: r.one(limits, "limits", k) for k in limits}}
-    return Screen(name, pairs, factors, r.one(duty, "duty", "start_temperature", 80.0), limits,
-                  model, _effects(raw), films or None, engagement, open_clutch, pack,
-                  clutch, duty_files)
+    screen = Screen(name, pairs, factors, r.one(duty, "duty", "start_temperature", 80.0),
+                    limits, model, _effects(raw), films or None, engagement, open_clutch, pack,
+                    clutch, duty_files, _rom_table(raw, model, path, r))
+    if model == "rom":
+        refuse(screen)
+    return screen
+
+
+def _rom_table(raw: dict, model: str, path: str | Path, r: _Values) -> dict | None:
+    """The ``[rom]`` table with its defaults (None unless ``model = "rom"``)."""
+    if model != "rom":
+        if "rom" in raw:
+            raise InputError("field 'rom': used by a reduced-model screen only (model = "
+                             "\"rom\")")
+        return None
+    table = _table(raw, "rom")
+    given = {}
+    if "model" in table:
+        if table["model"] not in MODELS:
+            raise InputError(f"field 'rom.model': unknown model {table['model']!r} (the full "
+                             f"models reduced: {', '.join(MODELS)})")
+        given["model"] = table["model"]
+    for key, name, scale in (("force", "force", 1.0), ("slip_rpm", "slip", RPM),
+                             ("start_temperature", "start_temperature", 1.0)):
+        levels = r.levels(table, "rom", key, [])
+        if not levels:
+            continue
+        if len(levels) != 2 or levels[0] > levels[1]:
+            raise InputError(f"field 'rom.{key}' must be [MIN, MAX] with MIN <= MAX, found "
+                             f"{table[key]!r}")
+        given[name] = (levels[0] * scale, levels[1] * scale)
+    for key in ("states", "tolerance", "sample", "seed"):
+        if key in table:
+            given[key] = r.one(table, "rom", key)
+    if "cache" in table:
+        if not isinstance(table["cache"], str) or not table["cache"]:
+            raise InputError(f"field 'rom.cache' must be a folder, found {table['cache']!r}")
+        given["cache"] = str(_beside(table["cache"], path))
+    return rom_options(given)
 
 
 def _engagement(raw: dict, factors: dict, r: _Values) -> dict:

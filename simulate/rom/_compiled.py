@@ -2,7 +2,9 @@
 the compiled library, and a run through ctypes.
 
 The C code is :mod:`wetclutch.simulate.rom`'s algorithm line by line, for a friction surface
-(Marklund 2008, Eq. 7.1) only. The library is compiled with the system's C compiler (``CC``, else
+(Marklund 2008, Eq. 7.1) only. The surface's coefficients a1..a9 are parameters like the
+matrices (``mu_a1`` .. ``mu_a9``): a run takes them from the friction it is given, else from
+the fit the reduced model carries, so one compiled model serves every material and fluid. The library is compiled with the system's C compiler (``CC``, else
 ``cc``) on first use and kept in the user's cache (``$XDG_CACHE_HOME/wetclutch``, else
 ``~/.cache/wetclutch``), named by the source's hash. The FMU (:mod:`wetclutch.simulate.rom`)
 compiles the same file with its FMI wrapper, and its parameters are :func:`parameters`' names and
@@ -23,7 +25,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from wetclutch.simulate.rom._reduction import envelope_of, friction_of
+from wetclutch.simulate._friction import Friction
+from wetclutch.simulate.rom._reduction import carries_friction, envelope_of, friction_of
 from wetclutch.simulate.rom._step import OUTPUTS
 from wetclutch.wcdata import InputError, atomic_target
 
@@ -36,6 +39,7 @@ SCALARS = ("r", "nr", "k", "q_ref", "contact_area", "interfaces", "copies", "sen
            "temperature_dependent_friction", "flow_law", *(f"a12_{n}" for n in A12),
            *(f"groove_{n}" for n in GROOVE), *(f"mu_{n}" for n in MU))
 FLOW_LAWS = {"none": 0.0, "a12": 1.0, "groove": 2.0}
+MU_SLICE = slice(SCALARS.index("mu_a1"), SCALARS.index("mu_a9") + 1)   # a1..a9 in the vector
 MATRICES = ("A", "B", "N", "N_u", "C_y", "D_y", "D_oil", "input_projection", "radius", "area",
             "ring_weight", "C_groove")
 
@@ -44,13 +48,41 @@ class CompilerError(RuntimeError):
     """No C compiler could build the reduced model's library."""
 
 
-def parameters(rom: xr.Dataset) -> tuple[list[str], np.ndarray]:
+def surface_coefficients(friction: Friction) -> np.ndarray:
+    """The Eq. 7.1 coefficients a1..a9 of a friction surface, as the C model takes them.
+
+    Parameters
+    ----------
+    friction : wetclutch.simulate.Friction
+        A fitted ``friction_surface``.
+
+    Returns
+    -------
+    numpy.ndarray
+        a1..a9.
+
+    Raises
+    ------
+    InputError
+        A friction matrix (the C code has Eq. 7.1 only).
+    """
+    if friction.kind != "friction_surface":
+        raise InputError(f"the friction is a {friction.kind}; the C model (and the FMU) "
+                         "evaluate a friction_surface (Eq. 7.1) only")
+    return np.array(friction._a, dtype=float)
+
+
+def parameters(rom: xr.Dataset, friction: Friction | None = None
+               ) -> tuple[list[str], np.ndarray]:
     """The reduced model as the flat parameter vector of ``rom_c.c``, with a name for each.
 
     Parameters
     ----------
     rom : xarray.Dataset
         A reduced model of :func:`wetclutch.simulate.rom.build`.
+    friction : wetclutch.simulate.Friction, optional
+        The friction surface whose coefficients fill ``mu_a1`` .. ``mu_a9`` (default: the fit
+        the reduced model carries; NaN where it carries none, to be set before a run).
 
     Returns
     -------
@@ -62,12 +94,11 @@ def parameters(rom: xr.Dataset) -> tuple[list[str], np.ndarray]:
     Raises
     ------
     InputError
-        A reduced model built on a friction matrix (the C code has Eq. 7.1 only).
+        A friction matrix (the C code has Eq. 7.1 only).
     """
-    mu = friction_of(rom)
-    if mu.kind != "friction_surface":
-        raise InputError(f"the reduced model's friction is a {mu.kind}; the C model (and the "
-                         "FMU) evaluate a friction_surface (Eq. 7.1) only")
+    if friction is None and carries_friction(rom):
+        friction = friction_of(rom)
+    coefficients = np.full(9, np.nan) if friction is None else surface_coefficients(friction)
     a = rom.attrs
     flow = json.loads(a["cooling_flow"]) or {}
     groove = json.loads(a.get("groove_flow", "null")) or {}
@@ -76,7 +107,7 @@ def parameters(rom: xr.Dataset) -> tuple[list[str], np.ndarray]:
     scalars = [r, nr, k, a["q_ref"], a["contact_area"], a["interfaces"], a.get("copies", 1.0),
                a["sensor_tau"], a["temperature_dependent_friction"], FLOW_LAWS[law],
                *(flow.get(n, 0.0) for n in A12), *(groove.get(n, 0.0) for n in GROOVE),
-               *mu._a]
+               *coefficients]
     names, values = list(SCALARS), [float(x) for x in scalars]
     for name in MATRICES:   # an axisymmetric model's groove row is zeros (no grooves)
         x = np.atleast_1d(rom[name].values if name in rom else np.zeros(r))
@@ -163,27 +194,30 @@ class CModel:
     Parameters
     ----------
     rom : xarray.Dataset
-        A reduced model on a friction surface.
+        A reduced model (one built without a friction takes it at each run).
+    friction : wetclutch.simulate.Friction, optional
+        The friction surface to run on (default: the fit the reduced model carries).
 
     Raises
     ------
     CompilerError
         No C compiler.
     InputError
-        A reduced model on a friction matrix.
+        A friction matrix.
     """
 
-    def __init__(self, rom: xr.Dataset):
-        _, self.P = parameters(rom)
+    def __init__(self, rom: xr.Dataset, friction: Friction | None = None):
+        _, self.P = parameters(rom, friction)
         self.lib = library()
         self.work = np.zeros(self.lib.rom_work_size(_ptr(self.P)))
-        self.mu = friction_of(rom)
+        self.mu = friction if friction is not None or not carries_friction(rom) \
+            else friction_of(rom)
         self.envelope = envelope_of(rom)
         self.radius = rom["radius"].values
         self.contact_area = rom.attrs["contact_area"]
 
     def run(self, time: np.ndarray, force: np.ndarray, slip: np.ndarray,
-            oil: np.ndarray) -> dict:
+            oil: np.ndarray, friction: Friction | None = None) -> dict:
         """:func:`wetclutch.simulate.rom.run` in C (the same algorithm, the same outputs).
 
         Parameters
@@ -192,6 +226,9 @@ class CModel:
             Step times [s], equally spaced.
         force, slip, oil : numpy.ndarray
             Axial force [N], slip speed [rad s-1] and oil temperature [degC] at each time.
+        friction : wetclutch.simulate.Friction, optional
+            The friction surface of this run (its coefficients the parameters ``mu_a1`` ..
+            ``mu_a9``; its range checked and warned in it); default the model's.
 
         Returns
         -------
@@ -199,16 +236,28 @@ class CModel:
             ``OUTPUTS`` on ``time`` and ``warnings`` (outside the envelope; outside the
             friction's fitted range, its temperatures taken as the interface's mean to
             hottest).
+
+        Raises
+        ------
+        InputError
+            No friction (a model built without one), a friction matrix, or a singular step
+            matrix.
         """
+        mu, P = self.mu, self.P
+        if friction is not None:
+            mu, P = friction, self.P.copy()
+            P[MU_SLICE] = surface_coefficients(friction)
+        if mu is None:
+            raise InputError("the reduced model was built without a friction: give the "
+                             "friction to run it on")
         out = np.zeros((time.size, len(OUTPUTS)))
         arrays = [np.ascontiguousarray(x, dtype=float) for x in (force, slip, oil)]
-        if self.lib.rom_run(_ptr(self.P), _ptr(self.work), time.size - 1,
+        if self.lib.rom_run(_ptr(P), _ptr(self.work), time.size - 1,
                             float(time[1] - time[0]), *map(_ptr, arrays), _ptr(out)):
             raise InputError("the reduced model's step matrix is singular at this time step")
         result = {name: out[:, i].copy() for i, name in enumerate(OUTPUTS)}
-        self.mu._check_range(self.radius[None, :] * slip[:, None],
-                             np.r_[result["interface_temperature_mean"],
-                                   result["interface_temperature_max"]],
-                             force / self.contact_area)
-        return {**result, "warnings": self.envelope.outside(force, slip, oil)
-                + self.mu.warnings}
+        mu._check_range(self.radius[None, :] * slip[:, None],
+                        np.r_[result["interface_temperature_mean"],
+                              result["interface_temperature_max"]],
+                        force / self.contact_area)
+        return {**result, "warnings": self.envelope.outside(force, slip, oil) + mu.warnings}

@@ -4,7 +4,10 @@ The FMU's model is C: ``rom_c.c`` (the reduced model's discrete algorithm, the s
 Python package runs through ctypes) inside ``fmu_wrapper.c`` (the FMI functions), with the
 reduced model's matrices as one generated header of default parameter values. FMI 2.0 has no
 arrays, so every matrix entry is a scalar parameter (``A[i,j]``, row-major; variability
-``fixed``). The sources go into the FMU (``sources/``) and the system's C compiler builds its
+``fixed``). The friction surface's Eq. 7.1 coefficients are the parameters ``mu_a1`` ..
+``mu_a9``: set them before initialisation to run the FMU on another material and fluid; their
+start values are those of the friction the export is given, else of the fit the reduced model
+carries. The sources go into the FMU (``sources/``) and the system's C compiler builds its
 binary for this platform (``binaries/linux64``); FMPy's copies of the FMI 2.0 headers are used to
 compile it (``fmpy`` is needed to export, not to run the FMU).
 
@@ -32,7 +35,14 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 import xarray as xr
 
-from wetclutch.simulate.rom._compiled import SOURCE, CompilerError, compile_source, parameters
+from wetclutch.simulate._friction import Friction
+from wetclutch.simulate.rom._compiled import (
+    MU_SLICE,
+    SOURCE,
+    CompilerError,
+    compile_source,
+    parameters,
+)
 from wetclutch.simulate.rom._reduction import envelope_of
 from wetclutch.wcdata import InputError, atomic_target
 
@@ -100,11 +110,15 @@ def model_description(names: list[str], values, guid: str, description: str,
         rows.append(f'  <ScalarVariable name="{name}" valueReference="{len(INPUTS) + k}" '
                     f'causality="output" variability="continuous" initial="calculated" '
                     f'description={quoteattr(text)}><Real unit="{unit}"/></ScalarVariable>')
+    friction = range(len(names))[MU_SLICE]
     for k, (name, value) in enumerate(zip(names, values, strict=True)):
         kind = ('causality="local" variability="constant"' if k < SIZES
                 else 'causality="parameter" variability="fixed"')
+        text = (f' description="Eq. 7.1 friction coefficient {name[3:]} (Marklund 2008): set '
+                'it to run another material and fluid"' if k in friction else "")
         rows.append(f'  <ScalarVariable name={quoteattr(name)} valueReference="{VR_PARAM + k}" '
-                    f'{kind} initial="exact"><Real start="{float(value)!r}"/></ScalarVariable>')
+                    f'{kind} initial="exact"{text}><Real start="{float(value)!r}"/>'
+                    '</ScalarVariable>')
     first = len(INPUTS) + 1
     outputs = "".join(f'<Unknown index="{first + k}"/>' for k in range(len(OUTPUTS)))
     units = "".join(f'<Unit name="{u}"/>' for u in sorted({u for _, u, _ in INPUTS + OUTPUTS}))
@@ -124,15 +138,19 @@ def model_description(names: list[str], values, guid: str, description: str,
         "</fmiModelDescription>\n")
 
 
-def export(rom: xr.Dataset, out: str | Path) -> Path:
+def export(rom: xr.Dataset, out: str | Path, friction: Friction | None = None) -> Path:
     """Write ``rom`` as an FMI 2.0 co-simulation FMU (atomically).
 
     Parameters
     ----------
     rom : xarray.Dataset
-        A reduced model of :func:`wetclutch.simulate.rom.build` on a friction surface.
+        A reduced model of :func:`wetclutch.simulate.rom.build`.
     out : str or pathlib.Path
         The ``.fmu`` to write.
+    friction : wetclutch.simulate.Friction, optional
+        The friction surface whose coefficients are the start values of the parameters
+        ``mu_a1`` .. ``mu_a9`` (default: the fit the reduced model carries; needed for a
+        model built without one).
 
     Returns
     -------
@@ -142,10 +160,15 @@ def export(rom: xr.Dataset, out: str | Path) -> Path:
     Raises
     ------
     InputError
-        A reduced model on a friction matrix, no FMPy (its headers), or no C compiler.
+        A friction matrix, no friction for a model built without one, no FMPy (its headers),
+        or no C compiler.
     """
     out = Path(out)
-    names, values = parameters(rom)
+    names, values = parameters(rom, friction)
+    if np.isnan(values[MU_SLICE]).any():
+        raise InputError("rom export: the reduced model was built without a friction; give "
+                         "the friction whose coefficients start the FMU's mu_a1..mu_a9 "
+                         "parameters (--friction FIT.nc)")
     digest = hashlib.sha256(values.tobytes() + SOURCE.read_bytes() + WRAPPER.read_bytes())
     guid = "{" + str(uuid.UUID(digest.hexdigest()[:32])) + "}"
     headers = _headers()

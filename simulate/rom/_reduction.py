@@ -54,6 +54,12 @@ from wetclutch.wcdata import InputError
 CARRIED = ("temperature_dependent_friction", "axial_heat_loss", "interface_cooling_flow",
            "sump_heating", "thermocouple_lag")
 DEFAULT_TOLERANCE = 0.02   # K: the a-priori bound on the frozen linear part, scaled inputs
+# The friction coefficient that weighs the ring heats against the oil in the truncation of a
+# reduced model built without a friction (its friction a run-time input): about the wet
+# clutch's (the shipped fits give 0.10..0.14 at the envelope's hardest corner). The weight
+# moves which states are kept, not what the kept ones compute: any friction runs on the model,
+# and the screen's sample measures the error.
+DEFAULT_FRICTION_SCALE = 0.13
 FRICTION_PREFIX = "friction__"
 HEAT_MODES = 3   # the ring heats' radial basis: q r A (1, r, r^2), orthonormalised
 _RPM = 60 / (2 * math.pi)   # rad/s -> rpm: the command line gives the slip in rpm
@@ -272,14 +278,20 @@ def _reference_system(model, eff, params: dict, envelope: Envelope, T0: float,
     return flow, groove, q_ref, weight, (A, B, N, Nu, Cy, Dy, c_groove)
 
 
-def _heat_modes(model, friction: xr.Dataset, envelope: Envelope, T0: float, basis: int
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The ring heats at the envelope's hardest corner, the least-squares projection of ring
-    heats on ``basis`` radial heat modes, and the lift of (modes, oil) to (ring heats, oil)."""
+def _friction_scale(model, friction: xr.Dataset, envelope: Envelope, T0: float) -> float:
+    """The largest friction coefficient of ``friction`` on the rings at the envelope's
+    hardest corner (the largest slip and force) at the oil temperature ``T0``."""
     nr = model.radius.size
-    mu_top = float(np.max(Friction(friction, hold_edges=True).value(
+    return float(np.max(Friction(friction, hold_edges=True).value(
         model.radius * envelope.slip[1], np.full(nr, T0),
         np.full(nr, envelope.force[1] / model.contact_area))))
+
+
+def _heat_modes(model, mu_top: float, envelope: Envelope, basis: int
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The ring heats at the envelope's hardest corner with the friction coefficient
+    ``mu_top``, the least-squares projection of ring heats on ``basis`` radial heat modes, and
+    the lift of (modes, oil) to (ring heats, oil)."""
     ring_heat = mu_top * envelope.force[1] / model.contact_area * model.radius \
         * envelope.slip[1] * model.area
     # the ring heats through a low-order radial basis: q ~ mu p omega r, smooth in r
@@ -366,17 +378,27 @@ def _coordinates(states: int, nr: int, basis: int, n_hsv: int) -> dict:
             "hsv": ("hsv", np.arange(n_hsv), {"units": "1", "long_name": "index"})}
 
 
-def build(cfg: ClutchConfig, friction: xr.Dataset, envelope: Envelope, *,
+def build(cfg: ClutchConfig, friction: xr.Dataset | None, envelope: Envelope, *,
           states: int | None = None, tolerance: float = DEFAULT_TOLERANCE,
-          basis: int = HEAT_MODES, model_name: str = "axisym") -> xr.Dataset:
+          basis: int = HEAT_MODES, model_name: str = "axisym",
+          friction_scale: float | None = None) -> xr.Dataset:
     """The reduced model of ``cfg``'s thermal model over ``envelope`` (kind ``rom``).
+
+    The reduced system does not depend on the friction: it enters each step as the ring
+    heats' input, and only the truncation's input weights take a friction coefficient
+    (``friction_scale``). A model built with ``friction`` carries that fit as its default;
+    one built without takes the friction at run time (``mu`` of
+    :func:`wetclutch.simulate.rom.run`, ``friction`` of :class:`wetclutch.simulate.rom.CModel`
+    and of :func:`wetclutch.simulate.rom.export`), so one model serves every material and
+    fluid.
 
     Parameters
     ----------
     cfg : wetclutch.simulate.ClutchConfig
         The clutch (one interface, or N smeared; not a pack).
-    friction : xarray.Dataset
-        The fitted friction surface or matrix the reduced model evaluates.
+    friction : xarray.Dataset or None
+        The fitted friction surface or matrix the reduced model carries as its default; None:
+        none, the friction a run-time input.
     envelope : Envelope
         Force, slip and oil temperature ranges.
     states : int, optional
@@ -389,6 +411,10 @@ def build(cfg: ClutchConfig, friction: xr.Dataset, envelope: Envelope, *,
     model_name : {"axisym", "sector3d"}, optional
         The full model reduced: paper A's axisymmetric one, or paper E's grooved sector
         (its interface elements are the pad cells).
+    friction_scale : float, optional
+        The friction coefficient that weighs the ring heats in the truncation (default: the
+        largest of ``friction`` at the envelope's hardest corner; without a friction
+        ``DEFAULT_FRICTION_SCALE``). Recorded in the attribute ``friction_scale``.
 
     Returns
     -------
@@ -413,7 +439,13 @@ def build(cfg: ClutchConfig, friction: xr.Dataset, envelope: Envelope, *,
                                                             model_name)
     A, B, N, Nu, Cy, Dy, c_groove = system
     nr = model.radius.size
-    ring_heat, project, lift = _heat_modes(model, friction, envelope, T0, basis)
+    if friction_scale is None:
+        friction_scale = DEFAULT_FRICTION_SCALE if friction is None else \
+            _friction_scale(model, friction, envelope, T0)
+    if not (friction_scale > 0 and math.isfinite(friction_scale)):
+        raise InputError(f"friction_scale {friction_scale:g}: must be a positive friction "
+                         "coefficient")
+    ring_heat, project, lift = _heat_modes(model, friction_scale, envelope, basis)
     B, Nu = B @ lift, Nu @ lift
     V, Wt, hsv, bound = _truncation(A, B, Cy, ring_heat, envelope, basis, states, tolerance)
     r = V.shape[1]
@@ -433,14 +465,16 @@ def build(cfg: ClutchConfig, friction: xr.Dataset, envelope: Envelope, *,
              "temperature_dependent_friction": int("temperature_dependent_friction" in params),
              "carried_effects": json.dumps([e for e in CARRIED if e in params]),
              "dropped_effects": json.dumps(dropped),
-             "friction_attrs": json.dumps(_plain(friction.attrs)),
+             "friction_scale": float(friction_scale),
+             # "null": the friction is a run-time input (no fit carried)
+             "friction_attrs": json.dumps(None if friction is None else _plain(friction.attrs)),
              "clutch": json.dumps(cfg.raw),
              "Conventions": "CF-1.10"}
     if groove:
         data["C_groove"] = (("state",), c_groove @ V, {"units": "1", "long_name": "the radial "
                             "grooves' mean oil temperature on the states (degC per state)"})
     ds = xr.Dataset(data, coords=_coordinates(r, nr, basis, hsv.size), attrs=attrs)
-    return ds.merge(_prefixed(friction))
+    return ds if friction is None else ds.merge(_prefixed(friction))
 
 
 def _largest_flow(flow: dict | None, groove: dict | None, envelope: Envelope) -> float:
@@ -561,7 +595,7 @@ def problems(rom: xr.Dataset) -> list[str]:
         out.append("attribute 'copies' must be positive")
     if not float(rom.attrs["time_step"]) > 0:
         out.append("attribute 'time_step' must be positive")
-    if not out:
+    if not out and carries_friction(rom):
         try:
             friction_of(rom)
         except Exception as err:  # any damage to the stored fit
@@ -584,6 +618,22 @@ def envelope_of(rom: xr.Dataset) -> Envelope:
     return Envelope(**{k: tuple(v) for k, v in json.loads(rom.attrs["envelope"]).items()})
 
 
+def carries_friction(rom: xr.Dataset) -> bool:
+    """Whether a reduced model carries a friction fit (False: built without one, its friction
+    a run-time input).
+
+    Parameters
+    ----------
+    rom : xarray.Dataset
+        A reduced model of :func:`build`.
+
+    Returns
+    -------
+    bool
+    """
+    return json.loads(rom.attrs.get("friction_attrs", "null")) is not None
+
+
 def friction_of(rom: xr.Dataset) -> Friction:
     """The fitted friction a reduced model carries, as ``mu(v, T, p)``.
 
@@ -596,7 +646,16 @@ def friction_of(rom: xr.Dataset) -> Friction:
     -------
     wetclutch.simulate.Friction
         The fit, holding its edges outside the fitted range (warned, as the full model's).
+
+    Raises
+    ------
+    InputError
+        A reduced model built without a friction (its friction a run-time input).
     """
+    if not carries_friction(rom):
+        raise InputError("the reduced model was built without a friction (it serves every "
+                         "material and fluid): give the friction to run it on (--friction "
+                         "FIT.nc)")
     inner = [n for n in rom.variables if n.startswith(FRICTION_PREFIX)]
     ds = rom[inner].rename({n: n[len(FRICTION_PREFIX):] for n in inner})
     ds = ds.rename_dims({d: d[len(FRICTION_PREFIX):] for d in ds.dims

@@ -3,7 +3,8 @@
  *
  * Parameters: one flat array P, laid out as simulate/rom/_compiled.py's LAYOUT says (sizes first, then
  * the scalars, then the matrices row-major). Work: WORK_SIZE(r, nr) doubles, owned by the caller.
- * Friction: Marklund (2008) Eq. 7.1 with the fit's a1..a9; the flow: Eq. A.12 through the
+ * Friction: Marklund (2008) Eq. 7.1 with the coefficients a1..a9 at P[I_MU..] (parameters like
+ * the matrices, so that one reduced model runs every material and fluid); the flow: Eq. A.12 through the
  * interface (the axisymmetric model's) or Eq. E.12 along the grooves (the sector's,
  * simulate/rom/_sector.py).
  */

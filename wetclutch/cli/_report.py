@@ -87,6 +87,10 @@ def cmd_screen(args: argparse.Namespace) -> int:
                     progress=lambda done, n: tick(done / n))
     tick.finish()
     print(output.screened(ds, args.out, total))
+    if screen.model == "rom":   # the reduced model's builds and its measured error
+        from wetclutch.workflows._screen_rom import summary
+
+        print(summary(ds))
     print(ranking_table(ranking(ds)[: args.top]))
     return 0
 

@@ -24,7 +24,7 @@ from wetclutch.cli._options import (
     in_range,
     writable,
 )
-from wetclutch.simulate import RPM, FrictionRangeWarning
+from wetclutch.simulate import RPM, Friction, FrictionRangeWarning
 from wetclutch.wcdata import InputError, open_dataset, write_netcdf_atomic, write_text_atomic
 from wetclutch.wcdata.readers import TARGET_COLUMNS, read_target_table
 
@@ -192,7 +192,9 @@ def _export(args: argparse.Namespace) -> int:
     if not args.fmu.endswith(".fmu"):
         raise InputError(f"--fmu {args.fmu}: expected a .fmu file")
     rom = open_rom(args.rom)
-    path = export(rom, args.fmu)
+    # the friction's Eq. 7.1 coefficients start the FMU's mu_a1..mu_a9 (default the ROM's fit)
+    friction = Friction(friction_file(args.friction)) if args.friction else None
+    path = export(rom, args.fmu, friction)
     print(f"{path}: FMI 2.0 co-simulation FMU, {rom.attrs['states']} states, C source and a "
           "binary for this platform (no Python needed to run it)")
     return 0
@@ -211,7 +213,9 @@ def add_rom(sub) -> None:
     p.add_argument("action", choices=["build", "check", "invert", "export"])
     p.add_argument("rom", nargs="?", metavar="ROM.nc", help="the reduced model (check, "
                    "invert, export)")
-    p.add_argument("--friction", metavar="FIT.nc", help="build: the fitted friction")
+    p.add_argument("--friction", metavar="FIT.nc", help="build: the fitted friction; export: "
+                   "the friction surface whose coefficients start the FMU's mu_a1..mu_a9 "
+                   "parameters (default the reduced model's)")
     p.add_argument("--preset", default="rig", help="build: clutch preset or CLUTCH.toml "
                    "(default %(default)s)")
     add_range_flag(p)
