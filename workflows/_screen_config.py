@@ -6,8 +6,8 @@ the screen), ``model``; ``[[pairs]]`` (``name``, ``friction``, ``drag_fit``, ``f
 ``interfaces`` and ``pack``; ``[duty]`` ``cases`` (``case1``, ``case2`` or duty files),
 ``forces`` [N] and ``start_temperature`` [degC]; ``[engagement]``, ``[drag]``, ``[limits]``,
 ``[effects]``, ``[pack]`` and, with ``model = "rom"``, ``[rom]``
-(:mod:`wetclutch.workflows._screen_rom`). A number may carry its unit (``"60 mm"``, ``"20kN"``); a value
-outside its plausible range is refused naming the range.
+(:mod:`wetclutch.workflows._screen_rom`). A number may carry its unit (``"60 mm"``,
+``"20kN"``); a value outside its plausible range is refused naming the range.
 """
 
 from __future__ import annotations

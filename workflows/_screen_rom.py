@@ -94,7 +94,7 @@ def algorithm_version() -> str:
     str
         A sha256 hex digest.
     """
-    from wetclutch.simulate import rom   # its folder
+    from wetclutch.simulate import rom  # its folder
 
     digest = hashlib.sha256(metadata.version("wetclutch").encode())
     for name in SOURCES:
@@ -185,7 +185,7 @@ def refuse(screen: Screen) -> None:
     if "pack" in screen.factors or screen.pack is not None:
         raise InputError("model = \"rom\": the reduced model is built on one interface (N "
                          "smeared); the pack options geometry.pack and [pack] are not reduced "
-                         f"(screen the pack on model = \"axisym\")")
+                         "(screen the pack on model = \"axisym\")")
     for combo in (cs[0] for cs in _geometries(screen).values()):
         try:
             cfg = _config(screen, combo)

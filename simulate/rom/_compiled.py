@@ -4,11 +4,11 @@ the compiled library, and a run through ctypes.
 The C code is :mod:`wetclutch.simulate.rom`'s algorithm line by line, for a friction surface
 (Marklund 2008, Eq. 7.1) only. The surface's coefficients a1..a9 are parameters like the
 matrices (``mu_a1`` .. ``mu_a9``): a run takes them from the friction it is given, else from
-the fit the reduced model carries, so one compiled model serves every material and fluid. The library is compiled with the system's C compiler (``CC``, else
-``cc``) on first use and kept in the user's cache (``$XDG_CACHE_HOME/wetclutch``, else
-``~/.cache/wetclutch``), named by the source's hash. The FMU (:mod:`wetclutch.simulate.rom`)
-compiles the same file with its FMI wrapper, and its parameters are :func:`parameters`' names and
-values.
+the fit the reduced model carries, so one compiled model serves every material and fluid. The
+library is compiled with the system's C compiler (``CC``, else ``cc``) on first use and kept in
+the user's cache (``$XDG_CACHE_HOME/wetclutch``, else ``~/.cache/wetclutch``), named by the
+source's hash. The FMU (:mod:`wetclutch.simulate.rom`) compiles the same file with its FMI
+wrapper, and its parameters are :func:`parameters`' names and values.
 """
 
 from __future__ import annotations
