@@ -201,7 +201,9 @@ class Friction:
         self._checks = 0                      # range checks made, one per recorded evaluation
         self._outside: dict[str, int] = {}    # of which outside, by quantity
         if kind == "friction_surface":
-            self._a = [float(ds["value"].sel(param=k)) for k in SURFACE_PARAMS]
+            # by position rather than .sel per coefficient: a screen makes one per run
+            names, values = [str(k) for k in ds["param"].values], ds["value"].values
+            self._a = [float(values[names.index(k)]) for k in SURFACE_PARAMS]
 
     @property
     def reference_pressure(self) -> float:

@@ -216,9 +216,9 @@ def _config(screen: Screen, combo: dict):
     return from_dict(raw, name=screen.preset)
 
 
-@lru_cache(maxsize=16)
+@lru_cache(maxsize=1024)
 def _friction_dataset(path: str) -> xr.Dataset:
-    """Each worker reads a pair's friction file once."""
+    """Each worker reads a pair's friction file once (small files: a screen's every pair)."""
     return open_dataset(path, FRICTION_KINDS)
 
 

@@ -55,6 +55,7 @@ from wetclutch.simulate.rom._reduction import (
     problems,
 )
 from wetclutch.simulate.thermal._core import time_grid
+from wetclutch.simulate.thermal.effects._registry import get as effect
 from wetclutch.wcdata import InputError, write_netcdf_atomic
 from wetclutch.workflows._screen import (
     Screen,
@@ -194,9 +195,10 @@ def refuse(screen: Screen) -> None:
         if cfg.pack is not None:
             raise InputError("model = \"rom\": the clutch has a multi-disc pack (field "
                              "'pack'), which the reduced model does not reduce")
-        dropped = sorted(set(cfg.effects) - set(CARRIED))
-        if options["model"] == "sector3d" and "interface_cooling_flow" in cfg.effects:
-            dropped.append("interface_cooling_flow (the sector's grooves carry its oil)")
+        # what the full model runs and the reduced one does not (an effect of another model,
+        # the axisymmetric interface flow on the sector, runs in neither)
+        dropped = sorted(e for e in set(cfg.effects) - set(CARRIED)
+                         if options["model"] in effect(e).models)
         if (cfg.effects.get("axial_heat_loss") or {}).get("T_amb") is not None:
             dropped.append("axial_heat_loss with its own T_amb")
         if dropped:
@@ -296,14 +298,16 @@ def _chunk(screen: Screen, rom: xr.Dataset, combos: list[dict]) -> list[tuple[di
 
 
 def _full(screen: Screen, combo: dict) -> dict:
-    """A sampled combination on the full model: its torque series and peak temperature."""
+    """A sampled combination on the full model: its torque series, peak temperature and
+    time [s]."""
     try:
+        t0 = clock.perf_counter()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", FrictionRangeWarning)
             _, _, result = simulate_duty(screen, combo, screen.rom["model"])
         s = result.series
         return {"torque": s["torque"], "peak": float(s["interface_temperature_max"].max()),
-                "error": ""}
+                "seconds": clock.perf_counter() - t0, "error": ""}
     except Exception as err:  # recorded with the sample, the screen goes on
         return {"error": f"{type(err).__name__}: {err}"}
 
@@ -324,7 +328,7 @@ def _compare(screen: Screen, combo: dict, full: dict, rom: xr.Dataset, run: Call
     rms = float(np.sqrt(np.mean((series["torque"] - torque) ** 2)) / np.mean(np.abs(torque)))
     peak = float(series["interface_temperature_max"].max())
     return {"torque_rms_rel": rms, "peak_temperature": peak - full["peak"],
-            "peak_full": full["peak"], "peak_rom": peak, "error": ""}
+            "peak_full": full["peak"], "peak_rom": peak, "full_s": full["seconds"], "error": ""}
 
 
 def _sample(screen: Screen, groups: dict[str, list[dict]]) -> dict[str, list[dict]]:
@@ -484,6 +488,8 @@ def _results(screen: Screen, done: dict, groups: dict, sample: dict, folder: Pat
     measured = {"sampled": len(rows), "failed": len(rows) - len(ran),
                 "failures": sorted({r["error"] for r in rows if r["error"]})[:3],
                 "torque_rms_rel": spread(torque), "peak_temperature_abs": spread(peak),
+                # the full model's time per combination, for what the screen would cost on it
+                "full_s_mean": float(np.mean([r["full_s"] for r in ran])) if ran else math.nan,
                 "limits": {"torque_rms_rel": TORQUE_LIMIT,
                            "peak_temperature_abs": TEMPERATURE_LIMIT}}
     measured["within_limits"] = bool(ran) and len(ran) == len(rows) \
