@@ -36,10 +36,9 @@ from bench_rom import friction as pooled_fit  # noqa: E402
 
 from generate import FRICTION  # noqa: E402
 from wetclutch.simulate import PRESETS, FrictionRangeWarning  # noqa: E402
-from wetclutch.simulate.rom._check import TEMPERATURE_LIMIT, TORQUE_LIMIT, engine  # noqa: E402
 from wetclutch.workflows import load_screen, run_screen  # noqa: E402
 from wetclutch.workflows._screen import _config  # noqa: E402
-from wetclutch.workflows._screen_rom import CHUNK, rom_duty  # noqa: E402
+from wetclutch.workflows._screen_rom import CHUNK, LIMITS, rom_duty, runner  # noqa: E402
 
 SEED = 41
 WORKERS = 2
@@ -93,7 +92,7 @@ def _rom_per_combination(screen, ds) -> float:
               if all(c[k] == v for k, v in build["geometry"].items())][:CHUNK]
     rom = xr.load_dataset(Path(json.loads(ds.attrs["rom"])["cache"])
                           / f"rom-{build['key'][:32]}.nc")
-    run, _ = engine(rom)
+    run = runner(rom)
     cfg = _config(screen, combos[0])
     t0 = time.perf_counter()
     for combo in combos:
@@ -122,10 +121,11 @@ def run(quick: bool = False) -> dict:
     builds = [b["build_s"] for b in rom["builds"]]
     peer = err["full_s_mean"] * n / WORKERS
     t, p = err["torque_rms_rel"], err["peak_temperature_abs"]
+    limit_t, limit_p = LIMITS["torque_rms_rel"], LIMITS["peak_temperature_abs"]
     accuracy = (f"sample of {err['sampled']} on the full model: torque error largest "
                 f"{100 * t['largest']:.3g} %, rms {100 * t['rms']:.3g} % (limit "
-                f"{100 * TORQUE_LIMIT:g} %); peak temperature largest {p['largest']:.3g} K, "
-                f"rms {p['rms']:.3g} K (limit {TEMPERATURE_LIMIT:g} K)")
+                f"{100 * limit_t:g} %); peak temperature largest {p['largest']:.3g} K, rms "
+                f"{p['rms']:.3g} K (limit {limit_p:g} K)")
     grid = "coarse grid (2 cells a layer)" if quick else "default grid"
     return {
         "title": f"Screen of {n:,} combinations through the reduced sector model",

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from wetclutch.workflows._screen import ranking, run_screen
+from wetclutch.workflows._screen import ranking
 from wetclutch.workflows._screen_config import load_screen
+from wetclutch.workflows._screen_run import run_screen
 
 
 @pytest.fixture(scope="module")

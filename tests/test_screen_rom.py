@@ -10,18 +10,19 @@ import xarray as xr
 from wetclutch.simulate._clutch import preset
 from wetclutch.simulate._duty import RPM, case2
 from wetclutch.simulate._friction import Friction
-from wetclutch.simulate.rom._check import TEMPERATURE_LIMIT, TORQUE_LIMIT
 from wetclutch.simulate.rom._compiled import CModel
 from wetclutch.simulate.rom._reduction import Envelope, build
 from wetclutch.simulate.rom._step import run as run_python
 from wetclutch.simulate.thermal._axisym import simulate_axisym
 from wetclutch.simulate.thermal._core import time_grid
 from wetclutch.wcdata import InputError
-from wetclutch.workflows._screen import run_screen
 from wetclutch.workflows._screen_config import load_screen
+from wetclutch.workflows._screen_rom import LIMITS
+from wetclutch.workflows._screen_run import run_screen
 
 ENVELOPE = Envelope((5e3, 26e3), (1 * RPM, 100 * RPM), (70.0, 90.0))
 MATRICES = ("A", "B", "N", "N_u", "C_y", "D_y", "D_oil", "input_projection")
+TORQUE_LIMIT, TEMPERATURE_LIMIT = LIMITS["torque_rms_rel"], LIMITS["peak_temperature_abs"]
 pytestmark = pytest.mark.filterwarnings("ignore::wetclutch.simulate.FrictionRangeWarning")
 
 

@@ -11,7 +11,8 @@ __getattr__, __dir__, __all__ = lazy.attach(
     submod_attrs={
         "_demo": ["DATASETS", "calibrate_shipped", "ingest_shipped", "load_manifest", "run_demo"],
         "_progress": ["progress", "ticker"],
-        "_screen": ["Screen", "ranking", "ranking_table", "run_screen"],
+        "_screen": ["Screen", "ranking", "ranking_table"],
+        "_screen_run": ["run_screen"],
         "_screen_config": ["load_screen"],
         "_update": ["update"],
     },

@@ -51,8 +51,9 @@ from wetclutch.simulate.film import PAPER_E_CONTACT_MODULUS
 from wetclutch.wcdata import InputError, Store, catalog_table, valid_samples
 from wetclutch.wcdata.readers import sha256_of
 from wetclutch.workflows._progress import progress
-from wetclutch.workflows._screen import ranking, ranking_table, run_screen
+from wetclutch.workflows._screen import ranking, ranking_table
 from wetclutch.workflows._screen_config import load_screen
+from wetclutch.workflows._screen_run import run_screen
 from wetclutch.workflows._update import adopt_fits, update
 from wetclutch.workflows.gap._close import close, friction_gap, plot_gap, report_json
 from wetclutch.workflows.gap._engagement import engagement_gap

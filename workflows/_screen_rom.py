@@ -12,8 +12,8 @@ each ``[MIN, MAX]`` (defaults those of ``wetclutch rom build``: 5-26 kN, 1-100 r
 70-90 degC), which the screen's forces, start temperature and the duties' largest slip must lie
 in; ``states`` and ``tolerance`` as ``rom build``'s; ``sample``, the combinations per geometry
 also run on the full model (default 10); ``seed``, the sample's (default 0); ``cache``, the
-folder of the reduced models (default ``$XDG_CACHE_HOME/wetclutch/rom``, else
-``~/.cache/wetclutch/rom``; relative to the screen's folder).
+folder of the reduced models (relative to the screen's folder; default ``rom-cache`` beside the
+results), which screens may share.
 
 The cache: a reduced model is the file ``rom-KEY.nc``, KEY the sha256 of everything the
 reduction reads (the geometry variant's whole clutch configuration with its effects, the full
@@ -43,19 +43,11 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+import wetclutch.simulate.rom as rom_face  # its folder holds the reduction's sources
 from wetclutch.simulate import RPM, FrictionRangeWarning, describe_extrapolation
-from wetclutch.simulate.rom._check import TEMPERATURE_LIMIT, TORQUE_LIMIT, engine
-from wetclutch.simulate.rom._compiled import _cache
-from wetclutch.simulate.rom._reduction import (
-    CARRIED,
-    DEFAULT_FRICTION_SCALE,
-    DEFAULT_TOLERANCE,
-    Envelope,
-    build,
-    problems,
-)
-from wetclutch.simulate.thermal._core import time_grid
-from wetclutch.simulate.thermal.effects._registry import get as effect
+from wetclutch.simulate.rom import CModel, Envelope, build, dropped_effects, problems
+from wetclutch.simulate.rom import run as run_python
+from wetclutch.simulate.thermal import time_grid
 from wetclutch.wcdata import InputError, write_netcdf_atomic
 from wetclutch.workflows._screen import (
     Screen,
@@ -71,8 +63,11 @@ from wetclutch.workflows._screen import (
 
 GEOMETRY = ("r_in", "r_out", "net_fraction", "interfaces")
 DEFAULTS = {"model": "axisym", "force": (5e3, 26e3), "slip": (1 * RPM, 100 * RPM),
-            "start_temperature": (70.0, 90.0), "states": None, "tolerance": DEFAULT_TOLERANCE,
+            "start_temperature": (70.0, 90.0), "states": None, "tolerance": None,
             "sample": 10, "seed": 0, "cache": None}
+# the reduced model's acceptance against the full model (issue 41, as tests/test_rom.py holds
+# its held-out duties to): the torque's rms error over its mean, the temperature's [K]
+LIMITS = {"torque_rms_rel": 0.02, "peak_temperature_abs": 1.0}
 CHUNK = 250   # combinations a task runs on one reduced model (about a second in C)
 # the journal's other entries, beside the combinations': a geometry's build, a sampled full run
 BUILD, FULL = "rom-build:", "rom-full:"
@@ -95,28 +90,29 @@ def algorithm_version() -> str:
     str
         A sha256 hex digest.
     """
-    from wetclutch.simulate import rom  # its folder
-
     digest = hashlib.sha256(metadata.version("wetclutch").encode())
     for name in SOURCES:
-        digest.update((Path(rom.__file__).parent / name).read_bytes())
+        digest.update((Path(rom_face.__file__).parent / name).read_bytes())
     return digest.hexdigest()
 
 
-def cache_folder(screen: Screen) -> Path:
-    """Where a screen keeps its reduced models (``[rom] cache``, else the user cache).
+def cache_folder(screen: Screen, out: Path) -> Path:
+    """Where a screen keeps its reduced models: ``[rom] cache``, else ``rom-cache`` beside its
+    results.
 
     Parameters
     ----------
     screen : wetclutch.workflows.Screen
         A screen with ``model = "rom"``.
+    out : pathlib.Path
+        The results netCDF.
 
     Returns
     -------
     pathlib.Path
     """
     given = (screen.rom or {}).get("cache")
-    return Path(given) if given else _cache() / "rom"
+    return Path(given) if given else out.parent / "rom-cache"
 
 
 def rom_key(cfg, options: dict) -> str:
@@ -137,7 +133,7 @@ def rom_key(cfg, options: dict) -> str:
     inputs = {"clutch": cfg.raw, "name": cfg.name, "model": options["model"],
               "envelope": [list(options[k]) for k in ("force", "slip", "start_temperature")],
               "states": options["states"], "tolerance": options["tolerance"],
-              "friction_scale": DEFAULT_FRICTION_SCALE, "algorithm": algorithm_version()}
+              "algorithm": algorithm_version()}   # the friction scale: in the sources
     return hashlib.sha256(json.dumps(inputs, sort_keys=True, default=float).encode()
                           ).hexdigest()
 
@@ -195,10 +191,7 @@ def refuse(screen: Screen) -> None:
         if cfg.pack is not None:
             raise InputError("model = \"rom\": the clutch has a multi-disc pack (field "
                              "'pack'), which the reduced model does not reduce")
-        # what the full model runs and the reduced one does not (an effect of another model,
-        # the axisymmetric interface flow on the sector, runs in neither)
-        dropped = sorted(e for e in set(cfg.effects) - set(CARRIED)
-                         if options["model"] in effect(e).models)
+        dropped = dropped_effects(cfg, options["model"])
         if (cfg.effects.get("axial_heat_loss") or {}).get("T_amb") is not None:
             dropped.append("axial_heat_loss with its own T_amb")
         if dropped:
@@ -224,8 +217,9 @@ def _build(screen: Screen, combo: dict) -> tuple[xr.Dataset, float]:
     """The reduced model of a combination's geometry, without a friction; and its time [s]."""
     options = screen.rom
     t0 = clock.perf_counter()
+    given = {"tolerance": options["tolerance"]} if options["tolerance"] else {}
     rom = build(_config(screen, combo), None, envelope(options), states=options["states"],
-                tolerance=options["tolerance"], model_name=options["model"])
+                model_name=options["model"], **given)
     return rom, clock.perf_counter() - t0
 
 
@@ -255,7 +249,7 @@ def rom_duty(screen: Screen, combo: dict, cfg, rom: xr.Dataset, run: Callable
     rom : xarray.Dataset
         Its reduced model.
     run : callable
-        The reduced model's runner (:func:`wetclutch.simulate.rom._check.engine`).
+        The reduced model's runner (:func:`runner`).
 
     Returns
     -------
@@ -281,9 +275,37 @@ def rom_duty(screen: Screen, combo: dict, cfg, rom: xr.Dataset, run: Callable
     return {**result, "error": "", "extrapolation": beyond}, series
 
 
+def runner(rom: xr.Dataset) -> Callable:
+    """A reduced model's runner for any friction: in C where a compiler is and the friction is
+    an Eq. 7.1 surface, else in Python (the same algorithm).
+
+    Parameters
+    ----------
+    rom : xarray.Dataset
+        A reduced model (built with or without a friction).
+
+    Returns
+    -------
+    callable
+        ``run(time, force, slip, oil, mu) -> dict``, :func:`wetclutch.simulate.rom.run`'s
+        outputs on the friction ``mu``.
+    """
+    try:
+        model = CModel(rom)
+    except RuntimeError:   # CompilerError: no C compiler
+        model = None
+
+    def run(time, force, slip, oil, mu):
+        if model is not None and mu.kind == "friction_surface":
+            return model.run(time, force, slip, oil, friction=mu)
+        return run_python(rom, time, force, slip, oil, mu)
+
+    return run
+
+
 def _chunk(screen: Screen, rom: xr.Dataset, combos: list[dict]) -> list[tuple[dict, dict]]:
     """Combinations of one geometry on its reduced model: each with its metrics or error."""
-    run, _ = engine(rom)
+    run = runner(rom)
     try:
         cfg = _config(screen, combos[0])
     except Exception as err:  # the geometry fails: every combination of it
@@ -340,7 +362,7 @@ def _sample(screen: Screen, groups: dict[str, list[dict]]) -> dict[str, list[dic
             for g, combos in groups.items()}
 
 
-def screen_rom(screen: Screen, done: dict, record: Callable[[str, dict], None],
+def screen_rom(screen: Screen, out: Path, done: dict, record: Callable[[str, dict], None],
                executor: Callable) -> xr.Dataset:
     """Run a ``model = "rom"`` screen: the builds (or the cache), the combinations on the
     reduced models, the sample on the full model; the results with the measured error.
@@ -349,6 +371,8 @@ def screen_rom(screen: Screen, done: dict, record: Callable[[str, dict], None],
     ----------
     screen : wetclutch.workflows.Screen
         A screen with ``model = "rom"``.
+    out : pathlib.Path
+        The results netCDF (the default cache is beside it).
     done : dict
         The journal's entries so far (combinations, builds and sampled runs by key).
     record : callable
@@ -371,7 +395,7 @@ def screen_rom(screen: Screen, done: dict, record: Callable[[str, dict], None],
     refuse(screen)
     groups = _geometries(screen)
     sample = _sample(screen, groups)
-    folder = cache_folder(screen)
+    folder = cache_folder(screen, out)
     todo = {g: [c for c in cs if _key(c) not in done] for g, cs in groups.items()}
     unsampled = {g: [c for c in sample[g] if FULL + _key(c) not in done] for g in groups}
     need = [g for g in groups if todo[g] or unsampled[g]]
@@ -389,7 +413,7 @@ def _run(screen: Screen, pool, groups: dict, todo: dict, unsampled: dict, folder
     waiting: dict[str, list] = {g: [] for g in groups}   # full runs awaiting their model
 
     def ready(g: str, rom: xr.Dataset) -> None:
-        roms[g] = (rom, engine(rom)[0])
+        roms[g] = (rom, runner(rom))
         for k in range(0, len(todo[g]), CHUNK):
             jobs[pool.submit(_chunk, screen, rom, todo[g][k:k + CHUNK])] = ("chunk", g)
         for combo, full in waiting.pop(g):
@@ -490,11 +514,9 @@ def _results(screen: Screen, done: dict, groups: dict, sample: dict, folder: Pat
                 "torque_rms_rel": spread(torque), "peak_temperature_abs": spread(peak),
                 # the full model's time per combination, for what the screen would cost on it
                 "full_s_mean": float(np.mean([r["full_s"] for r in ran])) if ran else math.nan,
-                "limits": {"torque_rms_rel": TORQUE_LIMIT,
-                           "peak_temperature_abs": TEMPERATURE_LIMIT}}
-    measured["within_limits"] = bool(ran) and len(ran) == len(rows) \
-        and measured["torque_rms_rel"]["largest"] <= TORQUE_LIMIT \
-        and measured["peak_temperature_abs"]["largest"] <= TEMPERATURE_LIMIT
+                "limits": LIMITS}
+    measured["within_limits"] = bool(ran) and len(ran) == len(rows) and all(
+        measured[k]["largest"] <= limit for k, limit in LIMITS.items())
     options = screen.rom
     builds = [{"geometry": json.loads(g), **done.get(BUILD + g, {})} for g in groups]
     ds.attrs["rom"] = json.dumps({
@@ -505,35 +527,6 @@ def _results(screen: Screen, done: dict, groups: dict, sample: dict, folder: Pat
         "builds": builds})
     ds.attrs["rom_error"] = json.dumps(measured)
     return ds
-
-
-def summary(ds: xr.Dataset) -> str:
-    """The reduced model's part of a ``model = "rom"`` screen, in a line: its builds and the
-    measured error of the sample against the acceptance limits.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        The results of a ``model = "rom"`` screen.
-
-    Returns
-    -------
-    str
-    """
-    rom, e = json.loads(ds.attrs["rom"]), json.loads(ds.attrs["rom_error"])
-    cached = sum(1 for b in rom["builds"] if b.get("cached"))
-    built = sum(b.get("build_s", 0.0) for b in rom["builds"])
-    t, p, lim = e["torque_rms_rel"], e["peak_temperature_abs"], e["limits"]
-    verdict = "within the reduced model's limits" if e["within_limits"] else \
-        "NOT within the reduced model's limits"
-    return (f"reduced model ({rom['model']}): {len(rom['builds'])} geometries, {cached} from "
-            f"the cache {rom['cache']}, {len(rom['builds']) - cached} built ({built:.1f} s); "
-            f"{e['sampled']} sampled combinations on the full model ({e['failed']} failed): "
-            f"torque error largest {100 * t['largest']:.3g} %, rms {100 * t['rms']:.3g} % "
-            f"(limit {100 * lim['torque_rms_rel']:g} %); peak temperature error largest "
-            f"{p['largest']:.3g} K, rms {p['rms']:.3g} K (limit "
-            f"{lim['peak_temperature_abs']:g} K): {verdict}"
-            + (f"; failures: {' | '.join(e['failures'])}" if e["failures"] else ""))
 
 
 def rom_options(given: dict) -> dict:

@@ -11,7 +11,7 @@ __getattr__, __dir__, __all__ = lazy.attach(
         "_check": ["check", "full_model", "held_out", "invert"],
         "_compiled": ["CModel"],
         "_fmu": ["export"],
-        "_reduction": ["Envelope", "build", "problems"],
+        "_reduction": ["Envelope", "build", "dropped_effects", "problems"],
         "_step": ["run"],
         "_workflow": ["build_checked"],
     },

@@ -20,7 +20,7 @@ from wetclutch.simulate._clutch import ClutchConfig, from_dict
 from wetclutch.simulate._duty import CASES, DutyCycle
 from wetclutch.simulate.film._flow_factors import FlowFactors
 from wetclutch.simulate.rom._compiled import CModel, CompilerError
-from wetclutch.simulate.rom._reduction import carries_friction, envelope_of, friction_of
+from wetclutch.simulate.rom._reduction import envelope_of, friction_of
 from wetclutch.simulate.rom._step import run as run_python
 from wetclutch.simulate.rom._step import separator_warnings
 from wetclutch.simulate.thermal._axisym import simulate_axisym as axisym_model
@@ -30,10 +30,6 @@ from wetclutch.wcdata import InputError
 
 # (share of the force range, share of the oil temperature range) of the held-out duties
 DUTY_SHARES = ((1 / 3, 1 / 4), (2 / 3, 3 / 4))
-# the reduced model's acceptance against the full model (issue 41): the torque's rms error
-# over its mean, and the temperature's largest error [K]
-TORQUE_LIMIT = 0.02
-TEMPERATURE_LIMIT = 1.0
 
 
 def config_of(rom: xr.Dataset) -> ClutchConfig:
@@ -69,8 +65,7 @@ def full_model(rom: xr.Dataset):
 
 
 def engine(rom: xr.Dataset):
-    """The reduced model's fastest runner: the C model where a compiler is and the friction is
-    a surface, else Python.
+    """The reduced model's fastest runner: the C model where a compiler is, else Python.
 
     Parameters
     ----------
@@ -80,30 +75,16 @@ def engine(rom: xr.Dataset):
     Returns
     -------
     run : callable
-        ``run(time, force, slip, oil, mu=None) -> dict`` (:func:`wetclutch.simulate.rom.run`'s
-        outputs), ``mu`` the friction of the run (a :class:`wetclutch.simulate.Friction`;
-        default the fit the reduced model carries, one record of range excursions over the
-        runs).
+        ``run(time, force, slip, oil) -> dict`` (:func:`wetclutch.simulate.rom.run`'s outputs).
     name : str
-        ``"c"`` or ``"python"`` (of the carried fit; a friction matrix runs in Python).
+        ``"c"`` or ``"python"``.
     """
     try:
-        model = CModel(rom)
-    except (CompilerError, InputError):   # no compiler, or a friction matrix: Python
-        model = None
-    default = friction_of(rom) if carries_friction(rom) else None
-
-    def run(time, force, slip, oil, mu=None):
-        mu = default if mu is None else mu
-        if mu is None:
-            friction_of(rom)   # raises: the reduced model carries no friction
-        if model is not None and mu.kind == "friction_surface":
-            return model.run(time, force, slip, oil, friction=mu)
-        return run_python(rom, time, force, slip, oil, mu)
-
-    return run, "c" if model is not None and (default is None
-                                              or default.kind == "friction_surface") \
-        else "python"
+        return CModel(rom).run, "c"
+    except (CompilerError, InputError):   # no compiler, or a friction matrix: the same in Python
+        mu = friction_of(rom)
+        return (lambda time, force, slip, oil: run_python(rom, time, force, slip, oil, mu),
+                "python")
 
 
 def held_out(rom: xr.Dataset, names: tuple[str, ...] = ("case1", "case2")) -> list[DutyCycle]:

@@ -48,6 +48,7 @@ from wetclutch.simulate.thermal._axisym import AxisymModel
 from wetclutch.simulate.thermal._core import ActiveEffects, Context
 from wetclutch.simulate.thermal._sector import SectorModel
 from wetclutch.simulate.thermal.effects import effect_parameters
+from wetclutch.simulate.thermal.effects import get as get_effect
 from wetclutch.simulate.thermal.effects._interface_cooling_flow import cooling_flow
 from wetclutch.wcdata import InputError
 
@@ -99,6 +100,27 @@ class Envelope:
                 out.append(f"{name} {np.min(x):.4g}..{np.max(x):.4g} {unit} outside the reduced "
                            f"model's envelope {lo:.4g}..{hi:.4g} {unit}")
         return out
+
+
+def dropped_effects(cfg: ClutchConfig, model_name: str = "axisym") -> list[str]:
+    """The effects on in ``cfg`` that the full model ``model_name`` runs and its reduced model
+    drops (an effect of the other model, the axisymmetric interface flow on the sector, runs
+    in neither).
+
+    Parameters
+    ----------
+    cfg : wetclutch.simulate.ClutchConfig
+        The clutch.
+    model_name : {"axisym", "sector3d"}, optional
+        The full model.
+
+    Returns
+    -------
+    list of str
+        The effects' names, sorted; empty: the reduced model carries every one.
+    """
+    return sorted(name for name in set(cfg.effects) - set(CARRIED)
+                  if model_name in get_effect(name).models)
 
 
 def _operators(cfg: ClutchConfig, start: float, model_name: str):

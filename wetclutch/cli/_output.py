@@ -188,6 +188,35 @@ def screened(ds: xr.Dataset, out: str, total: int) -> str:
     return f"{out}: {total} combinations ({int((ds['error'] != '').sum())} failed)"
 
 
+def rom_screened(ds: xr.Dataset) -> str:
+    """The reduced model's part of a ``model = "rom"`` screen, in a line: its builds and the
+    measured error of the sample against the acceptance limits.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The results of a ``model = "rom"`` screen.
+
+    Returns
+    -------
+    str
+    """
+    rom, e = json.loads(ds.attrs["rom"]), json.loads(ds.attrs["rom_error"])
+    cached = sum(1 for b in rom["builds"] if b.get("cached"))
+    built = sum(b.get("build_s", 0.0) for b in rom["builds"])
+    t, p, lim = e["torque_rms_rel"], e["peak_temperature_abs"], e["limits"]
+    verdict = "within the reduced model's limits" if e["within_limits"] else \
+        "NOT within the reduced model's limits"
+    return (f"reduced model ({rom['model']}): {len(rom['builds'])} geometries, {cached} from "
+            f"the cache {rom['cache']}, {len(rom['builds']) - cached} built ({built:.1f} s); "
+            f"{e['sampled']} sampled combinations on the full model ({e['failed']} failed): "
+            f"torque error largest {100 * t['largest']:.3g} %, rms {100 * t['rms']:.3g} % "
+            f"(limit {100 * lim['torque_rms_rel']:g} %); peak temperature error largest "
+            f"{p['largest']:.3g} K, rms {p['rms']:.3g} K (limit "
+            f"{lim['peak_temperature_abs']:g} K): {verdict}"
+            + (f"; failures: {' | '.join(e['failures'])}" if e["failures"] else ""))
+
+
 def contact(summary: dict, json_path: str, out: str | None) -> str:
     """One line per nominal pressure of a contact solution, and the files written.
 

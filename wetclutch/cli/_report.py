@@ -88,9 +88,7 @@ def cmd_screen(args: argparse.Namespace) -> int:
     tick.finish()
     print(output.screened(ds, args.out, total))
     if screen.model == "rom":   # the reduced model's builds and its measured error
-        from wetclutch.workflows._screen_rom import summary
-
-        print(summary(ds))
+        print(output.rom_screened(ds))
     print(ranking_table(ranking(ds)[: args.top]))
     return 0
 
