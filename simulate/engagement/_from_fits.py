@@ -22,7 +22,13 @@ import xarray as xr
 
 from wetclutch.simulate._clutch import ClutchConfig, load_clutch
 from wetclutch.simulate._friction import Friction, as_friction
-from wetclutch.simulate.engagement._model import THERMAL_STEP, Apply, DriveLine, Engagement, run
+from wetclutch.simulate.engagement._model import (
+    THERMAL_TOLERANCE,
+    Apply,
+    DriveLine,
+    Engagement,
+    run,
+)
 from wetclutch.simulate.film._asperity import GreenwoodWilliamson, TableContact
 from wetclutch.simulate.film._flow_factors import FlowFactors
 from wetclutch.simulate.film._squeeze import Lining
@@ -105,7 +111,8 @@ def engage(cfg: ClutchConfig | str, friction, drive: DriveLine, apply: Apply, h0
            *, flow_factors: xr.Dataset | str | None = None, permeability: float = 0.0,
            slip_coefficient: float | None = None, greenwood_williamson: tuple | None = None,
            start_temperature: float = 40.0, thermal: bool = True,
-           thermal_step: float = THERMAL_STEP, static_friction: float | None = None,
+           thermal_step: float | None = None, thermal_tolerance: float = THERMAL_TOLERANCE,
+           static_friction: float | None = None,
            duration: float | None = None, sources: dict | None = None,
            progress: Callable[[float], None] | None = None) -> xr.Dataset:
     """Simulate one engagement and return its ``engagement_result`` dataset.
@@ -136,8 +143,12 @@ def engage(cfg: ClutchConfig | str, friction, drive: DriveLine, apply: Apply, h0
         Temperature of discs and oil at the start [degC].
     thermal : bool
         Couple the axisymmetric thermal model.
-    thermal_step : float
-        The thermal model's step [s].
+    thermal_step : float, optional
+        A fixed step of the thermal model [s] (the temperatures held at their extrapolated
+        end values over each step); default: error-controlled steps.
+    thermal_tolerance : float
+        The local error of the interface temperature allowed per thermal step [K] (default
+        0.1 K; :func:`wetclutch.simulate.engagement.run`); not used with ``thermal_step``.
     static_friction : float, optional
         Static friction coefficient [1]; default the friction at zero speed.
     duration : float, optional
@@ -172,8 +183,10 @@ def engage(cfg: ClutchConfig | str, friction, drive: DriveLine, apply: Apply, h0
     if slip_coefficient is not None and not (slip_coefficient >= 0
                                              and math.isfinite(slip_coefficient)):
         raise InputError(f"--slip-coefficient must be >= 0, found {slip_coefficient:g}")
-    if not (thermal_step > 0 and math.isfinite(thermal_step)):
+    if thermal_step is not None and not (thermal_step > 0 and math.isfinite(thermal_step)):
         raise InputError(f"--thermal-step must be positive, found {thermal_step:g} s")
+    if not (thermal_tolerance > 0 and math.isfinite(thermal_tolerance)):
+        raise InputError(f"--thermal-tolerance must be positive, found {thermal_tolerance:g} K")
     if duration is not None and not (duration > 0 and math.isfinite(duration)):
         raise InputError(f"--duration must be positive, found {duration:g} s")
     ff = FlowFactors(flow_factors) if flow_factors is not None else None
@@ -185,12 +198,13 @@ def engage(cfg: ClutchConfig | str, friction, drive: DriveLine, apply: Apply, h0
     eng = Engagement(cfg, mu, lining, contact, drive, apply, h0,
                      static_friction=static_friction)
     out = run(eng, start_temperature, thermal=thermal, thermal_step=thermal_step,
+              thermal_tolerance=thermal_tolerance,
               duration=duration, progress=progress)
-    return result_dataset(eng, out, start_temperature, thermal, thermal_step, sources or {})
+    return result_dataset(eng, out, start_temperature, thermal, sources or {})
 
 
 def result_dataset(eng: Engagement, out: dict, start_temperature: float, thermal: bool,
-                   thermal_step: float, sources: dict) -> xr.Dataset:
+                   sources: dict) -> xr.Dataset:
     """The labelled result of :func:`wetclutch.simulate.engagement.run` (see :func:`engage`).
 
     Parameters
@@ -203,8 +217,6 @@ def result_dataset(eng: Engagement, out: dict, start_temperature: float, thermal
         [degC].
     thermal : bool
         Whether the thermal model was coupled.
-    thermal_step : float
-        Its step [s].
     sources : dict
         Attribute name -> where an input came from.
 
@@ -247,7 +259,7 @@ def result_dataset(eng: Engagement, out: dict, start_temperature: float, thermal
              "permeability": eng.lining.permeability,
              "lining_thickness": eng.cfg.thickness["lining"],
              "contact_model": type(eng.contact).__name__,
-             "thermal": int(thermal), "thermal_step": thermal_step if thermal else 0.0,
+             "thermal": int(thermal), **thermal_steps(out["steps"]),
              "start_temperature": start_temperature,
              "energy_dissipated": float(energy_b[-1] + energy_v[-1]),
              "kinetic_energy_lost": float(kinetic),
@@ -256,6 +268,32 @@ def result_dataset(eng: Engagement, out: dict, start_temperature: float, thermal
              "extrapolation": json.dumps(out["extrapolation"]), **sources}
     attrs.update(metrics(t, tb + tv, out["lockup"], eng.apply.start))
     return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def thermal_steps(steps: dict | None) -> dict:
+    """The thermal model's steps as attributes of the result.
+
+    Parameters
+    ----------
+    steps : dict or None
+        ``run``'s ``steps``: ``taken``, ``rejected``, ``smallest`` and ``largest`` [s], or
+        ``tolerance`` [K] (0: a fixed step); None without the thermal model.
+
+    Returns
+    -------
+    dict
+        ``thermal_step`` [s] (the fixed step; 0 when error-controlled or without the
+        thermal model), ``thermal_tolerance`` [K] (0 with a fixed step), ``thermal_steps``,
+        ``thermal_steps_rejected``, ``thermal_step_min`` and ``thermal_step_max`` [s].
+    """
+    if steps is None:
+        return {"thermal_step": 0.0, "thermal_tolerance": 0.0, "thermal_steps": 0,
+                "thermal_steps_rejected": 0, "thermal_step_min": 0.0, "thermal_step_max": 0.0}
+    fixed = steps["tolerance"] == 0
+    return {"thermal_step": steps["largest"] if fixed else 0.0,
+            "thermal_tolerance": steps["tolerance"], "thermal_steps": steps["taken"],
+            "thermal_steps_rejected": steps["rejected"], "thermal_step_min": steps["smallest"],
+            "thermal_step_max": steps["largest"]}
 
 
 def metrics(t: np.ndarray, torque: np.ndarray, lockup: dict | None, start: float) -> dict:

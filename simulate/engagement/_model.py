@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -57,7 +57,10 @@ from wetclutch.wcdata import InputError
 
 LOCKUP = 1e-3        # lock-up: slip below this share of the initial slip
 START = 0.05         # the engagement starts when the force first exceeds this share of its last
-THERMAL_STEP = 5e-3  # s, the thermal model's step during an engagement
+THERMAL_TOLERANCE = 0.1  # K, the local error allowed per thermal step (``run``)
+FIRST_STEP = 1e-3    # s, the first error-controlled thermal step
+MAX_STEP = 0.1       # s, the largest
+MIN_STEP = 1e-6      # s, the smallest (accepted above the tolerance, with a warning)
 SAMPLE = 1e-3        # s, spacing of the result's samples
 GAUSS = np.polynomial.legendre.leggauss(4)
 
@@ -174,12 +177,24 @@ class DriveLine:
 
 @dataclass
 class _Frozen:
-    """What stays fixed over one thermal step: temperatures and the friction they give."""
+    """The temperatures over one thermal step, as friction temperature and viscosity: held at
+    the predicted end values, or (``span``) linear in time from the step's start to them."""
 
     friction_temperature: np.ndarray
     eta: np.ndarray
     eta_mean: float
     step: core.Step | None = None
+    # (t_a, t_b, friction temperature, viscosity and its mean at t_a, the same at t_b)
+    span: tuple | None = None
+
+    def at(self, t: float) -> None:
+        """Set the values at time ``t`` [s] (nothing to do when they are held)."""
+        if self.span is None:
+            return
+        t_a, t_b, start, end = self.span
+        w = min(max((t - t_a) / (t_b - t_a), 0.0), 1.0)
+        self.friction_temperature, self.eta, self.eta_mean = (
+            a + w * (b - a) for a, b in zip(start, end, strict=True))
 
 
 @dataclass
@@ -271,22 +286,34 @@ class Engagement:
 
     # -- friction and torque ------------------------------------------------------------------
     def freeze(self, eff, contact_temperature: np.ndarray, film_temperature: np.ndarray,
-               step: core.Step | None = None) -> None:
-        """Fix the temperatures [degC] of the rings for the next interval.
+               step: core.Step | None = None, *,
+               start: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+        """Fix the temperatures [degC] of the rings for the next interval (the step's).
 
         Parameters
         ----------
         eff : wetclutch.simulate.thermal._core.ActiveEffects
             The effects (their friction temperature and friction hooks).
         contact_temperature, film_temperature : numpy.ndarray
-            Temperatures of the rings [degC].
+            Temperatures of the rings [degC] (at the end of ``step``).
         step : wetclutch.simulate.thermal.Step, optional
             The core's step, for the friction hooks.
+        start : tuple of numpy.ndarray, optional
+            Contact and film temperatures at the start of ``step`` [degC]: the temperatures
+            then vary linearly in time over the step (friction temperature and viscosity
+            linear between their values at its ends); None: held.
         """
         self.eff = eff
-        eta = self.cfg.fluid.viscosity(film_temperature)
-        self.frozen = _Frozen(eff.friction_temperature(contact_temperature), eta,
-                              float(np.average(eta, weights=self.a)), step)
+
+        def values(contact, film):
+            eta = self.cfg.fluid.viscosity(film)
+            return eff.friction_temperature(contact), eta, float(np.average(eta, weights=self.a))
+
+        end = values(contact_temperature, film_temperature)
+        span = None
+        if start is not None:
+            span = (step.t - step.dt, step.t, values(*start), end)
+        self.frozen = _Frozen(*end, step, span)
 
     def friction(self, v: np.ndarray, p_c: float) -> np.ndarray:
         """Friction coefficient of every ring at the frozen temperatures (through the effects'
@@ -361,6 +388,7 @@ class Engagement:
         return self.film.rate(s, self.apply(t) - p_c * self.area, self.frozen.eta_mean)
 
     def _slipping(self, t: float, y: np.ndarray) -> np.ndarray:
+        self.frozen.at(t)
         s, w1, w2 = y[0], y[1], y[2]
         slip = w1 - w2
         self._now = (slip, y[6])
@@ -381,6 +409,7 @@ class Engagement:
         return d.drive_torque - d.inertia * self._accel()
 
     def _sticking(self, t: float, y: np.ndarray) -> np.ndarray:
+        self.frozen.at(t)
         s = y[0]
         a = self._accel()
         self._now = (0.0, y[6])
@@ -399,8 +428,12 @@ class Engagement:
 
     def _record(self, sol, t_a: float, t_b: float, sample: float) -> None:
         times = np.arange(math.floor(t_a / sample) + 1, math.ceil(t_b / sample)) * sample
-        for t in [*times[(times > t_a + 1e-9) & (times < t_b - 1e-9)], t_b]:
-            y = sol(t)
+        times = np.r_[times[(times > t_a + 1e-9) & (times < t_b - 1e-9)], t_b]
+        # the dense output at every sample in one call (one call per sample costs more than
+        # the samples' torques)
+        states = sol(times).reshape(self.y.size, times.size)
+        for t, y in zip(times, states.T, strict=True):
+            self.frozen.at(t)
             slip = 0.0 if self.sticking else y[1] - y[2]
             self._now = (slip, y[6])
             p_c, tb, tv = self.torques(y[0], slip)
@@ -417,7 +450,9 @@ class Engagement:
         if self.sticking or half <= 0:
             return eb, ev
         for xk, wk in zip(x, w, strict=True):
-            y = sol(t_a + half * (xk + 1))
+            t = t_a + half * (xk + 1)
+            y = sol(t)
+            self.frozen.at(t)
             slip = y[1] - y[2]
             self._now = (slip, y[6])
             p_c = self.contact.pressure(y[0])
@@ -451,7 +486,7 @@ class Engagement:
         """
         eb, ev = np.zeros(self.r.size), np.zeros(self.r.size)
         if not self.samples.rows:
-            self._record(lambda t: self.y, t0, t0, sample)
+            self._record(lambda t: np.repeat(self.y, np.size(t)), t0, t0, sample)
         t = t0
         while t < t1 - 1e-12:
             rhs = self._sticking if self.sticking else self._slipping
@@ -502,6 +537,29 @@ class Engagement:
         """Slip speed now [rad s-1]."""
         return 0.0 if self.sticking else float(self.y[1] - self.y[2])
 
+    def state(self) -> tuple:
+        """What :meth:`advance` moves on, for :meth:`restore` (a rejected thermal step).
+
+        Returns
+        -------
+        tuple
+            The state, samples count and integrator hints now.
+        """
+        return (self.y.copy(), self.sticking, self.lockup, len(self.samples.rows),
+                self._first_step, self._now)
+
+    def restore(self, state: tuple) -> None:
+        """Go back to a :meth:`state`, dropping the samples recorded since.
+
+        Parameters
+        ----------
+        state : tuple
+            What :meth:`state` returned.
+        """
+        y, self.sticking, self.lockup, n, self._first_step, self._now = state
+        self.y = y.copy()
+        del self.samples.rows[n:]
+
 
 def _effects(cfg: ClutchConfig, friction, duty: DutyCycle, area: float):
     ctx = core.Context("axisym", cfg, duty, friction, None, area)
@@ -526,8 +584,9 @@ def _placeholder_duty(apply: Apply, drive: DriveLine, end: float, T0: float) -> 
 
 
 def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
-        thermal_step: float = THERMAL_STEP, duration: float | None = None,
-        sample: float = SAMPLE, progress: Callable[[float], None] | None = None) -> dict:
+        thermal_step: float | None = None, thermal_tolerance: float = THERMAL_TOLERANCE,
+        duration: float | None = None, sample: float = SAMPLE,
+        progress: Callable[[float], None] | None = None) -> dict:
     """Run an engagement to lock-up and a little beyond.
 
     Parameters
@@ -538,8 +597,14 @@ def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
         Temperature of discs and oil at the start [degC].
     thermal : bool
         Couple the axisymmetric thermal model (else the temperatures stay at the start).
-    thermal_step : float
-        The thermal model's step [s].
+    thermal_step : float, optional
+        A fixed thermal step [s], the temperatures held at their extrapolated end values over
+        each step; default: error-controlled steps (``thermal_tolerance``).
+    thermal_tolerance : float
+        The local error allowed per thermal step [K]: the largest difference, over the rings,
+        between the interface temperature the mechanics used at the step's end (predicted)
+        and the one the step computed; a step above it is halved and taken again (default
+        0.1 K). Not used with ``thermal_step``.
     duration : float, optional
         Time to simulate [s]; default: to lock-up plus a tenth of it, at least 50 ms; at
         most 60 s without lock-up.
@@ -553,8 +618,10 @@ def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
     dict
         ``samples`` (rows of time, separation, speeds, energies, force, contact pressure,
         boundary and viscous torque), ``lockup`` (time and torque, or None), the thermal
-        ``result`` (a ``wetclutch.simulate.thermal.Result`` or None), ``warnings`` and
-        ``extrapolation`` (:attr:`wetclutch.simulate.Friction.extrapolation`).
+        ``result`` (a ``wetclutch.simulate.thermal.Result`` or None), ``steps`` (of the
+        thermal model: ``taken``, ``rejected``, ``smallest`` and ``largest`` [s] and
+        ``tolerance`` [K], 0 with a fixed step; None without it), ``warnings`` and ``extrapolation``
+        (:attr:`wetclutch.simulate.Friction.extrapolation`).
     """
     cfg, dropped = _without_film(eng.cfg)
     eng.cfg = cfg
@@ -573,14 +640,16 @@ def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
         if progress:
             progress(1.0)
         return {"samples": eng.samples.array(), "lockup": eng.lockup, "result": None,
+                "steps": None,
                 "warnings": dropped + eff.warnings + list(getattr(eng.mu, "warnings", [])),
                 "extrapolation": list(getattr(eng.mu, "extrapolation", []))}
     ends = duration is None
 
     def load(eff, mu, model):
-        def step_load(st: core.Step) -> core.StepLoad:
-            eng.freeze(eff, st.interface_temperature, st.film_temperature, st)
+        def step_load(st: core.Step, start: tuple | None = None) -> core.StepLoad:
+            eng.freeze(eff, st.interface_temperature, st.film_temperature, st, start=start)
             heat_b, heat_f = eng.advance(st.t - st.dt, st.t, sample)
+            eng.frozen.at(st.t)
             s = float(eng.y[0])
             st.slip, st.sliding_distance = eng.slip, float(eng.y[6])
             st.pressure = eng.contact.pressure(s)
@@ -596,10 +665,134 @@ def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
                                  float(np.average(mu_e, weights=eng.a)), last=last)
         return step_load
 
-    model = AxisymModel(cfg, dt=thermal_step)
-    result = core.simulate(model, cfg, duty, eng.mu, load=load, progress=progress)
+    if thermal_step is not None:
+        model = AxisymModel(cfg, dt=thermal_step)
+        result = core.simulate(model, cfg, duty, eng.mu, load=load, progress=progress)
+        steps = {"taken": result.steps, "rejected": 0, "smallest": result.dt,
+                 "largest": result.dt, "tolerance": 0.0}
+        warned: list[str] = []
+    else:
+        result, steps, warned = _adaptive(eng, AxisymModel(cfg, dt=MAX_STEP), cfg, duty, load,
+                                          thermal_tolerance, progress)
     return {"samples": eng.samples.array(), "lockup": eng.lockup, "result": result,
-            "warnings": dropped + result.warnings, "extrapolation": result.extrapolation}
+            "steps": steps, "warnings": dropped + result.warnings + warned,
+            "extrapolation": result.extrapolation}
+
+
+def _adaptive(eng: Engagement, model: AxisymModel, cfg: ClutchConfig, duty: DutyCycle, load,
+              tolerance: float, progress: Callable[[float], None] | None
+              ) -> tuple[core.Result, dict, list[str]]:
+    """The thermal model over ``duty`` in error-controlled steps (``run``'s default).
+
+    Each step predicts the interface (and film) temperatures at its end by extrapolating
+    the last two steps (the first step: by a pass at the start temperatures), runs the
+    mechanics with the temperatures linear in time from the step's start to the prediction,
+    and takes the thermal step (the core's, variable-step BDF2). The difference between the
+    predicted and the computed temperatures is the error of what the mechanics used: above
+    ``tolerance`` [K] the step is undone (the mechanics too) and halved; below a quarter of
+    it the next step doubles (the prediction's error goes with the step squared), up to
+    ``MAX_STEP``.
+    """
+    ctx = core.Context(model.name, cfg, duty, eng.mu, None, model.contact_area)
+    eff = core.ActiveEffects(ctx, model.hooks)
+    model.prepare(eff)
+    run = core._start(model, cfg, duty, eff, eng.mu, load, ())
+    t_end = float(run.times[-1])
+    times = [float(run.times[0])]
+    h, h_prev, s, rejected, taken = FIRST_STEP, None, 0, 0, []
+    floor: list[float] = []
+    zero = np.zeros(model.radius.size)
+    heat = ((zero, zero), (zero, zero))   # boundary and film heat generated per ring [J]
+    while times[-1] < t_end - 1e-12:
+        h = min(h, t_end - times[-1])
+        st = _variable_step(run, eng, s + 1, times[-1] + h, h, h_prev)
+        saved = eng.state()
+        ctx.step = st
+        if s == 0:   # no history to extrapolate: predict by a pass at the start temperatures
+            trial = replace(run, dt=h)
+            _take(trial, st, run.step_load(st), heat)
+            eng.restore(saved)
+            st.interface_temperature, st.film_temperature = trial.contact, trial.film_T
+            start = (trial.contact, trial.film_T)
+        else:
+            start = (run.contact, run.film_T)
+        trial = replace(run, dt=h)
+        ld = run.step_load(st, start)
+        adv, surface, node, moved = _take(trial, st, ld, heat)
+        error = max(float(np.max(np.abs(trial.contact - st.interface_temperature))),
+                    float(np.max(np.abs(trial.film_T - st.film_temperature))))
+        if error > tolerance:
+            if h > MIN_STEP:
+                eng.restore(saved)
+                h, rejected = 0.5 * h, rejected + 1
+                continue
+            floor.append(st.t)
+        run, s, h_prev, heat = trial, s + 1, h, moved
+        times.append(st.t)
+        taken.append(h)
+        if s >= run.out["torque"].size:   # more steps than the placeholder's grid holds
+            run.out = {k: np.concatenate([v, np.full(v.size, np.nan)])
+                       for k, v in run.out.items()}
+        core._record(run, s, st, ld, adv, surface, node)
+        if progress is not None:
+            progress(st.t / t_end)
+        if ld.last:
+            break
+        if error < 0.25 * tolerance:
+            h = min(2 * h, MAX_STEP)
+    run.times, run.nsteps, run.dt = np.array(times), s, max(taken)
+    run.out = {k: v[:s + 1] for k, v in run.out.items()}
+    run.slip_t = np.full(s + 1, eng.drive.speed)
+    run.force_t = np.array([eng.apply(t) for t in times])
+    steps = {"taken": s, "rejected": rejected, "smallest": min(taken), "largest": max(taken),
+             "tolerance": tolerance}
+    warned = [f"the thermal step reached its floor ({MIN_STEP:g} s) above the "
+              f"{tolerance:g} K tolerance in {len(floor)} steps (first at t = {floor[0]:.4g} s)"
+              ] if floor else []
+    return core._finish(run, eng.mu), steps, warned
+
+
+def _take(run, st: core.Step, ld: core.StepLoad, heat: tuple) -> tuple:
+    """The core's step ``st`` under ``ld``, its heat put in as BDF2's derivative of the heat
+    generated (``heat``: of the boundary and of the film, each per ring until the step
+    before and until this one's start [J]).
+
+    The core puts in each step's mean heat, which lags the end of the step, where BDF2 takes
+    its sources, by half a step: first order, an error the predicted temperatures do not see.
+    BDF2's derivative of the heat generated is second order at the step's end, and the discs
+    still take up what was generated (without losses ``C dT`` is each step's heat). The
+    ledger counts the heat generated. Returns the core's advance, surface and thermocouple
+    temperatures, and ``heat`` moved on by the step.
+    """
+    generated = run.e_gen
+    source, moved = [], []
+    for mean, (before, now) in zip((ld.heat_b, ld.heat_f), heat, strict=True):
+        after = now + mean * st.dt
+        coef, hist = core.bdf2(1.0, now, before, st.dt, st.index == 1, st.ratio)
+        source.append(coef * after / st.dt - hist)
+        moved.append((now, after))
+    adv, surface, node = core._advance(run, st, replace(ld, heat_b=source[0],
+                                                        heat_f=source[1]))
+    run.e_gen = generated + float((ld.heat_b.sum() + ld.heat_f.sum()) * st.dt)
+    return adv, surface, node, tuple(moved)
+
+
+def _variable_step(run, eng: Engagement, index: int, t: float, dt: float,
+                   dt_prev: float | None) -> core.Step:
+    """Step ``index`` ending at ``t``, of length ``dt`` after one of ``dt_prev`` (None: the
+    first), its temperatures extrapolated linearly over the two."""
+    model, contact, contact_prev = run.model, run.contact, run.contact_prev
+    w = dt / dt_prev if dt_prev else 0.0
+    contact_est = contact + w * (contact - contact_prev)
+    film_est = run.film_T + w * (run.film_T - run.film_T_prev) \
+        if run.film_T is not contact else contact_est
+    rate = (contact - contact_prev) / dt_prev if dt_prev else np.zeros(contact.size)
+    return core.Step(index, t, dt, eng.slip, eng.apply(t),
+                     float(run.eff.ctx.duty.separator_at(t)), model.radius, model.area,
+                     run.weights, contact_est, film_est, rim_temperature=run.T_sump,
+                     sliding_distance=float(eng.y[6]), energy=run.e_gen * model.copies,
+                     temperature_rate=float(run.weights @ rate), interface_rate=rate,
+                     dt_prev=dt_prev)
 
 
 def _after(t_lock: float) -> float:

@@ -633,14 +633,14 @@ class AxisymModel:
         if self.q_ref is None or np.any(np.abs(q - self.q_ref)
                                         > 0.2 * np.maximum(self.q_ref, 1e-12)):
             self.q_ref = q
-        coef, hist = core.bdf2(self.C, T, T_prev, dt, first)
+        coef, hist = core.bdf2(self.C, T, T_prev, dt, first, st.ratio)
         lu = self._factor(coef, self.q_ref, dt)
         if not q.any() and not self.q_ref.any():
             return Advance(lu.solve(hist + rhs + self._spread(Q)), 0.0, None, 0.0)
         # the matrix holds the first-order (upwind) advection at q_ref; the departure of the
         # flow from q_ref and the second-order face corrections act on the extrapolated film
         # temperature (second order, no iteration)
-        y_ext = self._film(T if first else 2 * T - T_prev)
+        y_ext = self._film(T if first else (1 + st.ratio) * T - st.ratio * T_prev)
         dq = q - self.q_ref
         c = self._faces(y_ext + q_source, st.rim_temperature)
         explicit = self._upwind(q * (q_source + c) + dq * y_ext) - self.inlet * q * T0

@@ -150,6 +150,9 @@ class Step:
     interface_rate : numpy.ndarray or None
         Rate of change of each element's contact temperature over the previous step
         [K s-1].
+    dt_prev : float or None
+        Length of the previous step [s] where it differs (a load that chooses its own steps,
+        ``wetclutch.simulate.engagement``); None: ``dt``.
     """
 
     index: int                   # 1 for the first step
@@ -169,6 +172,12 @@ class Step:
     energy: float = 0.0                # J generated before this step
     temperature_rate: float = 0.0      # K s-1 of the mean contact temperature
     interface_rate: np.ndarray | None = None   # K s-1 of each element
+    dt_prev: float | None = None       # s, the previous step's length; None: dt
+
+    @property
+    def ratio(self) -> float:
+        """This step's length over the previous one's [1] (1 on the core's equal steps)."""
+        return self.dt / self.dt_prev if self.dt_prev else 1.0
 
     @property
     def v(self) -> np.ndarray:
@@ -657,10 +666,10 @@ def duty_load(eff: ActiveEffects, mu: MuFunc, model) -> Callable[[Step], StepLoa
     return lambda st: interface_load(eff, mu, st, model.area, model.contact_area)
 
 
-def bdf2(C: np.ndarray, T: np.ndarray, T_prev: np.ndarray, dt: float, first: bool
-         ) -> tuple[float, np.ndarray]:
+def bdf2(C: np.ndarray, T: np.ndarray, T_prev: np.ndarray, dt: float, first: bool,
+         ratio: float = 1.0) -> tuple[float, np.ndarray]:
     """BDF2's diagonal coefficient of C/dt and its history term (backward Euler when
-    ``first``).
+    ``first``), on equal steps or, with ``ratio``, variable ones.
 
     The step solves ``(coef C / dt + K) T_new = hist + sources``.
 
@@ -676,17 +685,21 @@ def bdf2(C: np.ndarray, T: np.ndarray, T_prev: np.ndarray, dt: float, first: boo
         Time step [s].
     first : bool
         The first step, taken by backward Euler.
+    ratio : float
+        This step over the previous one, w = dt / dt_prev [1]; 1: equal steps.
 
     Returns
     -------
     coef : float
-        1.5 (BDF2) or 1 (backward Euler).
+        ``(1 + 2 w) / (1 + w)`` (BDF2, 1.5 on equal steps) or 1 (backward Euler).
     hist : numpy.ndarray
-        ``C (2 T - T_prev / 2) / dt`` or ``C T / dt`` [W].
+        ``C ((1 + w) T - w^2 / (1 + w) T_prev) / dt`` (``C (2 T - T_prev / 2) / dt`` on
+        equal steps) or ``C T / dt`` [W].
     """
     if first:
         return 1.0, C * T / dt
-    return 1.5, C * (2 * T - 0.5 * T_prev) / dt
+    w = ratio
+    return (1 + 2 * w) / (1 + w), C * ((1 + w) * T - w * w / (1 + w) * T_prev) / dt
 
 
 def time_grid(duty: DutyCycle, step: float) -> tuple[np.ndarray, float]:

@@ -98,7 +98,8 @@ def cmd_engage(args: argparse.Namespace) -> int:
         The parsed command line: ``friction``, ``flow_factors``, ``gw``, ``permeability``,
         ``store``, ``slip_coefficient``, ``inertia``, ``inertia_2``, ``drive_torque``,
         ``speed`` [rpm], ``pressure`` or ``apply``, ``ramp``, ``h0``, ``preset``,
-        ``start_temperature``, ``thermal``, ``thermal_step``, ``static_friction``,
+        ``start_temperature``, ``thermal``, ``thermal_step``, ``thermal_tolerance``,
+        ``static_friction``,
         ``duration``, ``out``, ``plot`` and ``quiet``.
 
     Returns
@@ -134,6 +135,7 @@ def cmd_engage(args: argparse.Namespace) -> int:
                     permeability=permeability, slip_coefficient=args.slip_coefficient,
                     greenwood_williamson=gw, start_temperature=args.start_temperature,
                     thermal=args.thermal, thermal_step=args.thermal_step,
+                    thermal_tolerance=args.thermal_tolerance,
                     static_friction=args.static_friction, duration=args.duration,
                     sources=sources, progress=advance)
     advance.finish()
@@ -180,8 +182,12 @@ def add_engage(sub) -> None:
                  "(default %(default)s degC)", default=40.0, metavar="C")
     p.add_argument("--thermal", action=argparse.BooleanOptionalAction, default=True,
                    help="couple the axisymmetric thermal model (default on)")
-    add_quantity(p, "--thermal-step", "s", STEP, "the thermal model's step (default "
-                 "%(default)s s)", default=5e-3, metavar="S")
+    add_quantity(p, "--thermal-step", "s", STEP, "a fixed step of the thermal model (default: "
+                 "error-controlled steps, --thermal-tolerance)", metavar="S")
+    # plausible: a thousandth of a kelvin (a reference run) to tens of kelvin
+    add_quantity(p, "--thermal-tolerance", "K", (1e-3, 50.0), "local error of the "
+                 "interface temperature allowed per thermal step (default %(default)s K)",
+                 default=0.1, metavar="K")
     p.add_argument("--static-friction", type=float, metavar="MU",
                    help="static friction coefficient (default: the friction at zero speed)")
     add_quantity(p, "--duration", "s", DURATION, "time to simulate (default: to lock-up and a "
