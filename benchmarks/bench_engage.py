@@ -9,6 +9,13 @@ permeability 5e-13 m2), the high-speed Eq. 7.1 fit of its atf sweeps, a 0.08 kg 
 literature-sized set of docs/engagement.md. Times are best of 3 in this process, beside the
 axisymmetric model's Case 2 (30 s) as the baseline run (ratio = engagement / Case 2). The screen:
 5 inertias x 5 speeds x 4 pressures on 2 local workers, without and with the thermal model.
+
+``run(quick=False)`` (``benchmarks/run_all.py``): the literature engagement with heat at the
+default error-controlled thermal step against the previous version's fixed step, at equal
+accuracy: the peak torque within 1 % of the converged value (a run at a 50 times tighter
+tolerance, 20 times when quick). The fixed step is the first of 5, 2.5, 1.25, 0.625 ms that
+gets there, each timed once (the finest takes a minute); ours best of 3. ``quick=True``: the
+first 0.3 s (the peak and the fastest heating), one call each.
 """
 
 import argparse
@@ -27,7 +34,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
-from timing import best_of  # noqa: E402
+from timing import best_of, first_within  # noqa: E402
 
 import wetclutch.wcdata  # noqa: E402
 from wetclutch.calibration import (  # noqa: E402
@@ -84,13 +91,76 @@ def one(fit: xr.Dataset, flow: xr.Dataset, thermal: bool) -> xr.Dataset:
                       80e-6, flow_factors=flow, permeability=5e-13, thermal=thermal)
 
 
-def literature(fit: xr.Dataset, thermal: bool) -> xr.Dataset:
+def literature(fit: xr.Dataset, thermal: bool, **kw) -> xr.Dataset:
     cfg = load_clutch(ROOT / "examples" / "engagement" / "literature.toml")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FrictionRangeWarning)
         return engage(cfg, fit, DriveLine(0.56, 3600 * RPM), Apply.pressure(0.6e6, cfg.net_area),
                       88e-6, greenwood_williamson=(8.4e-6, 4.8e7, 1e-4, 3e8),
-                      permeability=4e-12, thermal=thermal)
+                      permeability=4e-12, thermal=thermal, **kw)
+
+
+TARGET = 0.01            # peak torque within 1 % of the converged value (issue 41)
+LADDER = (5e-3, 2.5e-3, 1.25e-3, 6.25e-4)   # s, the fixed steps tried, the old default first
+
+
+def run(quick: bool = False) -> dict:
+    """The literature engagement with heat: error-controlled steps against fixed ones.
+
+    Parameters
+    ----------
+    quick : bool
+        Only the first 0.3 s (the peak torque), one call each.
+
+    Returns
+    -------
+    dict
+        ``title``, ``peer``, ``peer_short``, ``criterion``, ``rows`` and ``extra``.
+    """
+    duration, tight = (0.3, 0.005) if quick else (None, 0.002)
+    with tempfile.TemporaryDirectory() as tmp:
+        fit = xr.load_dataset(inputs(Path(tmp))[0])
+
+    def peak(**kw) -> tuple[float, xr.Dataset]:
+        return best_of(partial(literature, fit, True, duration=duration, **kw), 1)
+
+    _, ref = peak(thermal_tolerance=tight)
+    converged = ref.attrs["peak_torque"]
+
+    def error(ds: xr.Dataset) -> float:
+        return abs(ds.attrs["peak_torque"] / converged - 1)
+
+    runs: dict[float, tuple[float, xr.Dataset]] = {}
+
+    def fixed_error(step: float) -> float:
+        runs[step] = peak(thermal_step=step)
+        return error(runs[step][1])
+
+    step, peer_err, tried = first_within(LADDER, fixed_error, TARGET)
+    peer_s = runs[step][0]
+    ours_s, ours = best_of(partial(literature, fit, True, duration=duration), 1 if quick else 3)
+    name = "literature engagement, first 0.3 s" if quick else "literature engagement"
+    row = {"name": name, "ours_s": ours_s, "peer_s": peer_s, "ratio": peer_s / ours_s,
+           "ours_setting": f"thermal_tolerance 0.1 K ({ours.attrs['thermal_steps']} steps, "
+                           f"{ours.attrs['thermal_steps_rejected']} rejected)",
+           "peer_setting": f"thermal_step {step * 1e3:g} ms ({runs[step][1].attrs['thermal_steps']}"
+                           " steps)",
+           "ours_error": error(ours), "peer_error": peer_err, "unit": "(relative peak torque)",
+           "note": "fixed steps tried (s: error): " + ", ".join(
+               f"{s_:g}: {e:.2%}" for s_, e in tried)}
+    default_s, default = runs[LADDER[0]]
+    return {"title": "Engagement with heat (error-controlled thermal step)",
+            "peer": "the previous version: a fixed thermal step, the temperatures held at their "
+                    "extrapolated end values, at the first step of 5, 2.5, 1.25, 0.625 ms that "
+                    "meets the criterion",
+            "peer_short": "fixed thermal step",
+            "criterion": f"peak torque within {TARGET:.0%} of the converged "
+                         f"{converged:.2f} N m (thermal_tolerance {tight:g} K)",
+            "rows": [row],
+            "extra": {"previous_default_5ms": {
+                "label": "the previous default (5 ms), not at the criterion",
+                "time_s": default_s, "peak_torque": default.attrs["peak_torque"],
+                "error": error(default)}}}
 
 
 def screen(folder: Path, fit: Path, flow: Path, thermal: bool) -> tuple[float, int, int]:

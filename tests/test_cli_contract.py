@@ -46,6 +46,8 @@ ADDED = {"wetclutch_validate.txt": {"--confirm-units", "--no-consistency-check"}
          # the lab loop (issue 40): lineage, what an update would redo, superseded datasets
          "wetclutch_catalog.txt": {"--lineage", "--stale", "--reports", "--superseded"},
          **{page: {"--no-range-check"} for page in RANGED}}
+# error-controlled thermal steps by default (issue 41); --thermal-step now fixes the step
+ADDED["wetclutch_engage.txt"] = ADDED["wetclutch_engage.txt"] | {"--thermal-tolerance"}
 
 
 def pages(parser: argparse.ArgumentParser, names: list[str]):

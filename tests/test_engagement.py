@@ -1,7 +1,8 @@
 """The engagement model (wetclutch.simulate.film, wetclutch.simulate.film,
 wetclutch.simulate.engagement): closed-form squeeze films, the energy account, the steady state
 against the axisymmetric model with the same flow factors, directions that follow from the physics,
-convergence with the thermal step, and the command line's bad input."""
+convergence with the thermal step and with the error-controlled step's tolerance, and the command
+line's bad input."""
 
 from __future__ import annotations
 
@@ -25,6 +26,7 @@ from wetclutch.simulate.engagement._model import Apply, DriveLine, Engagement, r
 from wetclutch.simulate.film._asperity import GreenwoodWilliamson, TableContact, contact_separation
 from wetclutch.simulate.film._flow_factors import FlowFactors
 from wetclutch.simulate.film._squeeze import Lining, Pad, annulus, annulus_integral, pad_integral
+from wetclutch.simulate.thermal import _core as core
 
 from .conftest import roundoff
 
@@ -296,6 +298,51 @@ def test_thermal_step_converges(friction, bronze):
         assert d2 < d1 / 1.8
 
 
+def test_variable_step_bdf2_is_exact_on_a_quadratic():
+    # BDF2 is exact on polynomials of degree 2: (coef y1 - hist dt) / dt = y'(t1) on any steps
+    y, dy = (lambda t: 3 * t**2 - t + 2), (lambda t: 6 * t - 1)
+    for h_prev, h in ((1.0, 1.0), (0.5, 1.0), (1.0, 0.25)):
+        t1 = 1.0 + h
+        coef, hist = core.bdf2(1.0, y(1.0), y(1.0 - h_prev), h, False, h / h_prev)
+        assert (coef * y(t1) - hist * h) / h == pytest.approx(dy(t1), rel=1e-12)
+
+
+def literature_peak(friction, **kw) -> xr.Dataset:
+    """The literature engagement with heat over its first 50 ms: the peak torque, where the
+    interface heats by tens of kelvin within milliseconds (docs/engagement.md)."""
+    return literature(friction, thermal=True, duration=0.05, **kw)
+
+
+def test_the_thermal_tolerance_bounds_the_peak_torque(friction):
+    reference = literature_peak(friction, thermal_tolerance=0.003).attrs["peak_torque"]
+    default = literature_peak(friction)
+    looser = literature_peak(friction, thermal_tolerance=1.0).attrs["peak_torque"]
+    error = abs(default.attrs["peak_torque"] / reference - 1)
+    assert error < 0.01   # the issue's criterion
+    # the estimate is honoured: the tighter tolerance comes closer to the tight run
+    assert error < abs(looser / reference - 1)
+    # the criterion can fail: the previous default, a fixed 5 ms step, misses it
+    fixed = literature_peak(friction, thermal_step=5e-3).attrs["peak_torque"]
+    assert abs(fixed / reference - 1) > 0.01
+    # steps were rejected and undone, and the heat the core received is still the heat made
+    assert default.attrs["thermal_steps_rejected"] > 0
+    assert default.attrs["thermal_tolerance"] == 0.1 and default.attrs["thermal_step"] == 0
+    assert default.attrs["energy_to_thermal_model"] == pytest.approx(
+        default.attrs["energy_dissipated"], rel=1e-6)
+
+
+@pytest.mark.slow
+def test_the_whole_literature_engagement_converges_with_the_tolerance(friction):
+    # engagement time and hottest interface at the default against a 30 times tighter run
+    runs = [literature(friction, thermal=True, thermal_tolerance=tol) for tol in (0.1, 0.003)]
+    (default, tight) = runs
+    assert default.attrs["engagement_time"] == pytest.approx(tight.attrs["engagement_time"],
+                                                             rel=1e-3)
+    assert float(default["interface_temperature_max"].max()) == pytest.approx(
+        float(tight["interface_temperature_max"].max()), abs=0.5)
+    assert default.attrs["peak_torque"] == pytest.approx(tight.attrs["peak_torque"], rel=0.01)
+
+
 def test_friction_is_held_beyond_its_fitted_speed(friction):
     mu = Friction(friction, hold_edges=True)
     v_max = friction.attrs["v_max"]
@@ -324,6 +371,7 @@ def flow_file(bronze, tmp_path_factory):
     ({"--pressure": None, "--apply": "release.csv"}, "must end loaded"),
     ({"--slip-coefficient": "-1"}, "--slip-coefficient"),
     ({"--thermal-step": "0"}, "--thermal-step"),
+    ({"--thermal-tolerance": "0"}, "--thermal-tolerance"),
     ({"--flow-factors": None, "--gw": "nan:4.8e7:1e-4:3e8"}, "--gw"),
 ])
 def test_bad_input_exits_2_and_writes_nothing(cli, tmp_path, pooled_fit_file, flow_file, change,
