@@ -13,9 +13,9 @@ axisymmetric model's Case 2 (30 s) as the baseline run (ratio = engagement / Cas
 ``run(quick=False)`` (``benchmarks/run_all.py``): the literature engagement with heat at the
 default error-controlled thermal step against the previous version's fixed step, at equal
 accuracy: the peak torque within 1 % of the converged value (a run at a 50 times tighter
-tolerance, 20 times when quick). The fixed step is the first of 5, 2.5, 1.25, 0.625 ms that
+tolerance, 10 times when quick). The fixed step is the first of 5, 2.5, 1.25, 0.625 ms that
 gets there, each timed once (the finest takes a minute); ours best of 3. ``quick=True``: the
-first 0.3 s (the peak and the fastest heating), one call each.
+first 0.1 s (the peak and the fastest heating), one call each.
 """
 
 import argparse
@@ -110,14 +110,14 @@ def run(quick: bool = False) -> dict:
     Parameters
     ----------
     quick : bool
-        Only the first 0.3 s (the peak torque), one call each.
+        Only the first 0.1 s (the peak torque), one call each.
 
     Returns
     -------
     dict
         ``title``, ``peer``, ``peer_short``, ``criterion``, ``rows`` and ``extra``.
     """
-    duration, tight = (0.3, 0.005) if quick else (None, 0.002)
+    duration, tight = (0.1, 0.01) if quick else (None, 0.002)
     with tempfile.TemporaryDirectory() as tmp:
         fit = xr.load_dataset(inputs(Path(tmp))[0])
 
@@ -139,7 +139,7 @@ def run(quick: bool = False) -> dict:
     step, peer_err, tried = first_within(LADDER, fixed_error, TARGET)
     peer_s = runs[step][0]
     ours_s, ours = best_of(partial(literature, fit, True, duration=duration), 1 if quick else 3)
-    name = "literature engagement, first 0.3 s" if quick else "literature engagement"
+    name = "literature engagement, first 0.1 s" if quick else "literature engagement"
     row = {"name": name, "ours_s": ours_s, "peer_s": peer_s, "ratio": peer_s / ours_s,
            "ours_setting": f"thermal_tolerance 0.1 K ({ours.attrs['thermal_steps']} steps, "
                            f"{ours.attrs['thermal_steps_rejected']} rejected)",

@@ -24,13 +24,17 @@ contact
 
 Film and drive line are integrated with SciPy's Radau (an adaptive, stiff, fifth-order implicit
 Runge-Kutta method: the film's time constant near contact is microseconds, the engagement's
-about a second). **Heat**: with the thermal model (the axisymmetric model, the core's
-``wetclutch.simulate.thermal.simulate`` with this model as its ``load``) the mechanics is integrated
-over each thermal step at the temperatures the core extrapolates to the step's end, and the friction
-and viscous heat of every ring is integrated over the step (Gauss-Legendre on the integrator's
-dense output, scaled to the integrated energies so the ledger closes exactly); the thermal step
-is 5 ms by default (``docs/engagement.md`` shows the convergence with the step). Viscosity
-follows the fluid's law at each ring's film temperature (the area mean in the squeeze).
+about a second). **Heat**: with the thermal model (the axisymmetric model) the mechanics is
+integrated over each thermal step, and the friction and viscous heat of every ring is integrated
+over the step (Gauss-Legendre on the integrator's dense output, scaled to the integrated energies
+so the ledger closes exactly). By default the thermal steps are error-controlled (``_adaptive``):
+over each step the temperatures vary linearly from the step's start to those extrapolated to its
+end, the difference between the extrapolated and the computed interface temperatures is the
+step's error, and a step above ``thermal_tolerance`` (0.1 K) is undone and halved. With a fixed
+``thermal_step`` the core's own loop (``wetclutch.simulate.thermal.simulate`` with this model as
+its ``load``) holds the temperatures at their extrapolated end values over each step, as before
+(``docs/engagement.md`` shows the convergence of both). Viscosity follows the fluid's law at each
+ring's film temperature (the area mean in the squeeze).
 
 Equation, table, figure and paper (A-E) numbers are those of Marklund (2008).
 """
