@@ -1,7 +1,8 @@
 """Benchmark: one SAE No. 2-type engagement, and a screen of 100 engagements on 2 workers.
 
 Run: ``python benchmarks/bench_engage.py [--skip-screen]``; writes
-``benchmarks/bench_engage.json`` (``--skip-screen`` keeps the screens of the file's last run).
+``benchmarks/bench_engage.json`` (``--skip-screen`` keeps the screens of the file's last run),
+with ``run()``'s comparison under ``error_controlled``.
 The engagement: the rig clutch (Marklund 2008, Table A.1
 discs) with the shipped bronze_normal lining (flow factors of its topography, bulk
 permeability 5e-13 m2), the high-speed Eq. 7.1 fit of its atf sweeps, a 0.08 kg m2 flywheel at
@@ -202,6 +203,8 @@ def main() -> None:
                             "rooster_tail_ratio": ds.attrs["rooster_tail_ratio"],
                             "peak_temperature": float(ds["interface_temperature_max"].max())}
                 print(key, json.dumps(out[key]), flush=True)
+        out["error_controlled"] = run()
+        print("error_controlled", json.dumps(out["error_controlled"]["rows"]), flush=True)
         if not args.skip_screen:
             for thermal in (False, True):
                 seconds, n, failed = screen(Path(tmp), fit_path, flow_path, thermal)

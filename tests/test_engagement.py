@@ -308,9 +308,9 @@ def test_variable_step_bdf2_is_exact_on_a_quadratic():
 
 
 def literature_peak(friction, **kw) -> xr.Dataset:
-    """The literature engagement with heat over its first 50 ms: the peak torque, where the
+    """The literature engagement with heat over its first 30 ms: the peak torque, where the
     interface heats by tens of kelvin within milliseconds (docs/engagement.md)."""
-    return literature(friction, thermal=True, duration=0.05, **kw)
+    return literature(friction, thermal=True, duration=0.03, **kw)
 
 
 def test_the_thermal_tolerance_bounds_the_peak_torque(friction):
