@@ -16,7 +16,9 @@ default error-controlled thermal step against the previous version's fixed step,
 accuracy: the peak torque within 1 % of the converged value (a run at a 50 times tighter
 tolerance, 10 times when quick). The fixed step is the first of 5, 2.5, 1.25, 0.625 ms that
 gets there, each timed once (the finest takes a minute); ours best of 3. ``quick=True``: the
-first 0.1 s (the peak and the fastest heating), one call each.
+first 0.1 s (the peak and the fastest heating), one call each. There the error-controlled
+steps are at their smallest and no faster than the fixed one (about 0.6-0.7 times its speed);
+their gain is the long steps of the slip that follows.
 """
 
 import argparse
@@ -67,13 +69,18 @@ from wetclutch.workflows import load_screen, run_screen  # noqa: E402
 RAW = ROOT / "datasets" / "raw"
 
 
-def inputs(folder: Path) -> tuple[Path, Path]:
-    """The high-speed friction fit and the lining's flow factors, as files in ``folder``."""
+def friction_fit() -> xr.Dataset:
+    """The high-speed Eq. 7.1 fit of the bronze_normal/atf sweeps."""
     sweeps = [wetclutch.wcdata.read("pin_on_disc", p)
               for p in sorted(RAW.glob("pod_hs_bronze_normal_*"))]
     samples = flooded_samples(sweeps, sweep="high_speed")
-    fit = surface_dataset(fit_surface(samples), material="bronze_normal", fluid="atf",
-                          pressure=None, parents=[])
+    return surface_dataset(fit_surface(samples), material="bronze_normal", fluid="atf",
+                           pressure=None, parents=[])
+
+
+def inputs(folder: Path) -> tuple[Path, Path]:
+    """The high-speed friction fit and the lining's flow factors, as files in ``folder``."""
+    fit = friction_fit()
     topo = wetclutch.wcdata.read("topography", RAW / "topo_bronze_normal.opd")
     x, y = topo["x"].values, topo["y"].values
     z = level_plane(topo["height"].values, x, y)
@@ -119,8 +126,7 @@ def run(quick: bool = False) -> dict:
         ``title``, ``peer``, ``peer_short``, ``criterion``, ``rows`` and ``extra``.
     """
     duration, tight = (0.1, 0.01) if quick else (None, 0.002)
-    with tempfile.TemporaryDirectory() as tmp:
-        fit = xr.load_dataset(inputs(Path(tmp))[0])
+    fit = friction_fit()
 
     def peak(**kw) -> tuple[float, xr.Dataset]:
         return best_of(partial(literature, fit, True, duration=duration, **kw), 1)
