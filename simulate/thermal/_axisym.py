@@ -702,7 +702,7 @@ class AxisymModel:
                               for f, r in zip(flows, ref, strict=True)):
             self.q_ref = ref = flows
             self._q_ref_ring = self._per_ring(ref)
-        coef, hist = core.bdf2(self.C, T, T_prev, st.dt, first)
+        coef, hist = core.bdf2(self.C, T, T_prev, st.dt, first, st.ratio)
         lu = self._factor(coef, ref, st.dt)
         if not any(flows) and not any(ref):
             return Advance(lu.solve(hist + rhs + self._spread(Q)), 0.0, None, 0.0)
@@ -712,7 +712,7 @@ class AxisymModel:
         rc, T0, out = self.rho_c_oil, self.T0, slice(self.nr - 1, None, self.nr)
         q = self._per_ring(flows)
         q_source = Q / self.op.g_sum
-        y_ext = self._film(T if first else 2 * T - T_prev)
+        y_ext = self._film(T if first else (1 + st.ratio) * T - st.ratio * T_prev)
         dq = q - self._q_ref_ring
         c = self._faces(y_ext + q_source, st.rim_temperature)
         explicit = self._upwind(q * (q_source + c) + dq * y_ext) - self.inlet * q * T0
