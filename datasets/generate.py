@@ -796,7 +796,9 @@ def write_engagement_trace(raw: Path, rng, material: str, fluid: str, pressure: 
     eng = Engagement(cfg, mu, lining, TableContact(film), DriveLine(e["inertia"],
                      e["speed_rpm"] * RPM), Apply.pressure(pressure, cfg.net_area, e["ramp"]),
                      e["h0"])
-    rows = run(eng, e["start_temperature"], thermal=True, sample=1 / e["sample_rate"])["samples"]
+    # the 5 ms thermal step the traces were frozen with (today's default controls its error)
+    rows = run(eng, e["start_temperature"], thermal=True, thermal_step=0.005,
+               sample=1 / e["sample_rate"])["samples"]
     t_model, _, w1, w2, _, _, force, _, tb, tv = rows.T
     t_model, keep = np.unique(t_model, return_index=True)
     t = np.arange(0.0, t_model[-1] + 1e-9, 1 / e["sample_rate"])  # the DAQ's clock
