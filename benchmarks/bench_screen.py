@@ -1,14 +1,22 @@
-"""Benchmark: screening throughput at 1 and 2 local workers, and a 1,000-combination screen.
+"""Benchmark: a screen of the rig preset against the previous version's, in one process.
 
-Run: ``python benchmarks/bench_screen.py``. One pair (an Eq. 7.1 fit of the shipped
-bronze_normal/lsc_fluid sweeps), 5 outer radii x 5 net fractions x 2 interface counts x Case 1
-and Case 2 x 10 forces = 1,000 combinations on the rig preset; each run in a fresh journal.
+Run: ``python benchmarks/bench_screen.py`` (``--quick``), or ``benchmarks/run_all.py``. One pair
+(an Eq. 7.1 fit of the shipped bronze_normal/lsc_fluid sweeps), 5 outer radii x 5 net fractions
+x 2 interface counts x Case 1 and Case 2 x 10 forces = 1,000 combinations on the rig preset
+(quick: 2 x 2 x 1 x 2 x 3 = 24), each run in a fresh journal on 2 local processes, today's and
+the previous version's (``previous.PREVIOUS``, imported beside today's) alternately. Equal
+accuracy: the same full model on the same combinations; the results' largest difference is in
+the row. An extra line times today's screen on one process (the processes' scaling).
 """
 
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+import _threads  # noqa: F401  (before numpy: one BLAS thread)
+import numpy as np
+from previous import PREVIOUS, previous
+from timing import best_of
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "datasets"))
@@ -19,41 +27,73 @@ import wetclutch.wcdata  # noqa: E402
 from wetclutch.calibration import fit_surface, flooded_samples, surface_dataset  # noqa: E402
 from wetclutch.workflows import load_screen, run_screen  # noqa: E402
 
+FULL = {"r_out": [0.054, 0.0564, 0.058, 0.060, 0.062],
+        "net_fraction": [0.40, 0.45, 0.49, 0.55, 0.60], "interfaces": [1, 2],
+        "forces": list(range(8000, 26001, 2000))}
+QUICK = {"r_out": [0.0564, 0.060], "net_fraction": [0.45, 0.55], "interfaces": [1],
+         "forces": [8000, 16000, 24000]}
+METRIC = "energy"   # the screen's dissipated energy [J], compared between the versions
 
-def screen_file(folder: Path) -> Path:
+
+def screen_file(folder: Path, size: dict) -> Path:
+    """The screen's TOML in ``folder``, with the pair's fit beside it."""
     manifest = json.loads((ROOT / "datasets" / "manifest.json").read_text())
-    datasets = [wetclutch.wcdata.read("pin_on_disc", ROOT / "datasets" / e["path"]) for e in
-    manifest
-                if e["kind"] == "pin_on_disc" and e["material"] == "bronze_normal"
-                and e["fluid"] == "lsc_fluid"]
+    datasets = [wetclutch.wcdata.read("pin_on_disc", ROOT / "datasets" / e["path"])
+                for e in manifest if e["kind"] == "pin_on_disc"
+                and e["material"] == "bronze_normal" and e["fluid"] == "lsc_fluid"]
     surface_dataset(fit_surface(flooded_samples(datasets)), material="bronze_normal",
                     fluid="lsc_fluid", pressure=None, parents=[]).to_netcdf(folder / "fit.nc")
-    forces = ", ".join(str(f) for f in range(8000, 26001, 2000))
     path = folder / "screen.toml"
     path.write_text(
         'preset = "rig"\n[[pairs]]\nname = "normal_lsc"\nfriction = "fit.nc"\n[geometry]\n'
-        "r_out = [0.054, 0.0564, 0.058, 0.060, 0.062]\n"
-        "net_fraction = [0.40, 0.45, 0.49, 0.55, 0.60]\ninterfaces = [1, 2]\n"
-        f'[duty]\ncases = ["case1", "case2"]\nforces = [{forces}]\nstart_temperature = 80\n')
+        f"r_out = {size['r_out']}\nnet_fraction = {size['net_fraction']}\n"
+        f"interfaces = {size['interfaces']}\n"
+        f'[duty]\ncases = ["case1", "case2"]\nforces = {size["forces"]}\n'
+        "start_temperature = 80\n")
     return path
 
 
-def main():
+def run(quick: bool = False) -> dict:
+    """The benchmark (``benchmarks/run_all.py`` states the contract).
+
+    Parameters
+    ----------
+    quick : bool
+        24 combinations; else 1,000.
+
+    Returns
+    -------
+    dict
+        ``title``, ``peer``, ``peer_short``, ``criterion``, ``rows`` and ``extra``.
+    """
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        screen = load_screen(screen_file(folder))
+        path = screen_file(folder, QUICK if quick else FULL)
+        screen = load_screen(path)
         n = len(screen.combinations())
-        rates = {}
-        for workers in (1, 2):
-            t0 = time.perf_counter()
-            ds = run_screen(screen, folder / f"r{workers}.nc", workers=workers)
-            dt = time.perf_counter() - t0
-            rates[workers] = n / dt
-            failed = int((ds["error"] != "").sum())
-            print(f"{workers} worker(s): {n} combinations in {dt:.1f} s = "
-                  f"{rates[workers]:.1f} per second ({failed} failed)")
-        print(f"scaling 2 / 1 workers = {rates[2] / rates[1]:.2f}")
+        t_ours, ours = best_of(lambda: run_screen(screen, folder / "ours.nc", workers=2), 1)
+        with previous(PREVIOUS) as old:
+            workflows = old.module("wetclutch.workflows")
+            with old.active():
+                old_screen = workflows.load_screen(path)
+                t_peer, theirs = best_of(
+                    lambda: workflows.run_screen(old_screen, folder / "peer.nc", workers=2), 1)
+        t_one, _ = best_of(lambda: run_screen(screen, folder / "one.nc", workers=1), 1)
+        failed = int((ours["error"] != "").sum())
+        diff = float(np.nanmax(np.abs(ours[METRIC].values - theirs[METRIC].values)))
+    return {"title": f"Screen of {n:,} combinations (rig, full model)",
+            "peer_short": f"previous version ({PREVIOUS})",
+            "peer": f"the package at {PREVIOUS}, imported beside today's, the same screen",
+            "criterion": "the same model on the same combinations: the results compared",
+            "rows": [{"name": f"screen, {n:,} combinations, 2 processes",
+                      "ours_s": t_ours, "peer_s": t_peer, "ratio": t_peer / t_ours,
+                      "ours_setting": f"2 local processes, {failed} failed",
+                      "peer_setting": "the same",
+                      "accuracy": f"{METRIC} differs at most {diff:.2g} J"}],
+            "extra": {"one_process": {"label": "today's screen on one process",
+                                      "time_s": t_one, "scaling": t_one / t_ours}}}
 
 
 if __name__ == "__main__":
-    main()
+    from run_all import print_result
+    print_result("screen", run(quick="--quick" in sys.argv))
