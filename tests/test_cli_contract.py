@@ -48,6 +48,8 @@ ADDED = {"wetclutch_validate.txt": {"--confirm-units", "--no-consistency-check"}
          **{page: {"--no-range-check"} for page in RANGED}}
 # error-controlled thermal steps by default (issue 41); --thermal-step now fixes the step
 ADDED["wetclutch_engage.txt"] = ADDED["wetclutch_engage.txt"] | {"--thermal-tolerance"}
+# the reduced model's friction a run-time input (issue 41): rom export --friction sets the FMU's
+CHANGED["wetclutch_rom.txt"] = CHANGED.get("wetclutch_rom.txt", set()) | {"usage", "--friction"}
 
 
 def pages(parser: argparse.ArgumentParser, names: list[str]):
