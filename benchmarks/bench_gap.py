@@ -3,7 +3,8 @@ study, from the command line) what it identifies, what it claims on null data, h
 the gap and how well its bands cover.
 
 ``run(quick)`` (``benchmarks/run_all.py``): ``close`` on four traces with a friction drift
-hidden (0.3, seed 0), the whole library as candidates (quick: two traces, two candidates),
+hidden (0.3, seed 0), the whole library as candidates (quick: two traces with
+load_dependent_friction hidden, n = 0.15, and two candidates),
 today's against the previous version's (``previous.PREVIOUS``, taken from git by ``previous``
 and imported beside today's in this process), alternately, on the same traces; equal accuracy:
 the same effects added and discovered, the final gaps compared. One call each.
@@ -129,7 +130,8 @@ def run(quick: bool = False) -> dict:
     Parameters
     ----------
     quick : bool
-        Two traces and two candidates; else four and the whole library.
+        Two traces with load_dependent_friction hidden, two candidates; else four with
+        a friction drift hidden and the whole library.
 
     Returns
     -------
@@ -138,14 +140,20 @@ def run(quick: bool = False) -> dict:
     """
     n = 2 if quick else 4   # the workflow holds one trace out: two at least
     candidates = QUICK_CANDIDATES if quick else LIBRARY
-    traces = hidden.traces("friction_drift", 0.3, 0, RIG, duty_set=hidden.duties()[:n])
+    if quick:   # an effect of the library hidden: found without a discrepancy term's search
+        hid = "load_dependent_friction (n = 0.15)"
+        traces = hidden.traces(None, 0.0, 0, {**BASELINE, "load_dependent_friction": {
+            "n": 0.15, "p_ref": P_REF}}, duty_set=hidden.duties()[:n])
+    else:
+        hid = "friction drift (0.3)"
+        traces = hidden.traces("friction_drift", 0.3, 0, RIG, duty_set=hidden.duties()[:n])
 
     def ours():
         return close(preset("rig"), traces, mu, baseline=BASELINE, candidates=candidates,
                      progress=lambda _: None)
     with previous(PREVIOUS) as old:
-        old_close = old.module("wetclutch.workflows.gap").close
-        old_preset = old.module("wetclutch.simulate").preset
+        old_close = old.get("wetclutch.workflows.gap.close")
+        old_preset = old.get("wetclutch.simulate.preset")
 
         def peer():
             with old.active():
@@ -159,7 +167,7 @@ def run(quick: bool = False) -> dict:
     return {"title": "Gap workflow (close)", "peer_short": f"previous version ({PREVIOUS})",
             "peer": f"the package at {PREVIOUS}, imported beside today's, the same traces",
             "criterion": "the same effects added and discovered; final gaps compared",
-            "rows": [{"name": f"close on {n} traces, friction drift hidden, "
+            "rows": [{"name": f"close on {n} traces, {hid} hidden, "
                               f"{len(candidates)} candidates", "ours_s": t_ours, "peer_s": t_peer,
                       "ratio": t_peer / t_ours, "ours_setting": "the workflow's defaults",
                       "peer_setting": "the same",

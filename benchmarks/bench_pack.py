@@ -54,9 +54,10 @@ def run(quick: bool = False) -> dict:
     repeats = 1 if quick else 5
     ours = pack_run(simulate_axisym, preset, case2)
     with previous(PREVIOUS) as old:
-        sim = old.module("wetclutch.simulate.thermal").simulate_axisym
-        simulate = old.module("wetclutch.simulate")
-        peer = pack_run(sim, simulate.preset, simulate.case2)
+        functions = [old.get(f"wetclutch.simulate.{name}")
+                     for name in ("thermal.simulate_axisym", "preset", "case2")]
+        with old.active():
+            peer = pack_run(*functions)
         t_ours = t_peer = np.inf
         for _ in range(repeats):   # alternately, so that both see the same machine
             t, r = best_of(ours, 1)

@@ -73,11 +73,12 @@ def run(quick: bool = False) -> dict:
         n = len(screen.combinations())
         t_ours, ours = best_of(lambda: run_screen(screen, folder / "ours.nc", workers=2), 1)
         with previous(PREVIOUS) as old:
-            workflows = old.module("wetclutch.workflows")
+            load, run_old = old.get("wetclutch.workflows.load_screen"), old.get(
+                "wetclutch.workflows.run_screen")
             with old.active():
-                old_screen = workflows.load_screen(path)
+                old_screen = load(path)
                 t_peer, theirs = best_of(
-                    lambda: workflows.run_screen(old_screen, folder / "peer.nc", workers=2), 1)
+                    lambda: run_old(old_screen, folder / "peer.nc", workers=2), 1)
         t_one, _ = best_of(lambda: run_screen(screen, folder / "one.nc", workers=1), 1)
         failed = int((ours["error"] != "").sum())
         diff = float(np.nanmax(np.abs(ours[METRIC].values - theirs[METRIC].values)))

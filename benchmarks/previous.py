@@ -13,6 +13,7 @@ inputs.
 from __future__ import annotations
 
 import importlib
+import inspect
 import subprocess
 import sys
 import tarfile
@@ -111,10 +112,34 @@ class Version:
         """
         with self.active():
             module = importlib.import_module(name)
-        # today's code in its place would compare today with itself
-        if not Path(module.__file__).resolve().is_relative_to(self.source.resolve()):
-            raise RuntimeError(f"{name} of {self.rev} imported from {module.__file__}")
+        self._check(name, module.__file__)
         return module
+
+    def get(self, dotted: str):
+        """This version's ``module.attribute`` (``"wetclutch.workflows.gap.close"``), resolved
+        inside :meth:`active`: a face attaches its names lazily, and outside it the lookup
+        would import today's submodule.
+
+        Parameters
+        ----------
+        dotted : str
+            A public name of the package with its module.
+
+        Returns
+        -------
+        object
+        """
+        name, attr = dotted.rsplit(".", 1)
+        with self.active():
+            obj = getattr(importlib.import_module(name), attr)
+            where = inspect.getfile(inspect.unwrap(obj))
+        self._check(dotted, where)
+        return obj
+
+    def _check(self, name: str, where: str) -> None:
+        # today's code in its place would compare today with itself
+        if not Path(where).resolve().is_relative_to(self.source.resolve()):
+            raise RuntimeError(f"{name} of {self.rev} imported from {where}")
 
 
 @contextmanager
