@@ -666,6 +666,10 @@ def duty_load(eff: ActiveEffects, mu: MuFunc, model) -> Callable[[Step], StepLoa
     return lambda st: interface_load(eff, mu, st, model.area, model.contact_area)
 
 
+# BDF2's coefficient of C / dt on equal steps (bdf2's (1 + 2 w) / (1 + w) at w = 1)
+BDF2_COEF = 1.5
+
+
 def bdf2(C: np.ndarray, T: np.ndarray, T_prev: np.ndarray, dt: float, first: bool,
          ratio: float = 1.0) -> tuple[float, np.ndarray]:
     """BDF2's diagonal coefficient of C/dt and its history term (backward Euler when
@@ -750,7 +754,6 @@ class _Run:
     resolved: int
     scale: float
     C_T0: float
-    no_sink: np.ndarray
     out: dict[str, np.ndarray]
     per: dict[str, np.ndarray]
     fields: dict[float, np.ndarray]
@@ -822,14 +825,13 @@ def _start(model, cfg: ClutchConfig, duty: DutyCycle, eff: ActiveEffects, mu: Mu
         fields[float(times[0])], extra_fields[float(times[0])] = model.capture(T)
     weights = model.area / model.area.sum()
     step_load = load(eff, mu, model)
-    no_sink = np.zeros(model.n)
     C_T0 = float(model.C.sum()) * T0
     slid = float(weights @ model.radius) * np.concatenate(
         ([0.0], np.cumsum(0.5 * (slip_t[1:] + slip_t[:-1]) * np.diff(times))))
     return _Run(model=model, cfg=cfg, eff=eff, step_load=step_load, implicit=implicit,
                 times=times, nsteps=nsteps, dt=dt, slip_t=slip_t, force_t=force_t,
                 separator_t=separator_t, slid=slid, weights=weights, T0=T0, t_amb=t_amb,
-                capacity=capacity, resolved=resolved, scale=scale, C_T0=C_T0, no_sink=no_sink,
+                capacity=capacity, resolved=resolved, scale=scale, C_T0=C_T0,
                 out=out, per=per, fields=fields, extra_fields=extra_fields, wanted=wanted,
                 T=T, T_prev=T_prev, contact=contact, contact_prev=contact_prev, film_T=film_T,
                 film_T_prev=film_T_prev, T_sump=T0, reading=T0, e_gen_k=e_gen_k)
@@ -853,6 +855,38 @@ def _step(run: _Run, s: int) -> Step:
                 interface_rate=(contact - contact_prev) / run.dt)
 
 
+def boundary_source(model, eff: ActiveEffects, st: Step, T_ref: np.ndarray
+                    ) -> tuple[np.ndarray, dict[str, float]]:
+    """The boundaries' source in each unknown of ``model`` in step ``st``.
+
+    Parameters
+    ----------
+    model : object
+        The thermal model (its ``boundary_G``, ``boundary_share`` and ``copies``).
+    eff : ActiveEffects
+        The simulation's effects (their ``boundary_heat`` hooks).
+    st : Step
+        The step being taken.
+    T_ref : numpy.ndarray
+        Reference temperatures [degC] of the four boundaries: separator face, core face,
+        inner rim, outer rim.
+
+    Returns
+    -------
+    source : numpy.ndarray
+        ``T_ref @ boundary_G`` less the ``boundary_heat`` hooks' heat spread over each
+        boundary's cells [W].
+    extra_heat : dict of str to float
+        The hooks' heat leaving one interface's discs through each boundary [W]
+        (:meth:`ActiveEffects.boundary_heat`).
+    """
+    extra_heat = eff.boundary_heat(st)
+    sinks = 0.0
+    for where, watts in extra_heat.items():
+        sinks = sinks + watts / model.copies * model.boundary_share[where]
+    return T_ref @ model.boundary_G - sinks, extra_heat
+
+
 def _advance(run: _Run, st: Step, ld: StepLoad) -> tuple[Advance, np.ndarray, float]:
     """Take step ``st`` under its load ``ld``: the temperatures, the energy sums, the sump and
     the sensor's reading move on; returns the model's advance, the surface temperatures and
@@ -860,13 +894,9 @@ def _advance(run: _Run, st: Step, ld: StepLoad) -> tuple[Advance, np.ndarray, fl
     model, eff, dt = run.model, run.eff, run.dt
     heat_b, heat_f, film = ld.heat_b, ld.heat_f, ld.film
     T_ref = np.array([run.t_amb, run.t_amb, run.T0, run.T_sump])
-    extra_heat = eff.boundary_heat(st)
-    sinks = run.no_sink
-    for where, watts in extra_heat.items():
-        sinks = sinks + watts / model.copies * model.boundary_share[where]
+    source, extra_heat = boundary_source(model, eff, st, T_ref)
     q_oil = ld.oil_flow if ld.oil_flow is not None else eff.interface_flow(st)
-    adv = model.advance(run.T, run.T_prev, st, heat_b, heat_f, film, q_oil,
-                        T_ref @ model.boundary_G - sinks)
+    adv = model.advance(run.T, run.T_prev, st, heat_b, heat_f, film, q_oil, source)
     run.T_prev, run.T = run.T, adv.T
     T = run.T
     surface = model.surface(T, heat_b, heat_f)

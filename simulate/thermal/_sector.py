@@ -49,9 +49,20 @@ area) with mu at each pad cell's contact temperature (the surfaces' mean with a 
 E.35, total E.37. BDF2 as the axisymmetric model, friction and viscosity at the linearly
 extrapolated temperatures, the groove flow at the groove oil's last temperature (first order in
 time there; it changes slowly); the transport along the grooves and of the film along theta is
-first-order upwind in space. The matrix changes with the speeds and is factorised each
-step. Energies (J, whole disc): generated (friction + film shear), absorbed (solids and groove
-oil), oil (groove outflow), boundary (faces and rims): generated = absorbed + oil + boundary.
+first-order upwind in space. Energies (J, whole disc): generated (friction + film shear),
+absorbed (solids and groove oil), oil (groove outflow), boundary (faces and rims): generated =
+absorbed + oil + boundary.
+
+Linear solves
+-------------
+A step's matrix is the BDF2 matrix K + 1.5 C / dt (with the film's conduction and convection)
+plus the groove flow ubar A_g. The BDF2 matrix is factorised once and kept: the groove flow,
+which changes every step with the speeds and the oil's viscosity, acts on the 96 groove oil cells
+only (the default grid) and enters each solve exactly through the Woodbury identity on that
+factorisation. What else differs from the factorised matrix (the first step's backward Euler,
+the film's thickness and speed) is corrected by sweeps x += P^-1 (b - A x) on it until the
+correction is below ``SOLVE_TOL``; a contraction slower than ``SLOW`` per sweep factorises the
+step's matrix anew. Pads touching, every step after the first is one exact solve.
 
 Equation, table, figure and paper (A-E) numbers are those of Marklund (2008).
 """
@@ -63,6 +74,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -72,7 +84,7 @@ from wetclutch.simulate.film._flow_factors import FlowFactors
 from wetclutch.simulate.film._grooves import PadPattern
 from wetclutch.simulate.thermal import _core as core
 from wetclutch.simulate.thermal._axisym import Grid, thermocouple_node, thermocouple_weights
-from wetclutch.simulate.thermal._core import Advance, MuFunc, Result
+from wetclutch.simulate.thermal._core import Advance, MuFunc, Result, Step
 from wetclutch.simulate.thermal.effects._base import MODEL_HOOKS
 from wetclutch.wcdata import InputError
 
@@ -436,6 +448,81 @@ def _film_operators(g: SectorGrid, idx_sd, idx_fd, n_solid, g_sd, g_fd, cfg) -> 
             "adv": adv}
 
 
+# the step's linear solve on a kept factorisation (SectorModel._solve)
+SOLVE_TOL = 1e-11   # K: the largest correction of a converged sweep
+SLOW = 0.1          # a sweep contracting the correction less than this much refactorises
+# backward Euler on the BDF2 factorisation contracts by 1/3 a sweep: about 25 sweeps
+MAX_SWEEPS = 60
+CONTACT_TOL = 1e-11   # K: the pads' contact temperature of ``SectorModel.heat``
+
+
+class _StepMatrix:
+    """A sum of fixed sparse terms with coefficients, on one CSC pattern: new coefficients
+    recombine the terms' values without assembling a matrix.
+
+    Parameters
+    ----------
+    terms : list of scipy.sparse matrix
+        The terms, all (n, n).
+    """
+
+    def __init__(self, terms: list):
+        n = terms[0].shape[0]
+        coo = [t.tocoo() for t in terms]
+        rows = np.concatenate([c.row for c in coo])
+        cols = np.concatenate([c.col for c in coo])
+        pattern = sp.csc_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n))
+        pattern.sum_duplicates()
+        pattern.sort_indices()
+        key = np.repeat(np.arange(n), np.diff(pattern.indptr)) * n + pattern.indices
+        self.values = []
+        for c in coo:
+            v = np.zeros(pattern.nnz)
+            np.add.at(v, np.searchsorted(key, c.col * n + c.row), c.data)
+            self.values.append(v)
+        self.matrix, self.coef = pattern, None
+
+    def at(self, coef: tuple) -> sp.csc_matrix:
+        """The matrix with coefficients ``coef`` (one per term); the returned matrix is
+        recombined in place by the next call with other coefficients."""
+        if coef != self.coef:
+            data = self.matrix.data
+            data[:] = 0.0
+            for c, v in zip(coef, self.values, strict=True):
+                if c:
+                    data += c * v
+            self.coef = coef
+        return self.matrix
+
+
+@dataclass
+class _GrooveFlow:
+    """The radial grooves' advection per unit centrifugal velocity ubar.
+
+    ``A`` [W K-1 per m s-1] is nonzero on the groove oil cells ``cells`` only (``F`` is it
+    there, dense), ``inflow`` [W per m s-1] the oil entering at the start temperature,
+    ``per_line`` [W K-1 per m s-1] the heat-capacity flow of each groove line and ``last`` the
+    lines' outlet cells.
+    """
+
+    A: sp.csc_matrix
+    cells: np.ndarray
+    F: np.ndarray
+    inflow: np.ndarray
+    per_line: np.ndarray
+    last: np.ndarray
+
+
+@dataclass
+class _Factor:
+    """The factorised step matrix (coefficients ``coef`` of ``_StepMatrix``) and what the
+    groove flow's exact update on it needs: ``Z = A^-1 E`` for the unit vectors E of the
+    groove cells and ``FS = F E^T Z`` (None without grooves)."""
+
+    coef: tuple
+    lu: spla.SuperLU
+    Z: np.ndarray | None
+    FS: np.ndarray | None
 
 
 @dataclass
@@ -559,6 +646,103 @@ class SectorModel:
         self.oil_cells = sysm.idx_fd[g.oil]
         self.core_cells = sysm.idx_fd[g.layer[g.n_sd:] == 2]
         self.groove_lines = sysm.groove_cells.transpose(0, 2, 1).reshape(-1, nr)   # along r
+        self._eff, self._t_amb = eff, eff.axial_faces()[1]
+        pad, n = g.pad, self.n
+        k = np.arange(int(pad.sum()))
+        # the pad heat onto the separator and disc cells, pads touching (split by the
+        # half-cell conductances)
+        self._heat_split = sp.csr_matrix(
+            (np.r_[sysm.w_sd[pad], 1 - sysm.w_sd[pad]], (np.r_[self.sep[pad], self.top[pad]],
+                                                        np.r_[k, k])), shape=(n, k.size))
+        C = sp.diags(self.C)
+        f = sysm.film
+        # the terms of the step matrix, as _solve's coefficients take them
+        self._matrix = _StepMatrix([sysm.K, C] if f is None else
+                                   [sysm.K + f["walls"], C, f["cond"], f["adv"][1],
+                                    f["adv"][-1]])
+        self._groove = self._groove_flow() if self.groove_lines.size else None
+        self._factor: _Factor | None = None
+
+    def _groove_flow(self) -> _GrooveFlow:
+        """The radial grooves' upwind advection per unit ubar (E.38, E.39): along each groove
+        line outwards from the inlet at the start temperature."""
+        n, lines = self.n, self.groove_lines
+        per_line = (self.sys.groove_q * self.rho_oil * self.cfg.fluid.cp).ravel()  # W/K per m/s
+        f = np.repeat(per_line, lines.shape[1])
+        up = np.c_[np.full((lines.shape[0], 1), -1), lines[:, :-1]].ravel()
+        here, inner = lines.ravel(), up >= 0
+        A = (sp.csc_matrix((f, (here, here)), shape=(n, n))
+             + sp.csc_matrix((-f[inner], (here[inner], up[inner])), shape=(n, n))).tocsc()
+        inflow = np.zeros(n)
+        inflow[lines[:, 0]] = per_line * self.T0
+        cells = lines.ravel()
+        return _GrooveFlow(A, cells, A[cells][:, cells].toarray(), inflow, per_line,
+                           lines[:, -1])
+
+    def _groove_velocity(self, slip: float, separator_speed: float, T_g: float) -> float:
+        """Centrifugal mean velocity of the groove oil [m s-1] (E.12 at the mid radius, the
+        groove depth as h) at slip and separator speed [rad s-1], the oil at T_g [degC]."""
+        g = self.g
+        r_mid = 0.5 * (g.r_faces[0] + g.r_faces[-1])
+        vbar = r_mid * 0.5 * (2 * separator_speed + slip)
+        return self.depth**2 / (12 * self.cfg.fluid.viscosity(T_g)) * self.rho_oil \
+            * vbar**2 / r_mid
+
+    def _factorise(self, coef: tuple) -> _Factor:
+        """The step matrix at ``coef`` factorised (a minimum-degree order on A + A^T: half
+        the fill of the column order), with the groove flow's update terms."""
+        lu = spla.splu(self._matrix.at(coef), permc_spec="MMD_AT_PLUS_A")
+        gr = self._groove
+        if gr is None:
+            return _Factor(coef, lu, None, None)
+        E = np.zeros((self.n, gr.cells.size))
+        E[gr.cells, np.arange(gr.cells.size)] = 1.0
+        Z = lu.solve(E)
+        return _Factor(coef, lu, Z, gr.F @ Z[gr.cells])
+
+    def _solve(self, coef: tuple, shared: tuple, u: float, b: np.ndarray, x: np.ndarray
+               ) -> np.ndarray:
+        """Solve ``(M(coef) + u A_g) x = b`` (M the step matrix, A_g the groove flow per unit
+        ubar) on the kept factorisation, from the guess ``x``.
+
+        The sweeps ``x += P^-1 (b - A x)`` take P the factorised matrix with this step's
+        groove flow: by the Woodbury identity, with ``w = (I + u F S)^-1 u F y_g``, ``P^-1 r
+        = y - Z w`` for ``y = LU^-1 r`` (S the groove cells' rows of Z), exact whatever u.
+        One sweep when the factorisation is of ``coef``; otherwise they run until the
+        correction is below ``SOLVE_TOL``. A sweep that contracts the correction by less than
+        ``SLOW`` factorises ``coef`` (the sweeps contract at the largest relative change of the
+        operator), except when the C / dt coefficient is not the factorised one: the first,
+        backward-Euler step differs from the BDF2 matrix ``shared`` by C / (2 dt) and, the
+        matrix being at least C / dt, converges on it at 1/3 a sweep.
+        """
+        fac = self._factor
+        if fac is None:
+            fac = self._factor = self._factorise(shared)
+        A, gr = self._matrix.at(coef), self._groove
+        small = None if gr is None or u == 0 else la.lu_factor(np.eye(gr.cells.size)
+                                                               + u * fac.FS)
+        prev = np.inf
+        for _ in range(MAX_SWEEPS):
+            r = b - A @ x
+            if small is not None:
+                r -= u * (gr.A @ x)
+            dx = fac.lu.solve(r)
+            if small is not None:
+                dx -= fac.Z @ la.lu_solve(small, u * (gr.F @ dx[gr.cells]))
+            x = x + dx
+            if fac.coef == coef:
+                return x
+            err = float(np.abs(dx).max())
+            if err <= SOLVE_TOL:
+                return x
+            if err > SLOW * prev and fac.coef[1] == coef[1]:
+                fac = self._factor = self._factorise(coef)
+                A = self._matrix.at(coef)
+                small = None if small is None else la.lu_factor(np.eye(gr.cells.size)
+                                                                + u * fac.FS)
+            prev = err
+        raise RuntimeError(f"sector model: the step's linear solve did not converge in "
+                           f"{MAX_SWEEPS} sweeps (last correction {err:.3g} K)")
 
     def time_step(self) -> float:
         """The step wanted [s]: ``dt``, or ``cfg.dt``.
@@ -570,7 +754,8 @@ class SectorModel:
         return float(self.dt or self.cfg.dt)
 
     def advance(self, T, T_prev, st, heat_b, heat_f, film, q_oil, rhs) -> Advance:
-        """One BDF2 step (backward Euler first) of the sector, the matrix assembled anew.
+        """One BDF2 step (backward Euler first) of the sector, solved on the kept
+        factorisation (the module docstring's linear solves).
 
         Without a film the pad heat is split by the two half-cell conductances; with one it
         goes to the film's surfaces by conductivity (Eqs. E.15, E.16) and the shear heat to
@@ -606,43 +791,31 @@ class SectorModel:
             New temperatures (the boundary fluxes taken at them), the heat the groove oil
             carried out of the sector [W] and the sector's groove flow [m3 s-1].
         """
-        sysm, g, fl, pad = self.sys, self.g, self.cfg.fluid, self.g.pad
-        b = np.zeros(self.n)
-        A = sysm.K.copy()
+        sysm, fl = self.sys, self.cfg.fluid
+        coef, hist = core.bdf2(self.C, T, T_prev, st.dt, st.index == 1)
+        b = rhs + hist
         if sysm.film is None:
-            np.add.at(b, self.sep[pad], sysm.w_sd[pad] * heat_b)
-            np.add.at(b, self.top[pad], (1 - sysm.w_sd[pad]) * heat_b)
+            b += self._heat_split @ heat_b
+            terms: tuple = ()
         else:
-            f = sysm.film
+            f, pad = sysm.film, self.g.pad
             b[f["ia"][pad]] += self.share_fl * heat_b
             b[f["ib"][pad]] += (1 - self.share_fl) * heat_b
             b[f["im"][pad]] += heat_f
-            A = A + f["walls"] + (fl.k / film.thickness) * f["cond"]
             dw = -st.slip      # the separator against the lining, in the lining's frame
-            if dw != 0:
-                A = A + (self.rho_oil * fl.cp * film.thickness * abs(dw)) * \
-                    f["adv"][1 if dw > 0 else -1]
-        q_oil, p_oil = 0.0, 0.0
-        if self.groove_lines.size:
+            a = self.rho_oil * fl.cp * film.thickness * abs(dw)
+            terms = (fl.k / film.thickness, a if dw > 0 else 0.0, a if dw < 0 else 0.0)
+        gr, u = self._groove, 0.0
+        if gr is not None:
             T_g = float(T[sysm.groove_cells].mean()) if st.index > 1 else self.T0
-            r_mid = 0.5 * (g.r_faces[0] + g.r_faces[-1])
-            vbar = r_mid * 0.5 * (2 * st.separator_speed + st.slip)
-            ubar = self.depth**2 / (12 * fl.viscosity(T_g)) * self.rho_oil * vbar**2 / r_mid
-            flow = ubar * sysm.groove_q * self.rho_oil * fl.cp                # W/K
-            q_oil = float(ubar * sysm.groove_q.sum())
-            cells = self.groove_lines
-            f_line = np.repeat(flow.ravel(), cells.shape[1])
-            up = np.c_[np.full((cells.shape[0], 1), -1), cells[:, :-1]].ravel()
-            here = cells.ravel()
-            inner = up >= 0
-            A = A + sp.csr_matrix((f_line, (here, here)), shape=(self.n, self.n)) \
-                + sp.csr_matrix((-f_line[inner], (here[inner], up[inner])), shape=(self.n, self.n))
-            b[cells[:, 0]] += flow.ravel() * self.T0
-        coef, hist = core.bdf2(self.C, T, T_prev, st.dt, st.index == 1)
-        A = (A + sp.diags(coef * self.C / st.dt)).tocsc()
-        T_new = spla.splu(A).solve(b + rhs + hist)
-        if self.groove_lines.size:
-            p_oil = float(np.sum(flow.ravel() * (T_new[self.groove_lines[:, -1]] - self.T0)))
+            u = self._groove_velocity(st.slip, st.separator_speed, T_g)
+            b += u * gr.inflow
+        T_new = self._solve((1.0, coef / st.dt, *terms), (1.0, core.BDF2_COEF / st.dt, *terms),
+                            u, b, T)
+        q_oil, p_oil = 0.0, 0.0
+        if gr is not None:
+            q_oil = float(u * sysm.groove_q.sum())
+            p_oil = float(u * (gr.per_line @ (T_new[gr.last] - self.T0)))
         return Advance(T_new, p_oil, T_new, q_oil)
 
     def surface(self, T, heat_b, heat_f) -> np.ndarray:
