@@ -74,7 +74,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -84,7 +83,7 @@ from wetclutch.simulate.film._flow_factors import FlowFactors
 from wetclutch.simulate.film._grooves import PadPattern
 from wetclutch.simulate.thermal import _core as core
 from wetclutch.simulate.thermal._axisym import Grid, thermocouple_node, thermocouple_weights
-from wetclutch.simulate.thermal._core import Advance, MuFunc, Result, Step
+from wetclutch.simulate.thermal._core import Advance, MuFunc, Result
 from wetclutch.simulate.thermal.effects._base import MODEL_HOOKS
 from wetclutch.wcdata import InputError
 
@@ -700,16 +699,26 @@ class SectorModel:
         Z = lu.solve(E)
         return _Factor(coef, lu, Z, gr.F @ Z[gr.cells])
 
+    def _apply(self, fac: _Factor, small: np.ndarray | None, u: float, r: np.ndarray
+               ) -> np.ndarray:
+        """``P^-1 r``, P the factorised matrix plus ``u`` A_g (``small`` = I + u F S, None
+        without groove flow), by the Woodbury identity (``_solve``)."""
+        y = fac.lu.solve(r)
+        if small is not None:
+            gr = self._groove
+            y -= fac.Z @ np.linalg.solve(small, u * (gr.F @ y[gr.cells]))
+        return y
+
     def _solve(self, coef: tuple, shared: tuple, u: float, b: np.ndarray, x: np.ndarray
                ) -> np.ndarray:
         """Solve ``(M(coef) + u A_g) x = b`` (M the step matrix, A_g the groove flow per unit
         ubar) on the kept factorisation, from the guess ``x``.
 
-        The sweeps ``x += P^-1 (b - A x)`` take P the factorised matrix with this step's
-        groove flow: by the Woodbury identity, with ``w = (I + u F S)^-1 u F y_g``, ``P^-1 r
-        = y - Z w`` for ``y = LU^-1 r`` (S the groove cells' rows of Z), exact whatever u.
-        One sweep when the factorisation is of ``coef``; otherwise they run until the
-        correction is below ``SOLVE_TOL``. A sweep that contracts the correction by less than
+        P is the factorised matrix with this step's groove flow: by the Woodbury identity,
+        with ``w = (I + u F S)^-1 u F y_g``, ``P^-1 r = y - Z w`` for ``y = LU^-1 r`` (S the
+        groove cells' rows of Z), exact whatever u. When the factorisation is of ``coef``,
+        ``x = P^-1 b``; otherwise sweeps ``x += P^-1 (b - A x)`` run until the correction is
+        below ``SOLVE_TOL``. A sweep that contracts the correction by less than
         ``SLOW`` factorises ``coef`` (the sweeps contract at the largest relative change of the
         operator), except when the C / dt coefficient is not the factorised one: the first,
         backward-Euler step differs from the BDF2 matrix ``shared`` by C / (2 dt) and, the
@@ -718,28 +727,23 @@ class SectorModel:
         fac = self._factor
         if fac is None:
             fac = self._factor = self._factorise(shared)
-        A, gr = self._matrix.at(coef), self._groove
-        small = None if gr is None or u == 0 else la.lu_factor(np.eye(gr.cells.size)
-                                                               + u * fac.FS)
-        prev = np.inf
+        gr = self._groove
+        small = None if gr is None or u == 0 else np.eye(gr.cells.size) + u * fac.FS
+        if fac.coef == coef:
+            return self._apply(fac, small, u, b)
+        A, prev = self._matrix.at(coef), np.inf
         for _ in range(MAX_SWEEPS):
             r = b - A @ x
             if small is not None:
                 r -= u * (gr.A @ x)
-            dx = fac.lu.solve(r)
-            if small is not None:
-                dx -= fac.Z @ la.lu_solve(small, u * (gr.F @ dx[gr.cells]))
+            dx = self._apply(fac, small, u, r)
             x = x + dx
-            if fac.coef == coef:
-                return x
             err = float(np.abs(dx).max())
             if err <= SOLVE_TOL:
                 return x
             if err > SLOW * prev and fac.coef[1] == coef[1]:
-                fac = self._factor = self._factorise(coef)
-                A = self._matrix.at(coef)
-                small = None if small is None else la.lu_factor(np.eye(gr.cells.size)
-                                                                + u * fac.FS)
+                self._factor = None      # the operator moved too far: factorise this step's
+                return self._solve(coef, coef, u, b, x)
             prev = err
         raise RuntimeError(f"sector model: the step's linear solve did not converge in "
                            f"{MAX_SWEEPS} sweeps (last correction {err:.3g} K)")
