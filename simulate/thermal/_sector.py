@@ -452,6 +452,8 @@ SOLVE_TOL = 1e-11   # K: the largest correction of a converged sweep
 SLOW = 0.1          # a sweep contracting the correction less than this much refactorises
 # backward Euler on the BDF2 factorisation contracts by 1/3 a sweep: about 25 sweeps
 MAX_SWEEPS = 60
+# (I + u F S)^-1 by its Neumann series below this norm of u F S, to round-off EPS
+NEUMANN_MAX, EPS = 0.5, 1e-17
 CONTACT_TOL = 1e-11   # K: the pads' contact temperature of ``SectorModel.heat``
 
 
@@ -516,12 +518,13 @@ class _GrooveFlow:
 class _Factor:
     """The factorised step matrix (coefficients ``coef`` of ``_StepMatrix``) and what the
     groove flow's exact update on it needs: ``Z = A^-1 E`` for the unit vectors E of the
-    groove cells and ``FS = F E^T Z`` (None without grooves)."""
+    groove cells, ``FS = F E^T Z`` (None without grooves) and its infinity norm."""
 
     coef: tuple
     lu: spla.SuperLU
     Z: np.ndarray | None
     FS: np.ndarray | None
+    FS_norm: float
 
 
 @dataclass
@@ -608,6 +611,11 @@ class SectorModel:
         self.radius = self.rr[g.pad]
         self.area = g.area[g.pad]
         self.contact_area = float(self.area.sum()) * self.copies
+        cell_area = g.area
+        # the area weights of the interface's mean and of each ring's mean (kept: every step
+        # takes them)
+        self._mean_w = cell_area / cell_area.sum()
+        self._ring_w = cell_area / cell_area.sum(axis=1, keepdims=True)
         self.result_grid = g.axisym(cfg)
         self.weights = thermocouple_weights(cfg, self.result_grid)
         self.depth = pattern.groove_depth if pattern is not None else 0.0
@@ -643,7 +651,11 @@ class SectorModel:
         self.sep = np.broadcast_to(sysm.idx_sd[-1][:, None], (nr, nt))
         self.top = sysm.idx_fd[0]
         self.oil_cells = sysm.idx_fd[g.oil]
-        self.core_cells = sysm.idx_fd[g.layer[g.n_sd:] == 2]
+        self.core_cells = sysm.idx_fd[g.layer[g.n_sd:] == 2].ravel()
+        C_oil, C_core = self.C[self.oil_cells], self.C[self.core_cells]
+        # the weights of extra_outputs' means: pad area, groove oil and core heat capacity
+        self._output_w = (self.area / self.area.sum(),
+                          C_oil / C_oil.sum() if C_oil.size else C_oil, C_core / C_core.sum())
         self.groove_lines = sysm.groove_cells.transpose(0, 2, 1).reshape(-1, nr)   # along r
         self._eff, self._t_amb = eff, eff.axial_faces()[1]
         pad, n = g.pad, self.n
@@ -693,20 +705,32 @@ class SectorModel:
         lu = spla.splu(self._matrix.at(coef), permc_spec="MMD_AT_PLUS_A")
         gr = self._groove
         if gr is None:
-            return _Factor(coef, lu, None, None)
+            return _Factor(coef, lu, None, None, 0.0)
         E = np.zeros((self.n, gr.cells.size))
         E[gr.cells, np.arange(gr.cells.size)] = 1.0
         Z = lu.solve(E)
-        return _Factor(coef, lu, Z, gr.F @ Z[gr.cells])
+        FS = gr.F @ Z[gr.cells]
+        return _Factor(coef, lu, Z, FS, float(np.abs(FS).sum(axis=1).max()))
 
-    def _apply(self, fac: _Factor, small: np.ndarray | None, u: float, r: np.ndarray
-               ) -> np.ndarray:
-        """``P^-1 r``, P the factorised matrix plus ``u`` A_g (``small`` = I + u F S, None
-        without groove flow), by the Woodbury identity (``_solve``)."""
+    def _apply(self, fac: _Factor, u: float, r: np.ndarray) -> np.ndarray:
+        """``P^-1 r``, P the factorised matrix plus ``u`` A_g, by the Woodbury identity
+        (``_solve``)."""
         y = fac.lu.solve(r)
-        if small is not None:
-            gr = self._groove
-            y -= fac.Z @ np.linalg.solve(small, u * (gr.F @ y[gr.cells]))
+        gr = self._groove
+        if gr is None or u == 0:
+            return y
+        # w = (I + u F S)^-1 u F y_g: u F S is small (|u F S| about 0.01 at dt = 0.1 s), so
+        # its Neumann series reaches round-off in a few products of the small matrix
+        v = u * (gr.F @ y[gr.cells])
+        norm = u * fac.FS_norm
+        if norm < NEUMANN_MAX:
+            w, term = v, v
+            for _ in range(math.ceil(math.log(EPS) / math.log(max(norm, EPS)))):
+                term = -u * (fac.FS @ term)
+                w = w + term
+        else:
+            w = np.linalg.solve(np.eye(v.size) + u * fac.FS, v)
+        y -= fac.Z @ w
         return y
 
     def _solve(self, coef: tuple, shared: tuple, u: float, b: np.ndarray, x: np.ndarray
@@ -727,16 +751,14 @@ class SectorModel:
         fac = self._factor
         if fac is None:
             fac = self._factor = self._factorise(shared)
-        gr = self._groove
-        small = None if gr is None or u == 0 else np.eye(gr.cells.size) + u * fac.FS
         if fac.coef == coef:
-            return self._apply(fac, small, u, b)
-        A, prev = self._matrix.at(coef), np.inf
+            return self._apply(fac, u, b)
+        A, gr, prev = self._matrix.at(coef), self._groove, np.inf
         for _ in range(MAX_SWEEPS):
             r = b - A @ x
-            if small is not None:
+            if gr is not None:
                 r -= u * (gr.A @ x)
-            dx = self._apply(fac, small, u, r)
+            dx = self._apply(fac, u, r)
             x = x + dx
             err = float(np.abs(dx).max())
             if err <= SOLVE_TOL:
@@ -902,8 +924,7 @@ class SectorModel:
         tuple of float
             Maximum and area-weighted mean [degC].
         """
-        area = self.g.area
-        return float(surface.max()), float(np.sum(surface * area) / area.sum())
+        return float(surface.max()), float(np.sum(surface * self._mean_w))
 
     def node(self, T, surface) -> float:
         """Temperature at the thermocouple position, in the axisymmetric separator.
@@ -923,8 +944,7 @@ class SectorModel:
         float
             The node temperature [degC].
         """
-        area = self.g.area
-        ring_T = np.sum(surface * area, axis=1) / area.sum(axis=1)   # separator surface per ring
+        ring_T = np.sum(surface * self._ring_w, axis=1)   # separator surface per ring
         return thermocouple_node(T, self.sys.idx_sd, ring_T, self.weights)
 
     def extra_outputs(self, T, contact) -> dict:
@@ -944,14 +964,12 @@ class SectorModel:
             ``groove_temperature_mean`` (heat-capacity mean of the groove oil; NaN without
             grooves) and ``core_temperature_mean`` [degC].
         """
-        C = self.C
+        w_pad, w_oil, w_core = self._output_w
         oil = self.oil_cells
-        return {"pad_temperature_mean": float(np.average(contact, weights=self.area)),
+        return {"pad_temperature_mean": float(w_pad @ contact),
                 "pad_temperature_max": float(contact.max()),
-                "groove_temperature_mean": float(np.average(T[oil], weights=C[oil]))
-                if oil.size else np.nan,
-                "core_temperature_mean": float(np.average(T[self.core_cells],
-                                                          weights=C[self.core_cells]))}
+                "groove_temperature_mean": float(w_oil @ T[oil]) if oil.size else np.nan,
+                "core_temperature_mean": float(w_core @ T[self.core_cells])}
 
     def capture(self, T):
         """The temperature fields to keep at a field time.
