@@ -83,7 +83,7 @@ from wetclutch.simulate.film._flow_factors import FlowFactors
 from wetclutch.simulate.film._grooves import PadPattern
 from wetclutch.simulate.thermal import _core as core
 from wetclutch.simulate.thermal._axisym import Grid, thermocouple_node, thermocouple_weights
-from wetclutch.simulate.thermal._core import Advance, MuFunc, Result
+from wetclutch.simulate.thermal._core import Advance, MuFunc, Result, Step
 from wetclutch.simulate.thermal.effects._base import MODEL_HOOKS
 from wetclutch.wcdata import InputError
 
@@ -769,6 +769,135 @@ class SectorModel:
             prev = err
         raise RuntimeError(f"sector model: the step's linear solve did not converge in "
                            f"{MAX_SWEEPS} sweeps (last correction {err:.3g} K)")
+
+    def _ode_duty(self, t: float) -> tuple[float, float, float]:
+        """The duty's slip [rad s-1], force [N] and separator speed [rad s-1] at ``t``, on a
+        model whose steps integrate an ODE in its temperatures."""
+        eff = self._eff
+        if self.sys.film is not None or eff.has("reservoir"):
+            raise InputError("the sector model's right-hand side is that of the pads touching "
+                             "without a sump: the film's temperatures have no heat capacity "
+                             "and the sump is a state of its own")
+        slip, force = (float(x) for x in eff.ctx.duty.at(t))
+        return slip, force, float(eff.ctx.duty.separator_at(t))
+
+    def _ode_load(self, t: float, T: np.ndarray) -> tuple[Step, core.StepLoad]:
+        """The step the effects see at time ``t`` with temperatures ``T`` and its load, the
+        pads' contact temperature solved with the heat it sets (pads touching)."""
+        slip, force, separator = self._ode_duty(t)
+        eff, pad, g_sum = self._eff, self.g.pad, self.sys.g_sum[self.g.pad]
+        base = self.contact_temperature(T, self.surface(T, np.zeros(int(pad.sum())), None))
+        contact = base
+        for _ in range(50):   # contact = base + heat(contact) / g_sum: a contraction
+            # the history the stepping carries (sliding distance, energy, rates) is no
+            # function of (t, T): NaN for hooks that would read it
+            st = Step(1, float(t), np.nan, slip, force, separator, self.radius, self.area,
+                      self._output_w[0], contact, contact, rim_temperature=self.T0,
+                      sliding_distance=np.nan, energy=np.nan, temperature_rate=np.nan)
+            ld = core.interface_load(eff, eff.ctx.friction, st, self.area, self.contact_area)
+            new = base + ld.heat_b / g_sum
+            change, contact = float(np.abs(new - contact).max()), new
+            if change < CONTACT_TOL:
+                return st, ld
+        raise RuntimeError(f"sector model: the contact temperature did not converge (last "
+                           f"change {change:.3g} K)")
+
+    def heat(self, t: float, T: np.ndarray) -> np.ndarray:
+        """Interface heat of each pad cell at time ``t`` of the duty [W], pads touching.
+
+        The boundary friction (with the effects' friction, shear and interface heat) at the
+        pads' contact temperature, which the heat itself raises (``surface``): solved to
+        ``CONTACT_TOL``.
+
+        Parameters
+        ----------
+        t : float
+            Time [s] (the duty's slip, force and separator speed at it).
+        T : numpy.ndarray
+            Temperatures of every unknown [degC] (separator, friction disc).
+
+        Returns
+        -------
+        numpy.ndarray
+            Heat of each pad cell [W] (``heat_b`` of :meth:`advance`).
+
+        Raises
+        ------
+        InputError
+            The model was prepared with a film or a sump (see :meth:`rhs`).
+        """
+        return self._ode_load(t, T)[1].heat_b
+
+    def rhs(self, t: float, T: np.ndarray) -> np.ndarray:
+        """Right-hand side of the semi-discretisation the steps integrate, ``dT/dt``.
+
+        ``C dT/dt = -K T + s_b + S Q - ubar (A_g T - q_in)``: conduction and the boundaries
+        (``K``, their source ``s_b`` at the references of :meth:`advance`'s ``rhs``, the sump
+        at the start temperature), the pad heat ``Q`` (:meth:`heat`) split onto the separator
+        and the disc, and the grooves' oil flow at the centrifugal velocity ubar (E.12) of
+        the groove oil's mean temperature in ``T``, entering at the start temperature. The
+        steps take the same terms, the friction at the extrapolated and ubar at the last
+        temperatures. Defined on a prepared model (:meth:`prepare`), pads touching.
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        T : numpy.ndarray
+            Temperatures of every unknown [degC].
+
+        Returns
+        -------
+        numpy.ndarray
+            ``dT/dt`` of every unknown [K s-1].
+
+        Raises
+        ------
+        InputError
+            The model was prepared with a film (its temperatures have no heat capacity: the
+            model is then algebraic in them) or with a sump (a state outside ``T``).
+        """
+        st, ld = self._ode_load(t, T)
+        source, _ = core.boundary_source(self, self._eff, st, np.array(
+            [self._t_amb, self._t_amb, self.T0, self.T0]))
+        net = source + self._heat_split @ ld.heat_b - self.sys.K @ T
+        gr = self._groove
+        if gr is not None:
+            u = self._groove_velocity(st.slip, st.separator_speed,
+                                      float(T[self.sys.groove_cells].mean()))
+            net -= u * (gr.A @ T - gr.inflow)
+        return net / self.C
+
+    def jacobian(self, t: float, T: np.ndarray) -> sp.csc_matrix:
+        """Jacobian of :meth:`rhs` in ``T`` without the friction's and the groove oil
+        viscosity's dependence on the temperatures: ``-C^-1 (K + ubar A_g)``.
+
+        Exact where the friction does not depend on temperature and ``T`` leaves the groove
+        oil's mean temperature; the Newton matrix of an implicit integrator otherwise.
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        T : numpy.ndarray
+            Temperatures of every unknown [degC] (ubar at the groove oil's mean).
+
+        Returns
+        -------
+        scipy.sparse.csc_matrix
+            (n, n) [s-1].
+
+        Raises
+        ------
+        InputError
+            The model was prepared with a film or a sump (see :meth:`rhs`).
+        """
+        slip, _, separator = self._ode_duty(t)
+        M = self.sys.K
+        if self._groove is not None:
+            M = M + self._groove_velocity(slip, separator, float(
+                T[self.sys.groove_cells].mean())) * self._groove.A
+        return (sp.diags(-1.0 / self.C) @ M).tocsc()
 
     def time_step(self) -> float:
         """The step wanted [s]: ``dt``, or ``cfg.dt``.
