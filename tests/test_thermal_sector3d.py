@@ -229,3 +229,50 @@ def test_the_gap_workflow_compares_the_models(manifest, mu):
     gaps = {name: gap_of(Model(cfg, dict(cfg.effects), mu, model=name), traces)[0]
             for name in ("axisym", "sector3d")}
     assert 0 < gaps["sector3d"] < gaps["axisym"]
+
+
+def test_the_steps_solve_the_models_own_semi_discretisation():
+    """``SectorModel.rhs`` and ``jacobian`` are the ODE the steps integrate: with a friction
+    that does not depend on temperature, rhs is affine in T but for the groove oil's viscosity,
+    which the steps and the Jacobian both take at the temperatures the step starts from, so
+    each step satisfies its BDF2 equation exactly,
+
+        (coef T_s - hist) / dt = rhs(t_s, T_s-1) + J(t_s, T_s-1) (T_s - T_s-1),
+
+    backward Euler first (coef 1, hist T_0). The first step is solved by relaxed sweeps on the
+    BDF2 factorisation, the later ones by one solve on it with the groove flow's Woodbury
+    update: both must meet it to their tolerance, ``SOLVE_TOL`` [K] times the largest rate of
+    the equation (|J| + coef / dt, s-1). The Jacobian itself is the central difference of rhs
+    in a direction that leaves the groove oil's mean temperature where it is."""
+    from wetclutch.simulate.thermal import _core
+
+    def mu(v, T, p):
+        return np.full(np.shape(v), 0.1)
+
+    cfg, duty, dt = preset("paper_e"), paper_e_duty(20e3), 0.1
+    times = (dt, 2 * dt, 3 * dt)
+    r = thermal_sector3d.simulate_sector(cfg, duty, mu, dt=dt, field_times=times)
+    model = thermal_sector3d.SectorModel(cfg, cfg.pattern, dt=dt, pad_cells_r=4,
+                                         pad_cells_theta=6, theta_cells=4)
+    model.prepare(_core.ActiveEffects(_core.Context(model.name, cfg, duty, mu, None,
+                                                    model.contact_area), model.hooks))
+    idx_sd, idx_fd = model.sys.idx_sd, model.sys.idx_fd
+    T = [np.full(model.n, duty.start_temperature)]
+    for t in times:
+        Ts = np.empty(model.n)
+        Ts[idx_sd], Ts[idx_fd] = r.fields[t][:idx_sd.shape[0]], r.disc_fields[t]
+        T.append(Ts)
+    for s, t in enumerate(times, start=1):
+        coef, hist = (1.0, T[0]) if s == 1 else (1.5, 2 * T[s - 1] - 0.5 * T[s - 2])
+        J = model.jacobian(t, T[s - 1])
+        lhs = (coef * T[s] - hist) / dt
+        rhs = model.rhs(t, T[s - 1]) + J @ (T[s] - T[s - 1])
+        tol = thermal_sector3d.SOLVE_TOL * (abs(J).sum(axis=1).max() + coef / dt)
+        assert np.abs(lhs - rhs).max() < tol, s
+        assert np.abs(lhs).max() > 1e3 * tol, s    # the steps heat the discs
+    dv = np.sin(np.arange(model.n))
+    dv[model.sys.groove_cells.ravel()] = 0.0
+    h, T1 = 1e-3, T[1]
+    central = (model.rhs(0.2, T1 + h * dv) - model.rhs(0.2, T1 - h * dv)) / (2 * h)
+    exact = model.jacobian(0.2, T1) @ dv
+    np.testing.assert_allclose(central, exact, rtol=0, atol=1e-9 * np.abs(exact).max())

@@ -450,7 +450,7 @@ def _film_operators(g: SectorGrid, idx_sd, idx_fd, n_solid, g_sd, g_fd, cfg) -> 
 # the step's linear solve on a kept factorisation (SectorModel._solve)
 SOLVE_TOL = 1e-11   # K: the largest correction of a converged sweep
 SLOW = 0.1          # a sweep contracting the correction less than this much refactorises
-# backward Euler on the BDF2 factorisation contracts by 1/3 a sweep: about 25 sweeps
+# backward Euler on the BDF2 factorisation contracts by 1/5 a sweep: about 15 sweeps
 MAX_SWEEPS = 60
 # (I + u F S)^-1 by its Neumann series below this norm of u F S, to round-off EPS
 NEUMANN_MAX, EPS = 0.5, 1e-17
@@ -745,8 +745,8 @@ class SectorModel:
         below ``SOLVE_TOL``. A sweep that contracts the correction by less than
         ``SLOW`` factorises ``coef`` (the sweeps contract at the largest relative change of the
         operator), except when the C / dt coefficient is not the factorised one: the first,
-        backward-Euler step differs from the BDF2 matrix ``shared`` by C / (2 dt) and, the
-        matrix being at least C / dt, converges on it at 1/3 a sweep.
+        backward-Euler step differs from the BDF2 matrix ``shared`` by C / (2 dt) and
+        converges on it at 1/5 a sweep (relaxed, see below).
         """
         fac = self._factor
         if fac is None:
@@ -754,11 +754,16 @@ class SectorModel:
         if fac.coef == coef:
             return self._apply(fac, u, b)
         A, gr, prev = self._matrix.at(coef), self._groove, np.inf
+        # P^-1 A's eigenvalues lie between c / c_P and 1 when the step's C / dt coefficient c
+        # is not the factorised c_P (P - A = (c_P - c) C, and P >= c_P C): relaxing the sweeps
+        # by 2 / (1 + c / c_P) contracts them by |c_P - c| / (c_P + c), 1/5 for backward Euler
+        # on the BDF2 matrix (1/3 without)
+        omega = 2 / (1 + coef[1] / fac.coef[1])
         for _ in range(MAX_SWEEPS):
             r = b - A @ x
             if gr is not None:
                 r -= u * (gr.A @ x)
-            dx = self._apply(fac, u, r)
+            dx = omega * self._apply(fac, u, r)
             x = x + dx
             err = float(np.abs(dx).max())
             if err <= SOLVE_TOL:
