@@ -74,6 +74,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -452,8 +453,6 @@ SOLVE_TOL = 1e-11   # K: the largest correction of a converged sweep
 SLOW = 0.1          # a sweep contracting the correction less than this much refactorises
 # backward Euler on the BDF2 factorisation contracts by 1/5 a sweep: about 15 sweeps
 MAX_SWEEPS = 60
-# (I + u F S)^-1 by its Neumann series below this norm of u F S, to round-off EPS
-NEUMANN_MAX, EPS = 0.5, 1e-17
 CONTACT_TOL = 1e-11   # K: the pads' contact temperature of ``SectorModel.heat``
 
 
@@ -518,13 +517,16 @@ class _GrooveFlow:
 class _Factor:
     """The factorised step matrix (coefficients ``coef`` of ``_StepMatrix``) and what the
     groove flow's exact update on it needs: ``Z = A^-1 E`` for the unit vectors E of the
-    groove cells, ``FS = F E^T Z`` (None without grooves) and its infinity norm."""
+    groove cells and the complex Schur form ``F E^T Z = Q R Q^H`` (R's diagonal kept apart:
+    ``_apply`` overwrites it) with ``QF = Q^H F`` (None without grooves)."""
 
     coef: tuple
     lu: spla.SuperLU
     Z: np.ndarray | None
-    FS: np.ndarray | None
-    FS_norm: float
+    Q: np.ndarray | None
+    R: np.ndarray | None
+    R_diag: np.ndarray | None
+    QF: np.ndarray | None
 
 
 @dataclass
@@ -705,12 +707,13 @@ class SectorModel:
         lu = spla.splu(self._matrix.at(coef), permc_spec="MMD_AT_PLUS_A")
         gr = self._groove
         if gr is None:
-            return _Factor(coef, lu, None, None, 0.0)
+            return _Factor(coef, lu, None, None, None, None, None)
         E = np.zeros((self.n, gr.cells.size))
         E[gr.cells, np.arange(gr.cells.size)] = 1.0
         Z = lu.solve(E)
-        FS = gr.F @ Z[gr.cells]
-        return _Factor(coef, lu, Z, FS, float(np.abs(FS).sum(axis=1).max()))
+        R, Q = la.schur(gr.F @ Z[gr.cells], output="complex")
+        return _Factor(coef, lu, Z, Q, np.asfortranarray(R), np.diag(R).copy(),
+                       Q.conj().T @ gr.F)
 
     def _apply(self, fac: _Factor, u: float, r: np.ndarray) -> np.ndarray:
         """``P^-1 r``, P the factorised matrix plus ``u`` A_g, by the Woodbury identity
@@ -719,18 +722,12 @@ class SectorModel:
         gr = self._groove
         if gr is None or u == 0:
             return y
-        # w = (I + u F S)^-1 u F y_g: u F S is small (|u F S| about 0.01 at dt = 0.1 s), so
-        # its Neumann series reaches round-off in a few products of the small matrix
-        v = u * (gr.F @ y[gr.cells])
-        norm = u * fac.FS_norm
-        if norm < NEUMANN_MAX:
-            w, term = v, v
-            for _ in range(math.ceil(math.log(EPS) / math.log(max(norm, EPS)))):
-                term = -u * (fac.FS @ term)
-                w = w + term
-        else:
-            w = np.linalg.solve(np.eye(v.size) + u * fac.FS, v)
-        y -= fac.Z @ w
+        # w = (I + u F S)^-1 u F y_g = Q (R + I / u)^-1 Q^H F y_g on the Schur form
+        # F S = Q R Q^H, a triangular solve (F S is far from normal: its eigenvectors are no
+        # basis to solve in); only R's diagonal moves with u
+        fac.R.flat[::fac.R.shape[0] + 1] = fac.R_diag + 1.0 / u
+        w = fac.Q @ la.blas.ztrsv(fac.R, fac.QF @ y[gr.cells])
+        y -= fac.Z @ w.real
         return y
 
     def _solve(self, coef: tuple, shared: tuple, u: float, b: np.ndarray, x: np.ndarray
