@@ -517,16 +517,12 @@ class _GrooveFlow:
 class _Factor:
     """The factorised step matrix (coefficients ``coef`` of ``_StepMatrix``) and what the
     groove flow's exact update on it needs: ``Z = A^-1 E`` for the unit vectors E of the
-    groove cells and the complex Schur form ``F E^T Z = Q R Q^H`` (R's diagonal kept apart:
-    ``_apply`` overwrites it) with ``QF = Q^H F`` (None without grooves)."""
+    groove cells and ``FS = F E^T Z`` (None without grooves)."""
 
     coef: tuple
     lu: spla.SuperLU
     Z: np.ndarray | None
-    Q: np.ndarray | None
-    R: np.ndarray | None
-    R_diag: np.ndarray | None
-    QF: np.ndarray | None
+    FS: np.ndarray | None
 
 
 @dataclass
@@ -707,27 +703,20 @@ class SectorModel:
         lu = spla.splu(self._matrix.at(coef), permc_spec="MMD_AT_PLUS_A")
         gr = self._groove
         if gr is None:
-            return _Factor(coef, lu, None, None, None, None, None)
+            return _Factor(coef, lu, None, None)
         E = np.zeros((self.n, gr.cells.size))
         E[gr.cells, np.arange(gr.cells.size)] = 1.0
         Z = lu.solve(E)
-        R, Q = la.schur(gr.F @ Z[gr.cells], output="complex")
-        return _Factor(coef, lu, Z, Q, np.asfortranarray(R), np.diag(R).copy(),
-                       Q.conj().T @ gr.F)
+        return _Factor(coef, lu, Z, gr.F @ Z[gr.cells])
 
-    def _apply(self, fac: _Factor, u: float, r: np.ndarray) -> np.ndarray:
+    def _apply(self, fac: _Factor, small: tuple | None, u: float, r: np.ndarray
+               ) -> np.ndarray:
         """``P^-1 r``, P the factorised matrix plus ``u`` A_g, by the Woodbury identity
-        (``_solve``)."""
+        (``_solve``); ``small`` is the LU of ``I + u F S`` (None without groove flow)."""
         y = fac.lu.solve(r)
-        gr = self._groove
-        if gr is None or u == 0:
-            return y
-        # w = (I + u F S)^-1 u F y_g = Q (R + I / u)^-1 Q^H F y_g on the Schur form
-        # F S = Q R Q^H, a triangular solve (F S is far from normal: its eigenvectors are no
-        # basis to solve in); only R's diagonal moves with u
-        fac.R.flat[::fac.R.shape[0] + 1] = fac.R_diag + 1.0 / u
-        w = fac.Q @ la.blas.ztrsv(fac.R, fac.QF @ y[gr.cells])
-        y -= fac.Z @ w.real
+        if small is not None:
+            gr = self._groove
+            y -= fac.Z @ la.lu_solve(small, u * (gr.F @ y[gr.cells]), check_finite=False)
         return y
 
     def _solve(self, coef: tuple, shared: tuple, u: float, b: np.ndarray, x: np.ndarray
@@ -748,9 +737,13 @@ class SectorModel:
         fac = self._factor
         if fac is None:
             fac = self._factor = self._factorise(shared)
+        gr = self._groove
+        # I + u F S changes with u every step: its LU (of the groove cells alone) is cheap
+        small = None if gr is None or u == 0 else la.lu_factor(
+            np.eye(gr.cells.size) + u * fac.FS, check_finite=False)
         if fac.coef == coef:
-            return self._apply(fac, u, b)
-        A, gr, prev = self._matrix.at(coef), self._groove, np.inf
+            return self._apply(fac, small, u, b)
+        A, prev = self._matrix.at(coef), np.inf
         # P^-1 A's eigenvalues lie between c / c_P and 1 when the step's C / dt coefficient c
         # is not the factorised c_P (P - A = (c_P - c) C, and P >= c_P C): relaxing the sweeps
         # by 2 / (1 + c / c_P) contracts them by |c_P - c| / (c_P + c), 1/5 for backward Euler
@@ -760,7 +753,7 @@ class SectorModel:
             r = b - A @ x
             if gr is not None:
                 r -= u * (gr.A @ x)
-            dx = omega * self._apply(fac, u, r)
+            dx = omega * self._apply(fac, small, u, r)
             x = x + dx
             err = float(np.abs(dx).max())
             if err <= SOLVE_TOL:
