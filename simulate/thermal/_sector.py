@@ -477,8 +477,9 @@ class _StepMatrix:
         key = np.repeat(np.arange(n), np.diff(pattern.indptr)) * n + pattern.indices
         self.values = []
         for c in coo:
+            c.sum_duplicates()
             v = np.zeros(pattern.nnz)
-            np.add.at(v, np.searchsorted(key, c.col * n + c.row), c.data)
+            v[np.searchsorted(key, c.col * n + c.row)] = c.data
             self.values.append(v)
         self.matrix, self.coef = pattern, None
 
@@ -650,6 +651,9 @@ class SectorModel:
         self.top = sysm.idx_fd[0]
         self.oil_cells = sysm.idx_fd[g.oil]
         self.core_cells = sysm.idx_fd[g.layer[g.n_sd:] == 2].ravel()
+        # surface's weights: the two half cells', the pad cells and their 1 / (G_sd + G_fd)
+        self._surface_w = (sysm.g_sd / sysm.g_sum, sysm.g_fd / sysm.g_sum,
+                           np.flatnonzero(g.pad), 1 / sysm.g_sum[g.pad])
         C_oil, C_core = self.C[self.oil_cells], self.C[self.core_cells]
         # the weights of extra_outputs' means: pad area, groove oil and core heat capacity
         self._output_w = (self.area / self.area.sum(),
@@ -687,6 +691,11 @@ class SectorModel:
         cells = lines.ravel()
         return _GrooveFlow(A, cells, A[cells][:, cells].toarray(), inflow, per_line,
                            lines[:, -1])
+
+    def _groove_temperature(self, T: np.ndarray) -> float:
+        """Mean temperature of the radial-groove oil cells [degC] (the viscosity's)."""
+        cells = self._groove.cells
+        return float(T[cells].sum()) / cells.size
 
     def _groove_velocity(self, slip: float, separator_speed: float, T_g: float) -> float:
         """Centrifugal mean velocity of the groove oil [m s-1] (E.12 at the mid radius, the
@@ -780,7 +789,7 @@ class SectorModel:
         """The step the effects see at time ``t`` with temperatures ``T`` and its load, the
         pads' contact temperature solved with the heat it sets (pads touching)."""
         slip, force, separator = self._ode_duty(t)
-        eff, pad, g_sum = self._eff, self.g.pad, self.sys.g_sum[self.g.pad]
+        eff, pad, inv_g = self._eff, self.g.pad, self._surface_w[3]
         base = self.contact_temperature(T, self.surface(T, np.zeros(int(pad.sum())), None))
         contact = base
         for _ in range(50):   # contact = base + heat(contact) / g_sum: a contraction
@@ -790,7 +799,7 @@ class SectorModel:
                       self._output_w[0], contact, contact, rim_temperature=self.T0,
                       sliding_distance=np.nan, energy=np.nan, temperature_rate=np.nan)
             ld = core.interface_load(eff, eff.ctx.friction, st, self.area, self.contact_area)
-            new = base + ld.heat_b / g_sum
+            new = base + ld.heat_b * inv_g
             change, contact = float(np.abs(new - contact).max()), new
             if change < CONTACT_TOL:
                 return st, ld
@@ -858,8 +867,7 @@ class SectorModel:
         net = source + self._heat_split @ ld.heat_b - self.sys.K @ T
         gr = self._groove
         if gr is not None:
-            u = self._groove_velocity(st.slip, st.separator_speed,
-                                      float(T[self.sys.groove_cells].mean()))
+            u = self._groove_velocity(st.slip, st.separator_speed, self._groove_temperature(T))
             net -= u * (gr.A @ T - gr.inflow)
         return net / self.C
 
@@ -890,8 +898,8 @@ class SectorModel:
         slip, _, separator = self._ode_duty(t)
         M = self.sys.K
         if self._groove is not None:
-            M = M + self._groove_velocity(slip, separator, float(
-                T[self.sys.groove_cells].mean())) * self._groove.A
+            M = M + self._groove_velocity(slip, separator, self._groove_temperature(T)) \
+                * self._groove.A
         return (sp.diags(-1.0 / self.C) @ M).tocsc()
 
     def time_step(self) -> float:
@@ -957,7 +965,7 @@ class SectorModel:
             terms = (fl.k / film.thickness, a if dw > 0 else 0.0, a if dw < 0 else 0.0)
         gr, u = self._groove, 0.0
         if gr is not None:
-            T_g = float(T[sysm.groove_cells].mean()) if st.index > 1 else self.T0
+            T_g = self._groove_temperature(T) if st.index > 1 else self.T0
             u = self._groove_velocity(st.slip, st.separator_speed, T_g)
             b += u * gr.inflow
         T_new = self._solve((1.0, coef / st.dt, *terms), (1.0, core.BDF2_COEF / st.dt, *terms),
@@ -989,9 +997,10 @@ class SectorModel:
             temperature.
         """
         sysm, pad = self.sys, self.g.pad
-        Ts = (sysm.g_sd * T[self.sep] + sysm.g_fd * T[self.top]) / sysm.g_sum
+        w_sd, w_fd, pad_cells, inv_g = self._surface_w
+        Ts = w_sd * T[self.sep] + w_fd * T[self.top]
         if sysm.film is None:
-            Ts[pad] += heat_b / sysm.g_sum[pad]
+            Ts.ravel()[pad_cells] += heat_b * inv_g
         else:
             Ts[pad] = 0.5 * (T[sysm.film["ia"][pad]] + T[sysm.film["ib"][pad]])
         return Ts
