@@ -453,6 +453,9 @@ SOLVE_TOL = 1e-11   # K: the largest correction of a converged sweep
 SLOW = 0.1          # a sweep contracting the correction less than this much refactorises
 # backward Euler on the BDF2 factorisation contracts by 1/5 a sweep: about 15 sweeps
 MAX_SWEEPS = 60
+# I + u F S of the groove flow's update by the product form of its Neumann series while
+# |u F S| < NEUMANN_MAX (then 5 factors reach the round-off EPS), by its LU beyond
+NEUMANN_MAX, EPS = 0.25, 1e-17
 CONTACT_TOL = 1e-11   # K: the pads' contact temperature of ``SectorModel.heat``
 
 
@@ -518,12 +521,15 @@ class _GrooveFlow:
 class _Factor:
     """The factorised step matrix (coefficients ``coef`` of ``_StepMatrix``) and what the
     groove flow's exact update on it needs: ``Z = A^-1 E`` for the unit vectors E of the
-    groove cells and ``FS = F E^T Z`` (None without grooves)."""
+    groove cells, ``FS = F E^T Z`` (None without grooves), its infinity norm and its powers
+    ``FS^(2^k)`` for the product form of ``(I + u FS)^-1``'s Neumann series."""
 
     coef: tuple
     lu: spla.SuperLU
     Z: np.ndarray | None
     FS: np.ndarray | None
+    FS_norm: float
+    FS_powers: list
 
 
 @dataclass
@@ -712,21 +718,46 @@ class SectorModel:
         lu = spla.splu(self._matrix.at(coef), permc_spec="MMD_AT_PLUS_A")
         gr = self._groove
         if gr is None:
-            return _Factor(coef, lu, None, None)
+            return _Factor(coef, lu, None, None, 0.0, [])
         E = np.zeros((self.n, gr.cells.size))
         E[gr.cells, np.arange(gr.cells.size)] = 1.0
         Z = lu.solve(E)
-        return _Factor(coef, lu, Z, gr.F @ Z[gr.cells])
+        FS = gr.F @ Z[gr.cells]
+        powers = [FS]
+        while NEUMANN_MAX ** (2 ** len(powers)) > EPS:
+            powers.append(powers[-1] @ powers[-1])
+        return _Factor(coef, lu, Z, FS, float(np.abs(FS).sum(axis=1).max()), powers)
 
-    def _apply(self, fac: _Factor, small: tuple | None, u: float, r: np.ndarray
+    def _apply(self, fac: _Factor, small: int | tuple | None, u: float, r: np.ndarray
                ) -> np.ndarray:
         """``P^-1 r``, P the factorised matrix plus ``u`` A_g, by the Woodbury identity
-        (``_solve``); ``small`` is the LU of ``I + u F S`` (None without groove flow)."""
+        (``_solve``); ``small`` says how ``I + u F S`` is solved (``_small``; None without
+        groove flow)."""
         y = fac.lu.solve(r)
-        if small is not None:
-            gr = self._groove
-            y -= fac.Z @ la.lu_solve(small, u * (gr.F @ y[gr.cells]), check_finite=False)
+        if small is None:
+            return y
+        gr = self._groove
+        w = u * (gr.F @ y[gr.cells])
+        if isinstance(small, int):
+            # (I + X)^-1 = (I - X)(I + X^2)(I + X^4)... for X = u F S, |X| < 1: ``small``
+            # factors reach round-off
+            w = w - u * (fac.FS @ w)
+            for k in range(1, small):
+                w = w + u ** (2 ** k) * (fac.FS_powers[k] @ w)
+        else:
+            w = la.lu_solve(small, w, check_finite=False)
+        y -= fac.Z @ w
         return y
+
+    @staticmethod
+    def _small(fac: _Factor, u: float) -> int | tuple:
+        """How ``_apply`` solves ``I + u F S``: the number of factors of its Neumann series'
+        product form that reach round-off (``EPS``) while ``|u F S|`` is below
+        ``NEUMANN_MAX`` (the speeds of paper E: about 0.02 at dt = 0.1 s), else its LU."""
+        norm = u * fac.FS_norm
+        if norm >= NEUMANN_MAX:
+            return la.lu_factor(np.eye(fac.FS.shape[0]) + u * fac.FS, check_finite=False)
+        return max(1, math.ceil(math.log2(math.log(EPS) / math.log(norm))))
 
     def _solve(self, coef: tuple, shared: tuple, u: float, b: np.ndarray, x: np.ndarray
                ) -> np.ndarray:
@@ -747,9 +778,7 @@ class SectorModel:
         if fac is None:
             fac = self._factor = self._factorise(shared)
         gr = self._groove
-        # I + u F S changes with u every step: its LU (of the groove cells alone) is cheap
-        small = None if gr is None or u == 0 else la.lu_factor(
-            np.eye(gr.cells.size) + u * fac.FS, check_finite=False)
+        small = None if gr is None or u == 0 else self._small(fac, u)
         if fac.coef == coef:
             return self._apply(fac, small, u, b)
         A, prev = self._matrix.at(coef), np.inf
