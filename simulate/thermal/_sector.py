@@ -56,13 +56,15 @@ absorbed + oil + boundary.
 Linear solves
 -------------
 A step's matrix is the BDF2 matrix K + 1.5 C / dt (with the film's conduction and convection)
-plus the groove flow ubar A_g. The BDF2 matrix is factorised once and kept: the groove flow,
-which changes every step with the speeds and the oil's viscosity, acts on the 96 groove oil cells
-only (the default grid) and enters each solve exactly through the Woodbury identity on that
-factorisation. What else differs from the factorised matrix (the first step's backward Euler,
-the film's thickness and speed) is corrected by sweeps x += P^-1 (b - A x) on it until the
-correction is below ``SOLVE_TOL``; a contraction slower than ``SLOW`` per sweep factorises the
-step's matrix anew. Pads touching, every step after the first is one exact solve.
+plus the groove flow ubar A_g. The BDF2 matrix is factorised once (a minimum-degree order on
+A + A^T, half the fill of the column order) and kept: the groove flow, which changes every step
+with the speeds and the oil's viscosity, acts on the 96 groove oil cells only (the default grid)
+and enters each solve exactly through the Woodbury identity on that factorisation (its small
+system I + ubar F S by the product form of its Neumann series). What else differs from the
+factorised matrix (the first step's backward Euler, the film's thickness and speed) is
+corrected by sweeps x += P^-1 (b - A x) on it until the correction is below ``SOLVE_TOL``; a
+contraction slower than ``SLOW`` per sweep factorises the step's matrix anew. Pads touching,
+every step after the first is one exact solve.
 
 Equation, table, figure and paper (A-E) numbers are those of Marklund (2008).
 """
