@@ -10,8 +10,8 @@ The peer's right-hand side is the model's own semi-discretisation (``AxisymModel
 ``AxisymModel.jacobian`` after ``prepare``: capacities C, conduction and boundary operator K,
 the interface's split and advection operators), C dT/dt = -K T + G_b T_ref + E (Q(T_f) - A(q,
 T_f)) with the interface temperature T_f = W T + Q(T_f) / g solved to 1e-11 K, and the sump's
-own ODE. Our BDF2 with extrapolated nonlinear terms converges to it (second order; first order
-with the sump, whose update is explicit). Errors and tuning: ``ode_compare``. Extra line (not a
+own ODE. Our BDF2 with extrapolated nonlinear terms, the sump's ODE stepped by it too,
+converges to it at second order. Errors and tuning: ``ode_compare``. Extra line (not a
 peer): the thesis' explicit scheme at its stability limit, the old benchmark's baseline.
 """
 

@@ -9,7 +9,11 @@ from v1 only in the axisymmetric cases with ``interface_cooling_flow`` on (the `
 ``paper_a`` presets' own effects, that effect alone, and all effects), where every variable the
 interface temperature reaches moves: temperatures, torques (through mu(T)), energies, the A.12
 flow (through T_mean) and the mean friction. The sector model has no A.12 flow: its v2 equals
-v1 (checked when v2 was recorded), so only its v1 comparison runs.
+v1 (checked when v2 was recorded). ``golden_v3`` (all cases, both models) was recorded once the
+sump's temperature was stepped by BDF2 with the solids, the rim at its extrapolated temperature
+(second order in time; the first round stepped it by explicit Euler): it differs from v2 only in
+the cases that warm the sump, so v1 is compared on the cases without one, v3 on every case (v2,
+which v3 contains, is in the history).
 """
 
 import json
@@ -38,7 +42,7 @@ def _floor(name: str, ref: np.ndarray, rtol: float) -> float:
     return max(FLOOR.get(kind, 1e-12), rtol * scale)
 
 
-def compare(tag: str, select=lambda key: True, advection: str | None = None) -> list[str]:
+def compare(tag: str, select=lambda key, spec: True, advection: str | None = None) -> list[str]:
     golden = np.load(GOLDEN / f"golden_{tag}.npz")
     notes = json.loads((GOLDEN / f"golden_{tag}.json").read_text())
     by_case: dict[str, dict] = {}
@@ -47,7 +51,7 @@ def compare(tag: str, select=lambda key: True, advection: str | None = None) -> 
         by_case.setdefault(case, {})[var] = golden[k]
     problems, seen = [], 0
     for key, *spec in cases.cases():
-        if not select(key):
+        if not select(key, spec):
             continue
         seen += 1
         with warnings.catch_warnings():
@@ -73,36 +77,37 @@ def compare(tag: str, select=lambda key: True, advection: str | None = None) -> 
     return problems
 
 
+def _without_sump(key: str, spec: list) -> bool:
+    return not cases.has_sump(spec[1], spec[3])
+
+
 @pytest.mark.parametrize("model", ["axisym", "sector3d"])
 def test_model_core_reproduces_the_first_round(model):
-    problems = compare("v1", lambda key: key.startswith(model), advection="upwind")
+    problems = compare("v1", lambda key, spec: key.startswith(model) and _without_sump(key, spec),
+                       advection="upwind")
     assert not problems, "\n".join(problems[:40])
 
 
-def test_model_core_reproduces_the_second_order_golden_results():
-    problems = compare("v2", lambda key: key.startswith("axisym"))
+@pytest.mark.parametrize("model", ["axisym", "sector3d"])
+def test_model_core_reproduces_the_third_golden_results(model):
+    problems = compare("v3", lambda key, spec: key.startswith(model))
     assert not problems, "\n".join(problems[:40])
 
 
 def test_paths_beyond_the_matrix_match_the_first_round():
     """The explicit scheme, two interfaces, a given T_amb and the sector model without grooves,
-    recorded from the first round's code (``extra.py``); the one deliberate change is listed in
-    ``extra.CHANGED`` (the sector model's energy_sump now carries the interface count, as the
-    axisymmetric model's always did)."""
+    recorded from the first round's code (``extra.py``); the cases that warm the sump
+    (``extra.SUMP``) with ``golden_v3_extra``, recorded once the sump was stepped by BDF2."""
     import extra
 
-    golden = np.load(GOLDEN / "golden_v1_extra.npz")
+    first, third = (np.load(GOLDEN / f"golden_{tag}_extra.npz") for tag in ("v1", "v3"))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         got = extra.run_extra()
     problems = []
-    for k in golden.files:
+    for k in first.files:
         case, name = k.split("|")
-        a, b = got[case][name], golden[k]
-        if name in extra.CHANGED.get(case, ()):   # now times the two interfaces
-            if not np.allclose(a, 2 * b, rtol=1e-10, atol=1e-9):
-                problems.append(f"{case}: {name} is not twice the first round's")
-            continue
+        a, b = got[case][name], (third if case in extra.SUMP else first)[k]
         if not np.array_equal(np.isnan(a), np.isnan(b)):
             problems.append(f"{case}: {name} NaN pattern differs")
             continue

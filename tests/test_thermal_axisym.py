@@ -164,13 +164,12 @@ def test_time_step_convergence_beats_first_order(time_step_errors):
     assert errs[-1] < 0.035
 
 
-@pytest.mark.xfail(strict=True, reason="docs/departures.md: BDF2, second order; ours on Case 2 "
-                   "at 25.3 kN: observed orders 2.19 (0.4 -> 0.2 s), 1.65 (0.2 -> 0.1 s)")
 def test_time_step_convergence_is_second_order(time_step_errors, ledger):
-    """Second order: an observed order within 10 % of 2 on each halving."""
+    """Second order: an observed order within 10 % of 2 on each halving (the sump stepped by
+    BDF2 with the solids, the rim at its extrapolated temperature)."""
     errs, orders = time_step_errors
-    ledger("time_order", f"orders {orders[0]:.2f}, {orders[1]:.2f} (limit 1.8: **misses**, "
-           f"strict xfail; the sump is stepped explicitly); {errs[-1]:.4f} K at 0.1 s")
+    ledger("time_order", f"orders {orders[0]:.2f}, {orders[1]:.2f} (limit 1.8); "
+           f"{errs[-1]:.4f} K at 0.1 s")
     assert np.all(orders > 1.8), orders
 
 

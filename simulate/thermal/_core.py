@@ -766,6 +766,7 @@ class _Run:
     film_T: np.ndarray
     film_T_prev: np.ndarray
     T_sump: float
+    T_sump_prev: float
     reading: float
     e_gen_k: np.ndarray
     e_gen: float = 0.0
@@ -834,7 +835,8 @@ def _start(model, cfg: ClutchConfig, duty: DutyCycle, eff: ActiveEffects, mu: Mu
                 capacity=capacity, resolved=resolved, scale=scale, C_T0=C_T0,
                 out=out, per=per, fields=fields, extra_fields=extra_fields, wanted=wanted,
                 T=T, T_prev=T_prev, contact=contact, contact_prev=contact_prev, film_T=film_T,
-                film_T_prev=film_T_prev, T_sump=T0, reading=T0, e_gen_k=e_gen_k)
+                film_T_prev=film_T_prev, T_sump=T0, T_sump_prev=T0, reading=T0,
+                e_gen_k=e_gen_k)
 
 
 def _step(run: _Run, s: int) -> Step:
@@ -847,9 +849,10 @@ def _step(run: _Run, s: int) -> Step:
         film_est = 2 * run.film_T - run.film_T_prev if extrapolate else run.film_T
     else:
         film_est = contact_est
+    rim = 2 * run.T_sump - run.T_sump_prev if extrapolate else run.T_sump
     return Step(s, float(run.times[s]), run.dt, float(run.slip_t[s]), float(run.force_t[s]),
                 float(run.separator_t[s]), model.radius, model.area, run.weights, contact_est,
-                film_est, rim_temperature=run.T_sump, sliding_distance=float(run.slid[s]),
+                film_est, rim_temperature=rim, sliding_distance=float(run.slid[s]),
                 energy=run.e_gen * model.copies,
                 temperature_rate=float(run.weights @ (contact - contact_prev)) / run.dt,
                 interface_rate=(contact - contact_prev) / run.dt)
@@ -893,7 +896,7 @@ def _advance(run: _Run, st: Step, ld: StepLoad) -> tuple[Advance, np.ndarray, fl
     the thermocouple node's."""
     model, eff, dt = run.model, run.eff, run.dt
     heat_b, heat_f, film = ld.heat_b, ld.heat_f, ld.film
-    T_ref = np.array([run.t_amb, run.t_amb, run.T0, run.T_sump])
+    T_ref = np.array([run.t_amb, run.t_amb, run.T0, st.rim_temperature])
     source, extra_heat = boundary_source(model, eff, st, T_ref)
     q_oil = ld.oil_flow if ld.oil_flow is not None else eff.interface_flow(st)
     adv = model.advance(run.T, run.T_prev, st, heat_b, heat_f, film, q_oil, source)
@@ -910,7 +913,12 @@ def _advance(run: _Run, st: Step, ld: StepLoad) -> tuple[Advance, np.ndarray, fl
     if run.capacity is not None:   # one interface's discs warm the sump (see the docstring)
         to_sump = adv.oil_power + float(flux[3]) + extra_heat.get("r_out", 0.0) \
             / model.copies
-        run.T_sump += to_sump * model.copies * dt / run.capacity
+        # the sump's ODE by the solids' scheme (BDF2 after a first Euler step), so that its
+        # temperature, and the rim's taken from it, stay second order
+        coef, hist = bdf2(1.0, run.T_sump, run.T_sump_prev, dt,
+                          st.index == 1 or not run.implicit, st.ratio)
+        run.T_sump_prev, run.T_sump = run.T_sump, float(
+            (hist + to_sump * model.copies / run.capacity) * dt / coef)
     node = model.node(T, surface)
     run.reading = eff.sensor(run.reading, node, dt)
     return adv, surface, node

@@ -45,6 +45,13 @@ def cases():
                                effects, True)
 
 
+def has_sump(preset_name: str, effects: dict | None) -> bool:
+    """Whether a case warms the sump (``sump_heating`` among its effects, or its preset's)."""
+    from wetclutch.simulate._clutch import preset
+
+    return "sump_heating" in (preset(preset_name).effects if effects is None else effects)
+
+
 @lru_cache(maxsize=2)
 def _load(name: str) -> xr.Dataset:
     return xr.load_dataset(HERE / name)

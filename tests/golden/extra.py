@@ -15,9 +15,10 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "datasets"))
 import generate  # noqa: E402
 
-# the first round gave every sector result energy_sump without the interface count, while the
-# axisymmetric model multiplied it in; the core multiplies it in for both (``test_golden.py``)
-CHANGED = {"sector3d/rig/two_interfaces": ("energy_sump",)}
+# the cases that warm the sump, whose temperature BDF2 now steps with the solids (the first round
+# stepped it by explicit Euler; its sector energy_sump also lacked the interface count):
+# compared with ``golden_v3_extra`` of today's code instead (``test_golden.py``)
+SUMP = ("axisym/rig/two_interfaces", "sector3d/rig/two_interfaces")
 
 
 def mu(v, T, p):

@@ -1,7 +1,8 @@
 """Record the golden results: ``python tests/golden/record.py TAG`` (see ``cases.py``).
 
 With ``--inputs`` it first writes the friction and flow-factor datasets the cases use; with
-``--baseline`` it records the extra cases of ``extra.py`` from the first round's code instead.
+``--baseline`` it records the extra cases of ``extra.py`` from the first round's code instead,
+with ``--extra`` from this version's (``golden_TAG_extra.npz``).
 """
 
 from __future__ import annotations
@@ -54,6 +55,11 @@ def main(tag: str) -> None:
     (HERE / f"golden_{tag}.json").write_text(json.dumps(notes, indent=0, sort_keys=True))
 
 
+def save_extra(results: dict, name: str) -> None:
+    np.savez_compressed(HERE / name, **{f"{key}|{var}": values for key, series in results.items()
+                                        for var, values in series.items()})
+
+
 def baseline_extra() -> None:
     """The extra cases (``extra.py``) from the first round's code, taken from git."""
     import tempfile
@@ -67,15 +73,25 @@ def baseline_extra() -> None:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             results = extra.run_extra("simulate_baseline")
-    np.savez_compressed(HERE / "golden_v1_extra.npz", **{
-        f"{key}|{name}": values for key, series in results.items()
-        for name, values in series.items()})
+    save_extra(results, "golden_v1_extra.npz")
+
+
+def this_extra(tag: str) -> None:
+    """The extra cases (``extra.py``) from this version's code."""
+    import extra
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        save_extra(extra.run_extra(), f"golden_{tag}_extra.npz")
 
 
 if __name__ == "__main__":
     if "--inputs" in sys.argv:
         write_inputs()
+    tags = [a for a in sys.argv[1:] if not a.startswith("--")]
     if "--baseline" in sys.argv:
         baseline_extra()
+    elif "--extra" in sys.argv:
+        this_extra(tags[0])
     else:
-        main([a for a in sys.argv[1:] if not a.startswith("--")][0])
+        main(tags[0])
