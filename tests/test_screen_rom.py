@@ -201,3 +201,18 @@ def test_a_damaged_cached_model_is_rebuilt(fit, tmp_path):
     ds = run_screen(load_screen(path), tmp_path / "b.nc", workers=1)
     assert [b["cached"] for b in json.loads(ds.attrs["rom"])["builds"]] == [False]
     assert xr.load_dataset(cached).attrs["kind"] == "rom"
+
+
+def test_a_drag_table_adds_the_open_clutchs_drag_on_the_reduced_model(fit, tmp_path):
+    """The open clutch's drag does not depend on the thermal model: a rom screen with a
+    ``[drag]`` table carries the drag model's value at each combination, as the full model's
+    screen does."""
+    from wetclutch.simulate.drag._model import ML_MIN, drag
+
+    path = _screen(tmp_path, fit, "[drag]\nspeed_rpm = 300\nclearance = 0.1e-3\n"
+                   "flow_ml_min = 2000\n", r_out="[0.0564]")
+    ds = run_screen(load_screen(path), tmp_path / "r.nc", workers=1)
+    assert np.all(ds["error"].values == "")
+    direct = drag(preset("rig"), [300.0], clearance=0.1e-3, oil_flow=2000 * ML_MIN, gaps=1)
+    np.testing.assert_allclose(ds["drag_torque"].values, float(direct["drag_torque"][0]),
+                               rtol=1e-9)

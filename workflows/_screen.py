@@ -317,14 +317,33 @@ def run_combination(screen: Screen, combo: dict) -> dict:
         The metrics of :func:`run_duty` or :func:`run_engagement`, and of
         :func:`drag_metrics` with a ``[drag]`` table (its error joined to ``error``).
     """
-    result = (run_engagement if screen.model == "engagement" else run_duty)(screen, combo)
-    if screen.drag:
-        extra = drag_metrics(screen, combo)
-        failed = extra.pop("drag_error", "")
-        result = {**result, **extra,
-                  "error": "; ".join(e for e in (result["error"], failed and f"drag: {failed}")
-                                     if e)}
-    return result
+    return with_drag(screen, combo, (run_engagement if screen.model == "engagement"
+                                     else run_duty)(screen, combo))
+
+
+def with_drag(screen: Screen, combo: dict, result: dict) -> dict:
+    """``result`` with the combination's :func:`drag_metrics` where the screen has a
+    ``[drag]`` table (a drag error joined to ``error``).
+
+    Parameters
+    ----------
+    screen : wetclutch.workflows.Screen
+        The screen.
+    combo : dict
+        The combination.
+    result : dict
+        Its metrics (or its failure).
+
+    Returns
+    -------
+    dict
+    """
+    if not screen.drag:
+        return result
+    extra = drag_metrics(screen, combo)
+    failed = extra.pop("drag_error", "")
+    return {**result, **extra,
+            "error": "; ".join(e for e in (result["error"], failed and f"drag: {failed}") if e)}
 
 
 def duty_of(screen: Screen, combo: dict):

@@ -37,7 +37,6 @@ import math
 import time as clock
 import warnings
 from collections.abc import Callable
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
@@ -48,7 +47,7 @@ from wetclutch.simulate import RPM, FrictionRangeWarning, describe_extrapolation
 from wetclutch.simulate.rom import CModel, Envelope, build, dropped_effects, problems
 from wetclutch.simulate.rom import run as run_python
 from wetclutch.simulate.thermal import time_grid
-from wetclutch.wcdata import InputError, write_netcdf_atomic
+from wetclutch.wcdata import InputError, __version__, write_netcdf_atomic
 from wetclutch.workflows._screen import (
     Screen,
     _config,
@@ -59,6 +58,7 @@ from wetclutch.workflows._screen import (
     friction_of,
     results_dataset,
     simulate_duty,
+    with_drag,
 )
 
 GEOMETRY = ("r_in", "r_out", "net_fraction", "interfaces")
@@ -71,7 +71,8 @@ LIMITS = {"torque_rms_rel": 0.02, "peak_temperature_abs": 1.0}
 CHUNK = 250   # combinations a task runs on one reduced model (about a second in C)
 # the journal's other entries, beside the combinations': a geometry's build, a sampled full run
 BUILD, FULL = "rom-build:", "rom-full:"
-SOURCES = ("_reduction.py", "_sector.py")
+# the code a reduced model is made from: the reduction's and the full models' (their operators)
+SOURCES = ("rom", "thermal")
 ERRORS = {
     "rom_torque_error": ("1", "reduced model's torque error against the full model on the "
                          "sampled combinations: rms over the duty over the full model's mean "
@@ -83,16 +84,21 @@ ERRORS = {
 
 
 def algorithm_version() -> str:
-    """The reduction's version in the cache key: its source files and the package version.
+    """The reduction's version in the cache key: the package version and the source of the
+    reduction and of the thermal models it reduces (their operators and effects).
 
     Returns
     -------
     str
         A sha256 hex digest.
     """
-    digest = hashlib.sha256(metadata.version("wetclutch").encode())
+    digest = hashlib.sha256(__version__.encode())
+    simulate = Path(rom_face.__file__).parents[1]
     for name in SOURCES:
-        digest.update((Path(rom_face.__file__).parent / name).read_bytes())
+        for path in sorted((simulate / name).rglob("*")):
+            if path.suffix in (".py", ".c"):
+                digest.update(path.relative_to(simulate).as_posix().encode())
+                digest.update(path.read_bytes())
     return digest.hexdigest()
 
 
@@ -309,13 +315,14 @@ def _chunk(screen: Screen, rom: xr.Dataset, combos: list[dict]) -> list[tuple[di
     try:
         cfg = _config(screen, combos[0])
     except Exception as err:  # the geometry fails: every combination of it
-        return [(c, failed_duty(c, err)) for c in combos]
+        return [(c, with_drag(screen, c, failed_duty(c, err))) for c in combos]
     out = []
     for combo in combos:
         try:
-            out.append((combo, rom_duty(screen, combo, cfg, rom, run)[0]))
+            result = rom_duty(screen, combo, cfg, rom, run)[0]
         except Exception as err:  # a failing combination is recorded, the screen goes on
-            out.append((combo, failed_duty(combo, err)))
+            result = failed_duty(combo, err)
+        out.append((combo, with_drag(screen, combo, result)))   # as on the full model
     return out
 
 
