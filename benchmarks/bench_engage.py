@@ -157,10 +157,11 @@ def run(quick: bool = False) -> dict:
                f"{s_:g}: {e:.2%}" for s_, e in tried)}
     default_s, default = runs[LADDER[0]]
     return {"title": "Engagement with heat (error-controlled thermal step)",
-            "peer": "the previous version: a fixed thermal step, the temperatures held at their "
-                    "extrapolated end values, at the first step of 5, 2.5, 1.25, 0.625 ms that "
-                    "meets the criterion",
-            "peer_short": "fixed thermal step",
+            "peer": "the previous version's scheme (today's code with thermal_step given): a "
+                    "fixed thermal step, the temperatures held at their extrapolated end "
+                    "values, at the first step of 5, 2.5, 1.25, 0.625 ms that meets the "
+                    "criterion",
+            "peer_short": "fixed thermal step (previous scheme)",
             "criterion": f"peak torque within {TARGET:.0%} of the converged "
                          f"{converged:.2f} N m (thermal_tolerance {tight:g} K)",
             "rows": [row],

@@ -169,8 +169,10 @@ def run(quick: bool = False) -> dict:
             "criterion": "the same effects added and discovered; final gaps compared",
             "rows": [{"name": f"close on {n} traces, {hid} hidden, "
                               f"{len(candidates)} candidates", "ours_s": t_ours, "peer_s": t_peer,
-                      "ratio": t_peer / t_ours, "ours_setting": "the workflow's defaults",
-                      "peer_setting": "the same",
+                      "ratio": t_peer / t_ours,
+                      "ours_setting": "the workflow's defaults (each evaluation's traces on "
+                                      "the cores available)",
+                      "peer_setting": "its defaults (one process)",
                       "accuracy": f"{'same' if same else 'DIFFERENT'} effects; final gap "
                                   f"{mine['gap_final']:.4g} / {theirs['gap_final']:.4g}",
                       "same_effects": same}],

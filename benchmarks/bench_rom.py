@@ -43,7 +43,7 @@ def friction():
                            fluid="lsc_fluid", pressure=None, parents=[])
 
 
-def run(quick: bool = False) -> dict:
+def _run(quick: bool) -> dict:
     """The benchmark's result (``run_all.py``'s contract), through the reduced model's own
     acceptance check (``wetclutch.simulate.rom.check``: both timed best of 3, the errors on
     the same duty).
@@ -57,7 +57,6 @@ def run(quick: bool = False) -> dict:
     -------
     dict
     """
-    warnings.simplefilter("ignore", FrictionRangeWarning)
     fit = friction()
     cases = (("rig", "axisym"),) if quick else (
         ("rig", "axisym"), ("paper_a", "axisym"), ("paper_e", "sector3d"))
@@ -86,6 +85,24 @@ def run(quick: bool = False) -> dict:
             "peer_short": "full model", "rows": rows, "extra": extra,
             "criterion": "the reduced model within its acceptance limits of the full model "
                          "(2 % torque rms, 1 K thermocouple)"}
+
+
+def run(quick: bool = False) -> dict:
+    """The benchmark's result (``run_all.py``'s contract), the friction's range warnings
+    silenced for its duration only.
+
+    Parameters
+    ----------
+    quick : bool
+        The small case.
+
+    Returns
+    -------
+    dict
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FrictionRangeWarning)
+        return _run(quick)
 
 
 if __name__ == "__main__":

@@ -100,9 +100,8 @@ def _rom_per_combination(screen, ds) -> float:
     return (time.perf_counter() - t0) / len(combos)
 
 
-def run(quick: bool = False) -> dict:
+def _run(quick: bool) -> dict:
     """The benchmark's result (``run_all.py``'s contract)."""
-    warnings.simplefilter("ignore", FrictionRangeWarning)
     size = QUICK if quick else FULL
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
@@ -155,6 +154,24 @@ def run(quick: bool = False) -> dict:
             "sample": {"label": "one sampled combination on the full model (mean)",
                        "time_s": err["full_s_mean"], "sampled": err["sampled"]}},
     }
+
+
+def run(quick: bool = False) -> dict:
+    """The benchmark's result (``run_all.py``'s contract), the friction's range warnings
+    silenced for its duration only.
+
+    Parameters
+    ----------
+    quick : bool
+        The small case.
+
+    Returns
+    -------
+    dict
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FrictionRangeWarning)
+        return _run(quick)
 
 
 if __name__ == "__main__":

@@ -141,7 +141,8 @@ def roundoff(x: float, below: float) -> str:
 @pytest.hookimpl(optionalhook=True)
 def pytest_testnodedown(node, error):
     """The figures a pytest-xdist worker's tests measured join the controller's."""
-    FIGURES.update(json.loads(node.workeroutput.get("ledger_figures", "{}")))
+    # a worker that crashed has no output: its crash is xdist's report, not a KeyError here
+    FIGURES.update(json.loads(getattr(node, "workeroutput", {}).get("ledger_figures", "{}")))
 
 
 def pytest_sessionfinish(session):
