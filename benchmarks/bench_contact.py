@@ -21,6 +21,8 @@ from wetclutch.simulate.film import solve  # noqa: E402
 
 N, N_QUICK, SIZE, RMS, E_STAR, P = 512, 128, 1e-3, 5e-6, 5e9 / (1 - 0.3**2), 4e6
 TOL = 1e-8
+AGREE = 100 * TOL    # two solvers stopped at TOL: their pressure fields agree far below this
+AGREE_AREA = 0.01    # of the contact area (the grid cells at the contact edge)
 
 
 def surface(n=N, seed=1):
@@ -82,11 +84,13 @@ def run(quick: bool = False) -> dict:
                      "accuracy": f"areas {a_ours:.4f} / {a_cm:.4f}, pressures differ "
                                  f"{l1:.1e} (L1)",
                      "ours_setting": f"tol {TOL:g}, {ours.iterations} iterations",
-                     "peer_setting": f"pentol {TOL:g} x rms"})
+                     "peer_setting": f"pentol {TOL:g} x rms",
+                     "met": bool(l1 <= AGREE and abs(a_ours - a_cm) <= AGREE_AREA * a_cm)})
     return {"peer_short": "ContactMechanics",
             "title": "Rough contact (paper E, E.27-E.30)",
             "peer": "ContactMechanics constrained_conjugate_gradients",
-            "criterion": f"both stopped at {TOL:g}; contact areas and pressure fields compared",
+            "criterion": f"both stopped at {TOL:g}; pressure fields within {AGREE:g} (L1, 100x "
+                         f"the tolerance), contact areas within {AGREE_AREA:.0%}",
             "rows": rows, "extra": {}}
 
 

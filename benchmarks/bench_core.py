@@ -27,6 +27,7 @@ from pathlib import Path
 
 import _threads  # noqa: F401  (before numpy: one BLAS thread)
 import numpy as np
+from previous import SAME_K
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "datasets"))
@@ -113,7 +114,8 @@ def run(quick: bool = False) -> dict:
             rows.append({"name": name, "ours_s": med["new"], "peer_s": med["old"],
                          "ratio": med["old"] / med["new"],
                          "ours_setting": f"default grid and step, median of {runs}",
-                         "peer_setting": "the same", "accuracy": f"traces differ {diff:.1g} K"})
+                         "peer_setting": "the same", "accuracy": f"traces differ {diff:.1g} K",
+                         "met": diff <= SAME_K})
     extra = {}
     if not quick:
         t_vl = interleaved({"new_van_leer": lambda: axisym(default, duty, mu)}, n)
@@ -131,7 +133,9 @@ def run(quick: bool = False) -> dict:
     return {"title": "Model core against the first round's models",
             "peer_short": f"first round ({BASELINE})",
             "peer": f"the first round's simulate package at {BASELINE}, imported beside today's",
-            "criterion": "the same scheme on the same grid: thermocouple traces compared",
+            "criterion": f"the same grid and step: thermocouple traces within {SAME_K} K (the "
+                         "default step's time error; the first round stepped the sump by "
+                         "explicit Euler)",
             "rows": rows, "extra": extra}
 
 

@@ -84,12 +84,13 @@ def run(quick: bool = False) -> dict:
     t_fit, fit = best_of(lambda: fit_drag(CFG, curves), repeats)
     return {"title": "Drag curve (wetted radius per speed)", "peer_short": "scipy brentq per speed",
             "peer": "scipy.optimize.brentq on each speed's flow balance, one speed at a time",
-            "criterion": "both bracket each speed's root to rounding; edges compared",
+            "criterion": "both bracket each speed's root to rounding: edges within 1e-12 m",
             "rows": [{"name": "film edges, 100 speeds, rig discs", "ours_s": t_ours,
                       "peer_s": t_peer, "ratio": t_peer / t_ours,
                       "ours_setting": "vectorized bisection, all speeds at once",
                       "peer_setting": "brentq, xtol 1e-15 m",
-                      "accuracy": f"edges agree to {diff:.1g} m", "edge_difference_m": diff}],
+                      "accuracy": f"edges agree to {diff:.1g} m", "edge_difference_m": diff,
+                      "met": diff <= 1e-12}],
             "extra": {"curve": {"label": "ours only: the whole curve of 100 speeds (limit "
                                          f"{LIMIT_S:g} s)", "time_s": t_curve,
                                 "breakup_speed_rpm": ds.attrs["breakup_speed_rpm"]},

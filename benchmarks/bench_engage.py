@@ -153,6 +153,7 @@ def run(quick: bool = False) -> dict:
            "peer_setting": f"thermal_step {step * 1e3:g} ms ({runs[step][1].attrs['thermal_steps']}"
                            " steps)",
            "ours_error": error(ours), "peer_error": peer_err, "unit": "(relative peak torque)",
+           "met": bool(error(ours) <= TARGET and peer_err <= TARGET),
            "note": "fixed steps tried (s: error): " + ", ".join(
                f"{s_:g}: {e:.2%}" for s_, e in tried)}
     default_s, default = runs[LADDER[0]]

@@ -115,6 +115,7 @@ def run(quick: bool = False) -> dict:
            "ours_setting": "SuperLU, MMD on A^T + A, symmetric mode, one LU per gap",
            "peer_setting": "SuperLU at scipy's defaults (COLAMD), one LU per gap",
            "accuracy": f"factors agree to {diff:.1g} (relative)", "max_relative_difference": diff,
+           "met": diff <= 1e-10,   # direct solves of one system: rounding, far below this
            "case": f"256 x 256 patch ({n} unknowns), {pairs} contact + {pairs} film gaps"}
     extra = {}
     if not quick:
@@ -125,7 +126,8 @@ def run(quick: bool = False) -> dict:
     return {"peer_short": "scipy splu (defaults), reused",
             "title": "Flow factors (paper E, E.31-E.35)",
             "peer": "scipy.sparse.linalg.splu (defaults), factorised once per gap",
-            "criterion": "direct solves of the same cell problems: factors equal to rounding",
+            "criterion": "direct solves of the same cell problems: factors equal to rounding "
+                         "(within 1e-10, relative)",
             "rows": [row], "extra": extra}
 
 

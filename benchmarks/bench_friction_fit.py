@@ -106,7 +106,7 @@ def run(quick: bool = False) -> dict:
             "ratio": t_peer / t_ours, "ours_rss": r_ours, "peer_rss": r_peer,
             "accuracy": f"RSS +{_small(r_ours / best - 1)} / +{_small(r_peer / best - 1)} "
                         f"(relative){'' if all(ok) else ', NOT converged'}",
-            "converged": ok,
+            "converged": ok, "met": all(ok),
             "ours_setting": f"1-D search, then lmfit {ours.result.nfev} f",
             "peer_setting": f"lmfit {peer.nfev} f (finite differences), a3 {a_peer[2]:.4g} s/m",
             "case": f"{n} points"})

@@ -175,7 +175,7 @@ def run(quick: bool = False) -> dict:
                       "peer_setting": "its defaults (one process)",
                       "accuracy": f"{'same' if same else 'DIFFERENT'} effects; final gap "
                                   f"{mine['gap_final']:.4g} / {theirs['gap_final']:.4g}",
-                      "same_effects": same}],
+                      "same_effects": same, "met": same}],
             "extra": {}}
 
 

@@ -18,7 +18,7 @@ import sys
 
 import _threads  # noqa: F401  (before numpy: one BLAS thread)
 import numpy as np
-from previous import PREVIOUS, previous
+from previous import PREVIOUS, SAME_K, previous
 from timing import best_of
 
 from wetclutch.simulate import case2, preset
@@ -74,12 +74,14 @@ def run(quick: bool = False) -> dict:
     peaks = r.per_interface["interface_temperature_max"].max(axis=0).tolist()
     return {"title": "Six-interface pack (Case 2)", "peer_short": f"previous version ({PREVIOUS})",
             "peer": f"the package at {PREVIOUS}, imported beside today's, the same pack and duty",
-            "criterion": "the same scheme on the same grid: thermocouple traces compared",
+            "criterion": f"the same grid and step: thermocouple traces within {SAME_K} K (the "
+                         "default step's time error; the previous version stepped the sump by "
+                         "explicit Euler)",
             "rows": [{"name": "pack of 6 interfaces, rig discs, Case 2 10.3 kN",
                       "ours_s": t_ours, "peer_s": t_peer, "ratio": t_peer / t_ours,
                       "ours_setting": f"default grid ({cells} cells), {r.steps} steps",
                       "peer_setting": "the same", "accuracy": f"traces differ {diff:.1g} K",
-                      "limit_s": LIMIT_S, "peaks_degC": peaks}],
+                      "limit_s": LIMIT_S, "peaks_degC": peaks, "met": diff <= SAME_K}],
             "extra": {"single": {"label": "today's single interface, same duty",
                                  "time_s": t_single, "pack_over_single": t_ours / t_single},
                       "smeared": {"label": "today's six interfaces smeared into one",

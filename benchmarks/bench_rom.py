@@ -77,7 +77,9 @@ def _run(quick: bool) -> dict:
                      "peer_setting": f"full {model_name} model, default grid and step",
                      "accuracy": f"torque {100 * res['torque_rms_rel']:.2g} % rms, "
                                  f"thermocouple {res['thermocouple_max_abs']:.2g} K (limits 2 %, "
-                                 "1 K)"})
+                                 "1 K)",
+                     "met": bool(res["torque_rms_rel"] <= 0.02
+                                 and res["thermocouple_max_abs"] <= 1.0)})
         extra[f"{name}_build"] = {"label": f"{name}: the reduced model's build",
                                   "time_s": t_build, "states": res["states"]}
     return {"title": "Reduced model (FMU code) against the full model",

@@ -33,6 +33,7 @@ FULL = {"r_out": [0.054, 0.0564, 0.058, 0.060, 0.062],
 QUICK = {"r_out": [0.0564, 0.060], "net_fraction": [0.45, 0.55], "interfaces": [1],
          "forces": [8000, 16000, 24000]}
 METRIC = "energy"   # the screen's dissipated energy [J], compared between the versions
+SAME = 2.5e-3       # relative: BDF2's energy error at the default step (docs/physics.md, Case 1)
 
 
 def screen_file(folder: Path, size: dict) -> Path:
@@ -81,16 +82,20 @@ def run(quick: bool = False) -> dict:
                     lambda: run_old(old_screen, folder / "peer.nc", workers=2), 1)
         t_one, _ = best_of(lambda: run_screen(screen, folder / "one.nc", workers=1), 1)
         failed = int((ours["error"] != "").sum())
-        diff = float(np.nanmax(np.abs(ours[METRIC].values - theirs[METRIC].values)))
+        diff = float(np.nanmax(np.abs(ours[METRIC].values - theirs[METRIC].values))
+                     / np.nanmax(np.abs(theirs[METRIC].values)))
     return {"title": f"Screen of {n:,} combinations (rig, full model)",
             "peer_short": f"previous version ({PREVIOUS})",
             "peer": f"the package at {PREVIOUS}, imported beside today's, the same screen",
-            "criterion": "the same model on the same combinations: the results compared",
+            "criterion": f"the same model on the same combinations: the {METRIC} within "
+                         f"{SAME:.2%} (the default step's energy error; the previous version "
+                         "stepped the sump by explicit Euler)",
             "rows": [{"name": f"screen, {n:,} combinations, 2 processes",
                       "ours_s": t_ours, "peer_s": t_peer, "ratio": t_peer / t_ours,
                       "ours_setting": f"2 local processes, {failed} failed",
                       "peer_setting": "the same",
-                      "accuracy": f"{METRIC} differs at most {diff:.2g} J"}],
+                      "accuracy": f"{METRIC} differs at most {diff:.2g} (relative)",
+                      "met": diff <= SAME}],
             "extra": {"one_process": {"label": "today's screen on one process",
                                       "time_s": t_one, "scaling": t_one / t_ours}}}
 

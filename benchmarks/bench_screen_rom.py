@@ -144,6 +144,7 @@ def _run(quick: bool) -> dict:
                              f"(sample mean) x {n:,} / {WORKERS}"),
             "accuracy": accuracy,
             "within_limits": err["within_limits"] and (quick or total <= 600.0),
+            "met": bool(err["within_limits"]),   # the sample's error within 2 % and 1 K
             "failed": failed}],
         "extra": {
             "builds": {"label": "reduced model builds (in the workers, summed)",

@@ -316,7 +316,8 @@ def run(quick: bool = False) -> dict:
                       "ratio": d["s_per_pair"] / a["s_per_pair"],
                       "ours_setting": f"update(store, reports=R, workers={r['workers']})",
                       "peer_setting": "report --all",
-                      "accuracy": f"reports {r['pairs']} / {d['pairs']}", "pass": r["pass"]}],
+                      "accuracy": f"reports {r['pairs']} / {d['pairs']}", "pass": r["pass"],
+                      "met": d["pairs"] == r["pairs"]}],   # ours asserts all of its own
             "extra": extra}
 
 

@@ -95,6 +95,7 @@ def compare(ours, system, span, target, repeats=3):
         order = float(np.log(e1 / e2) / np.log(d1 / d2))
     return {"ours_s": t_ours, "peer_s": t_peer, "ratio": t_peer / t_ours,
             "ours_error": e_ours, "peer_error": e_peer, "target": target,
+            "met": bool(e_ours <= target and e_peer <= target),
             "ours_setting": f"dt = {dt:.4g} s ({res.steps} steps)",
             "peer_setting": f"rtol = {rtol:.3g}, atol = {rtol:.3g} K ({sol.nfev} f, "
                             f"{sol.njev} J, {sol.nlu} LU)",

@@ -28,6 +28,10 @@ ROOT = Path(__file__).resolve().parents[1]
 # issue 41 (benchmarks run by CI); move it forward when a release is made
 PREVIOUS = "39fd955"
 PACKAGE = "wetclutch"
+# the thermocouple traces of two versions on the default step agree within its stated time error
+# (docs/physics.md: 0.035 K on Case 2): the sump, which the versions before issue 41 stepped by
+# explicit Euler (a first-order part), moves them by a few mK
+SAME_K = 0.035
 SUBPACKAGES = ("wcdata", "simulate", "calibration", "workflows")
 
 

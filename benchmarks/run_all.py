@@ -28,8 +28,10 @@ The dict it returns holds
 ``rows`` : list of dict, at least one
     Each with ``name`` (the case), ``ours_s`` and ``peer_s`` (best wall times [s], in this
     process), ``ratio`` = ``peer_s / ours_s`` (above 1: ours is faster), ``ours_setting`` and
-    ``peer_setting`` (the settings each side ran with) and the accuracy of both: ``ours_error``
-    and ``peer_error`` (with ``unit``, default K) or an ``accuracy`` text.
+    ``peer_setting`` (the settings each side ran with), the accuracy of both: ``ours_error``
+    and ``peer_error`` (with ``unit``, default K) or an ``accuracy`` text, and ``met``: whether
+    both sides met the criterion (a row that did not fails the run: a time at another accuracy
+    is no comparison).
 ``extra`` : dict, optional
     Lines that are not comparisons, each ``{"label": str, "time_s": float, ...}``.
 
@@ -63,7 +65,7 @@ PAGE = HERE.parent / "docs" / "performance.md"
 START, END = "<!-- benchmarks:start -->", "<!-- benchmarks:end -->"
 PREFIX = "bench_"
 TEXT_KEYS = ("title", "peer", "peer_short", "criterion")
-ROW_KEYS = ("name", "ours_s", "peer_s", "ratio", "ours_setting", "peer_setting")
+ROW_KEYS = ("name", "ours_s", "peer_s", "ratio", "ours_setting", "peer_setting", "met")
 
 
 def discover(folder: Path = HERE) -> list[str]:
@@ -136,6 +138,9 @@ def result_errors(bench) -> list[str]:
         elif not (row["ours_s"] > 0 and row["peer_s"] > 0
                   and math.isclose(row["ratio"], row["peer_s"] / row["ours_s"], rel_tol=1e-9)):
             errors.append(f"row {i} ({row['name']}): ratio is not peer_s / ours_s")
+        elif row["met"] is not True:
+            errors.append(f"row {i} ({row['name']}): the criterion is not met "
+                          f"({_accuracy(row)})")
     errors += [f"extra {key!r}: no label and time_s" for key, value in
                bench.get("extra", {}).items() if not {"label", "time_s"} <= value.keys()]
     return errors

@@ -58,7 +58,8 @@ GOOD = '''
 def run(quick: bool = False) -> dict:
     return {"title": "t", "peer": "p", "peer_short": "p", "criterion": "c",
             "rows": [{"name": "case", "ours_s": 1.0, "peer_s": 2.0, "ratio": 2.0,
-                      "ours_setting": "a", "peer_setting": "b", "accuracy": "same"}]}
+                      "ours_setting": "a", "peer_setting": "b", "accuracy": "same",
+                      "met": True}]}
 '''
 
 
@@ -81,10 +82,12 @@ def test_a_benchmark_that_raises_fails_the_run_after_the_others(tmp_path):
 def test_a_module_or_result_outside_the_contract_fails_the_run(tmp_path):
     (tmp_path / "bench_old.py").write_text(GOOD.replace("quick: bool = False", "repeats=3"))
     (tmp_path / "bench_wrong.py").write_text(GOOD.replace('"ratio": 2.0', '"ratio": 0.5'))
+    (tmp_path / "bench_inexact.py").write_text(GOOD.replace('"met": True', '"met": False'))
     done = _run_all(tmp_path)
     assert done.returncode == 1
     assert "run() has no parameter quick" in done.stderr
     assert "ratio is not peer_s / ours_s" in done.stderr
+    assert "the criterion is not met (same)" in done.stderr
     assert not (tmp_path / "results.json").exists()   # a run from another folder writes none
 
 
@@ -97,7 +100,7 @@ def test_the_result_check_names_what_is_missing():
     row = {"name": "case", "ours_s": 1.0, "peer_s": 1.0, "ratio": 1.0}
     errors = run_all.result_errors({"title": "t", "rows": [row]})
     assert "no 'peer'" in errors and "no 'criterion'" in errors
-    assert any("ours_setting, peer_setting, accuracy" in e for e in errors)
+    assert any("ours_setting, peer_setting, met, accuracy" in e for e in errors)
     assert run_all.result_errors([]) == ["run() returned list, not dict"]
 
 
