@@ -372,6 +372,9 @@ def flow_file(bronze, tmp_path_factory):
     ({"--slip-coefficient": "-1"}, "--slip-coefficient"),
     ({"--thermal-step": "0"}, "--thermal-step"),
     ({"--thermal-tolerance": "0"}, "--thermal-tolerance"),
+    # a setting that would go unused is refused (these runs are --no-thermal)
+    ({"--thermal-step": "5ms", "--thermal-tolerance": "0.1"}, "exclude each other"),
+    ({"--thermal-step": "5ms"}, "they need thermal=True"),
     ({"--flow-factors": None, "--gw": "nan:4.8e7:1e-4:3e8"}, "--gw"),
 ])
 def test_bad_input_exits_2_and_writes_nothing(cli, tmp_path, pooled_fit_file, flow_file, change,

@@ -23,7 +23,6 @@ import xarray as xr
 from wetclutch.simulate._clutch import ClutchConfig, load_clutch
 from wetclutch.simulate._friction import Friction, as_friction
 from wetclutch.simulate.engagement._model import (
-    THERMAL_TOLERANCE,
     Apply,
     DriveLine,
     Engagement,
@@ -111,7 +110,7 @@ def engage(cfg: ClutchConfig | str, friction, drive: DriveLine, apply: Apply, h0
            *, flow_factors: xr.Dataset | str | None = None, permeability: float = 0.0,
            slip_coefficient: float | None = None, greenwood_williamson: tuple | None = None,
            start_temperature: float = 40.0, thermal: bool = True,
-           thermal_step: float | None = None, thermal_tolerance: float = THERMAL_TOLERANCE,
+           thermal_step: float | None = None, thermal_tolerance: float | None = None,
            static_friction: float | None = None,
            duration: float | None = None, sources: dict | None = None,
            progress: Callable[[float], None] | None = None) -> xr.Dataset:
@@ -146,9 +145,9 @@ def engage(cfg: ClutchConfig | str, friction, drive: DriveLine, apply: Apply, h0
     thermal_step : float, optional
         A fixed step of the thermal model [s] (the temperatures held at their extrapolated
         end values over each step); default: error-controlled steps.
-    thermal_tolerance : float
+    thermal_tolerance : float, optional
         The local error of the interface temperature allowed per thermal step [K] (default
-        0.1 K; :func:`wetclutch.simulate.engagement.run`); not used with ``thermal_step``.
+        0.1 K; :func:`wetclutch.simulate.engagement.run`); refused with ``thermal_step``.
     static_friction : float, optional
         Static friction coefficient [1]; default the friction at zero speed.
     duration : float, optional
@@ -185,7 +184,8 @@ def engage(cfg: ClutchConfig | str, friction, drive: DriveLine, apply: Apply, h0
         raise InputError(f"--slip-coefficient must be >= 0, found {slip_coefficient:g}")
     if thermal_step is not None and not (thermal_step > 0 and math.isfinite(thermal_step)):
         raise InputError(f"--thermal-step must be positive, found {thermal_step:g} s")
-    if not (thermal_tolerance > 0 and math.isfinite(thermal_tolerance)):
+    if thermal_tolerance is not None and not (thermal_tolerance > 0
+                                              and math.isfinite(thermal_tolerance)):
         raise InputError(f"--thermal-tolerance must be positive, found {thermal_tolerance:g} K")
     if duration is not None and not (duration > 0 and math.isfinite(duration)):
         raise InputError(f"--duration must be positive, found {duration:g} s")

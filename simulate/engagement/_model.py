@@ -588,7 +588,7 @@ def _placeholder_duty(apply: Apply, drive: DriveLine, end: float, T0: float) -> 
 
 
 def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
-        thermal_step: float | None = None, thermal_tolerance: float = THERMAL_TOLERANCE,
+        thermal_step: float | None = None, thermal_tolerance: float | None = None,
         duration: float | None = None, sample: float = SAMPLE,
         progress: Callable[[float], None] | None = None) -> dict:
     """Run an engagement to lock-up and a little beyond.
@@ -604,11 +604,12 @@ def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
     thermal_step : float, optional
         A fixed thermal step [s], the temperatures held at their extrapolated end values over
         each step; default: error-controlled steps (``thermal_tolerance``).
-    thermal_tolerance : float
+    thermal_tolerance : float, optional
         The local error allowed per thermal step [K]: the largest difference, over the rings,
         between the interface temperature the mechanics used at the step's end (predicted)
         and the one the step computed; a step above it is halved and taken again (default
-        0.1 K). Not used with ``thermal_step``.
+        ``THERMAL_TOLERANCE``, 0.1 K). Refused with ``thermal_step``, and either without
+        ``thermal``.
     duration : float, optional
         Time to simulate [s]; default: to lock-up plus a tenth of it, at least 50 ms; at
         most 60 s without lock-up.
@@ -627,6 +628,12 @@ def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
         ``tolerance`` [K], 0 with a fixed step; None without it), ``warnings`` and ``extrapolation``
         (:attr:`wetclutch.simulate.Friction.extrapolation`).
     """
+    if thermal_step is not None and thermal_tolerance is not None:
+        raise InputError("a fixed thermal step (thermal_step) and error-controlled steps "
+                         "(thermal_tolerance) exclude each other: give one")
+    if not thermal and (thermal_step is not None or thermal_tolerance is not None):
+        raise InputError("thermal_step and thermal_tolerance set the thermal model's steps: "
+                         "they need thermal=True")
     cfg, dropped = _without_film(eng.cfg)
     eng.cfg = cfg
     t_max = duration or 60.0
@@ -676,8 +683,9 @@ def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
                  "largest": result.dt, "tolerance": 0.0}
         warned: list[str] = []
     else:
+        tolerance = THERMAL_TOLERANCE if thermal_tolerance is None else thermal_tolerance
         result, steps, warned = _adaptive(eng, AxisymModel(cfg, dt=MAX_STEP), cfg, duty, load,
-                                          thermal_tolerance, progress)
+                                          tolerance, progress)
     return {"samples": eng.samples.array(), "lockup": eng.lockup, "result": result,
             "steps": steps, "warnings": dropped + result.warnings + warned,
             "extrapolation": result.extrapolation}

@@ -186,8 +186,8 @@ def add_engage(sub) -> None:
                  "error-controlled steps, --thermal-tolerance)", metavar="S")
     # plausible: a thousandth of a kelvin (a reference run) to tens of kelvin
     add_quantity(p, "--thermal-tolerance", "K", (1e-3, 50.0), "local error of the "
-                 "interface temperature allowed per thermal step (default %(default)s K)",
-                 default=0.1, metavar="K")
+                 "interface temperature allowed per thermal step (default 0.1 K; not with "
+                 "--thermal-step)", metavar="K")
     p.add_argument("--static-friction", type=float, metavar="MU",
                    help="static friction coefficient (default: the friction at zero speed)")
     add_quantity(p, "--duration", "s", DURATION, "time to simulate (default: to lock-up and a "
