@@ -14,8 +14,6 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from timing import best_of, first_within
 
-from wetclutch.simulate.thermal import _core as core
-
 DT_LADDER = tuple(0.5 / m for m in (1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32))
 RTOL_LADDER = tuple(1e-3 * 0.5 ** (k / 2) for k in range(41))
 REFERENCE_TOL = 1e-10
@@ -111,7 +109,4 @@ def prepared(model, cfg, duty, friction, supported: set):
     """
     if set(cfg.effects) - supported:
         raise NotImplementedError(f"effects {set(cfg.effects) - supported}")
-    eff = core.ActiveEffects(core.Context(model.name, cfg, duty, friction, None,
-                                          model.contact_area), model.hooks)
-    model.prepare(eff)
-    return eff
+    return model.prepare_run(duty, friction)

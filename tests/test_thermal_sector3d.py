@@ -244,7 +244,6 @@ def test_the_steps_solve_the_models_own_semi_discretisation():
     update: both must meet it to their tolerance, ``SOLVE_TOL`` [K] times the largest rate of
     the equation (|J| + coef / dt, s-1). The Jacobian itself is the central difference of rhs
     in a direction that leaves the groove oil's mean temperature where it is."""
-    from wetclutch.simulate.thermal import _core
 
     def mu(v, T, p):
         return np.full(np.shape(v), 0.1)
@@ -254,8 +253,7 @@ def test_the_steps_solve_the_models_own_semi_discretisation():
     r = thermal_sector3d.simulate_sector(cfg, duty, mu, dt=dt, field_times=times)
     model = thermal_sector3d.SectorModel(cfg, cfg.pattern, dt=dt, pad_cells_r=4,
                                          pad_cells_theta=6, theta_cells=4)
-    model.prepare(_core.ActiveEffects(_core.Context(model.name, cfg, duty, mu, None,
-                                                    model.contact_area), model.hooks))
+    model.prepare_run(duty, mu)
     idx_sd, idx_fd = model.sys.idx_sd, model.sys.idx_fd
     T = [np.full(model.n, duty.start_temperature)]
     for t in times:

@@ -491,6 +491,27 @@ class AxisymModel:
         idx = np.arange(g.z.size * nr).reshape(g.z.size, nr)[rows]
         return slice(k * nr, (k + 1) * nr), idx, np.r_[0.0, zs]
 
+    def prepare_run(self, duty: DutyCycle, mu: MuFunc,
+                    flow_factors: FlowFactors | None = None) -> core.ActiveEffects:
+        """Resolve the effects of a run of ``duty`` on this model's clutch and prepare the
+        model for it, as a simulation does: what ``rhs`` and ``jacobian`` need.
+
+        Parameters
+        ----------
+        duty : wetclutch.simulate.DutyCycle
+            The duty.
+        mu : callable
+            Boundary friction ``mu(v, T, p)`` [m/s, degC, Pa].
+        flow_factors : wetclutch.simulate.film.FlowFactors, optional
+            The lining's flow factors.
+
+        Returns
+        -------
+        wetclutch.simulate.thermal._core.ActiveEffects
+            The run's effects.
+        """
+        return core.prepare_run(self, self.cfg, duty, mu, flow_factors)[1]
+
     def prepare(self, eff) -> None:
         """Assemble the operator for the run: the axial faces' coefficient, the oil's heat
         capacity and the advection operator of the interface flow.

@@ -987,6 +987,35 @@ def _finish(run: _Run, mu: MuFunc) -> Result:
     return run.model.finish(result, run.extra_fields)
 
 
+def prepare_run(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc,
+                flow_factors: FlowFactors | None = None) -> tuple[Context, ActiveEffects]:
+    """The context and the resolved effects of a run of ``duty``, with ``model`` prepared for
+    it (:func:`simulate` and the models' ``prepare_run``).
+
+    Parameters
+    ----------
+    model : object
+        The thermal model.
+    cfg : wetclutch.simulate.ClutchConfig
+        The clutch and its effects.
+    duty : wetclutch.simulate.DutyCycle
+        The duty.
+    mu : callable
+        Boundary friction ``mu(v, T, p)``.
+    flow_factors : wetclutch.simulate.film.FlowFactors, optional
+        The lining's flow factors.
+
+    Returns
+    -------
+    ctx : Context
+    eff : ActiveEffects
+    """
+    ctx = Context(model.name, cfg, duty, mu, flow_factors, model.contact_area)
+    eff = ActiveEffects(ctx, model.hooks)
+    model.prepare(eff)
+    return ctx, eff
+
+
 def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
              field_times: tuple[float, ...] = (), progress: Callable[[float], None] | None = None,
              flow_factors: FlowFactors | None = None,
@@ -1030,9 +1059,7 @@ def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
         An effect that cannot act in this model or whose hook fails (plugins).
     """
     mu = mu if callable(mu) else as_friction(mu)
-    ctx = Context(model.name, cfg, duty, mu, flow_factors, model.contact_area)
-    eff = ActiveEffects(ctx, model.hooks)
-    model.prepare(eff)
+    ctx, eff = prepare_run(model, cfg, duty, mu, flow_factors)
     run = _start(model, cfg, duty, eff, mu, load or duty_load, field_times)
     for s in range(1, run.nsteps + 1):
         st = _step(run, s)
