@@ -65,6 +65,7 @@ PAGE = HERE.parent / "docs" / "performance.md"
 START, END = "<!-- benchmarks:start -->", "<!-- benchmarks:end -->"
 PREFIX = "bench_"
 TEXT_KEYS = ("title", "peer", "peer_short", "criterion")
+QUICK_BUDGET_S = 120.0   # every benchmark's quick case together, on 2 cores
 ROW_KEYS = ("name", "ours_s", "peer_s", "ratio", "ours_setting", "peer_setting", "met")
 
 
@@ -339,8 +340,11 @@ def main(argv=None) -> int:
     if output is not None:
         output.write_text(json.dumps(out, indent=1, default=_plain) + "\n")
     print(table(out))
-    if args.page:
+    if args.page and not failed:   # the page shows a whole run's table, none with failures
         write_page(table(out))
+    if args.quick:
+        print(f"quick run: {out['total_s']:.0f} s of its {QUICK_BUDGET_S:.0f} s budget"
+              + ("" if out["total_s"] <= QUICK_BUDGET_S else " (over)"))
     for key, text in failed.items():
         print(f"\nbenchmark {key} failed:\n{text}", file=sys.stderr)
     if failed:
