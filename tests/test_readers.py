@@ -143,7 +143,11 @@ def test_map_and_attr_for_foreign_headers(tmp_path):
     assert ds.attrs["track_radius"] == pytest.approx(0.015)
 
 
-def test_registry_lists_formats_and_accepts_new_readers(tmp_path, data):
+def test_registry_lists_formats_and_accepts_new_readers(tmp_path, data, monkeypatch):
+    from wetclutch.wcdata.readers import _registry
+
+    # the reader registered here is gone after the test (the help pages list the formats)
+    monkeypatch.setattr(_registry, "_REGISTRY", dict(_registry._REGISTRY))
     assert {"netcdf", "matrix", "xyz", "instrument"} <= set(formats("topography"))
 
     @register("rig_trace", "shout")

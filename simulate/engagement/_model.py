@@ -587,6 +587,37 @@ def _placeholder_duty(apply: Apply, drive: DriveLine, end: float, T0: float) -> 
     return DutyCycle(times, np.full(times.size, drive.speed), forces, T0, "engagement")
 
 
+def _check_steps(thermal: bool, thermal_step: float | None,
+                 thermal_tolerance: float | None) -> None:
+    """Refuse step settings :func:`run` would not use."""
+    if thermal_step is not None and thermal_tolerance is not None:
+        raise InputError("a fixed thermal step (thermal_step) and error-controlled steps "
+                         "(thermal_tolerance) exclude each other: give one")
+    if not thermal and (thermal_step is not None or thermal_tolerance is not None):
+        raise InputError("thermal_step and thermal_tolerance set the thermal model's steps: "
+                         "they need thermal=True")
+
+
+def _isothermal(eng: Engagement, cfg: ClutchConfig, duty: DutyCycle, start_temperature: float,
+                duration: float | None, sample: float, progress, dropped: list[str]) -> dict:
+    """:func:`run` without the thermal model: the temperatures stay at the start."""
+    eff = _effects(cfg, eng.mu, duty, eng.area)
+    T0 = np.full(eng.r.size, start_temperature)
+    eng.freeze(eff, T0, T0)
+    if duration is None:
+        eng.advance(0.0, duty.time[-1], sample, until_lockup=True)   # to the duty's 60 s
+        if eng.lockup:
+            eng.advance(eng.lockup["time"], _after(eng.lockup["time"]), sample)
+    else:
+        eng.advance(0.0, duration, sample)
+    if progress:
+        progress(1.0)
+    return {"samples": eng.samples.array(), "lockup": eng.lockup, "result": None,
+            "steps": None,
+            "warnings": dropped + eff.warnings + list(getattr(eng.mu, "warnings", [])),
+            "extrapolation": list(getattr(eng.mu, "extrapolation", []))}
+
+
 def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
         thermal_step: float | None = None, thermal_tolerance: float | None = None,
         duration: float | None = None, sample: float = SAMPLE,
@@ -628,32 +659,14 @@ def run(eng: Engagement, start_temperature: float, *, thermal: bool = True,
         ``tolerance`` [K], 0 with a fixed step; None without it), ``warnings`` and ``extrapolation``
         (:attr:`wetclutch.simulate.Friction.extrapolation`).
     """
-    if thermal_step is not None and thermal_tolerance is not None:
-        raise InputError("a fixed thermal step (thermal_step) and error-controlled steps "
-                         "(thermal_tolerance) exclude each other: give one")
-    if not thermal and (thermal_step is not None or thermal_tolerance is not None):
-        raise InputError("thermal_step and thermal_tolerance set the thermal model's steps: "
-                         "they need thermal=True")
+    _check_steps(thermal, thermal_step, thermal_tolerance)
     cfg, dropped = _without_film(eng.cfg)
     eng.cfg = cfg
     t_max = duration or 60.0
     duty = _placeholder_duty(eng.apply, eng.drive, t_max, start_temperature)
     if not thermal:
-        eff = _effects(cfg, eng.mu, duty, eng.area)
-        T0 = np.full(eng.r.size, start_temperature)
-        eng.freeze(eff, T0, T0)
-        if duration is None:
-            eng.advance(0.0, t_max, sample, until_lockup=True)
-            if eng.lockup:
-                eng.advance(eng.lockup["time"], _after(eng.lockup["time"]), sample)
-        else:
-            eng.advance(0.0, duration, sample)
-        if progress:
-            progress(1.0)
-        return {"samples": eng.samples.array(), "lockup": eng.lockup, "result": None,
-                "steps": None,
-                "warnings": dropped + eff.warnings + list(getattr(eng.mu, "warnings", [])),
-                "extrapolation": list(getattr(eng.mu, "extrapolation", []))}
+        return _isothermal(eng, cfg, duty, start_temperature, duration, sample, progress,
+                           dropped)
     ends = duration is None
 
     def load(eff, mu, model):
