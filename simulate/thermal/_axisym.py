@@ -410,7 +410,7 @@ def face_correction(y: np.ndarray) -> np.ndarray:
     return np.concatenate((0.5 * a[..., :1], inner, 0.5 * a[..., -1:]), axis=-1)
 
 
-class AxisymModel:
+class AxisymModel(core.ThermalModel):
     """The axisymmetric discretisation as the model core (``wetclutch.simulate.thermal``) drives it.
 
     The interface elements are the rings, each with the net fraction of its annulus as
@@ -490,27 +490,6 @@ class AxisymModel:
             zs = g.z_faces[end + 1] - np.r_[g.z[rows], g.z_faces[f]]
         idx = np.arange(g.z.size * nr).reshape(g.z.size, nr)[rows]
         return slice(k * nr, (k + 1) * nr), idx, np.r_[0.0, zs]
-
-    def prepare_run(self, duty: DutyCycle, mu: MuFunc,
-                    flow_factors: FlowFactors | None = None) -> core.ActiveEffects:
-        """Resolve the effects of a run of ``duty`` on this model's clutch and prepare the
-        model for it, as a simulation does: what ``rhs`` and ``jacobian`` need.
-
-        Parameters
-        ----------
-        duty : wetclutch.simulate.DutyCycle
-            The duty.
-        mu : callable
-            Boundary friction ``mu(v, T, p)`` [m/s, degC, Pa].
-        flow_factors : wetclutch.simulate.film.FlowFactors, optional
-            The lining's flow factors.
-
-        Returns
-        -------
-        wetclutch.simulate.thermal._core.ActiveEffects
-            The run's effects.
-        """
-        return core.prepare_run(self, self.cfg, duty, mu, flow_factors)[1]
 
     def prepare(self, eff) -> None:
         """Assemble the operator for the run: the axial faces' coefficient, the oil's heat

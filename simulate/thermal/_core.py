@@ -1016,6 +1016,32 @@ def prepare_run(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc,
     return ctx, eff
 
 
+class ThermalModel:
+    """What the thermal models share: a run's preparation (``prepare_run``); each model's own
+    methods are those :func:`simulate` calls (the module docstring)."""
+
+    def prepare_run(self, duty: DutyCycle, mu: MuFunc,
+                    flow_factors: FlowFactors | None = None) -> ActiveEffects:
+        """Resolve the effects of a run of ``duty`` on this model's clutch and prepare the
+        model for it, as a simulation does: what ``rhs`` and ``jacobian`` need.
+
+        Parameters
+        ----------
+        duty : wetclutch.simulate.DutyCycle
+            The duty.
+        mu : callable
+            Boundary friction ``mu(v, T, p)`` [m/s, degC, Pa].
+        flow_factors : wetclutch.simulate.film.FlowFactors, optional
+            The lining's flow factors.
+
+        Returns
+        -------
+        wetclutch.simulate.thermal._core.ActiveEffects
+            The run's effects.
+        """
+        return prepare_run(self, self.cfg, duty, mu, flow_factors)[1]
+
+
 def simulate(model, cfg: ClutchConfig, duty: DutyCycle, mu: MuFunc, *,
              field_times: tuple[float, ...] = (), progress: Callable[[float], None] | None = None,
              flow_factors: FlowFactors | None = None,

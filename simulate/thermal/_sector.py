@@ -575,7 +575,7 @@ class SectorResult(Result):
     disc_fields: dict | None = None
 
 
-class SectorModel:
+class SectorModel(core.ThermalModel):
     """The sector discretisation as the model core (``wetclutch.simulate.thermal``) drives it: the
     pad cells are the interface elements; a film (an effect with the ``film`` hook) adds the film's
     unknowns to every pad cell.
@@ -628,27 +628,6 @@ class SectorModel:
         self.depth = pattern.groove_depth if pattern is not None else 0.0
         k_fl, k_sd = cfg.materials["lining"].k, cfg.materials["separator"].k
         self.share_fl = k_fl / (k_fl + k_sd)                  # E.15/E.16
-
-    def prepare_run(self, duty: DutyCycle, mu: MuFunc,
-                    flow_factors: FlowFactors | None = None) -> core.ActiveEffects:
-        """Resolve the effects of a run of ``duty`` on this model's clutch and prepare the
-        model for it, as a simulation does: what ``rhs`` and ``jacobian`` need.
-
-        Parameters
-        ----------
-        duty : wetclutch.simulate.DutyCycle
-            The duty.
-        mu : callable
-            Boundary friction ``mu(v, T, p)`` [m/s, degC, Pa].
-        flow_factors : wetclutch.simulate.film.FlowFactors, optional
-            The lining's flow factors.
-
-        Returns
-        -------
-        wetclutch.simulate.thermal._core.ActiveEffects
-            The run's effects.
-        """
-        return core.prepare_run(self, self.cfg, duty, mu, flow_factors)[1]
 
     def prepare(self, eff) -> None:
         """Assemble the system for the run: the film's unknowns when an effect has the
