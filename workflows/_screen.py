@@ -143,7 +143,7 @@ class Screen:
         With ``model = "rom"``: the ``[rom]`` table (``model``, the full model reduced;
         ``force`` [N], ``slip`` [rad s-1] and ``start_temperature`` [degC] envelopes;
         ``states``, ``tolerance``, ``sample`` per geometry, ``seed``, ``cache`` folder;
-        :mod:`wetclutch.workflows._screen_rom`).
+        ``wetclutch.workflows._screen_rom``).
     """
 
     preset: str
