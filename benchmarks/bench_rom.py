@@ -13,18 +13,16 @@ errors in the row. Best of 3 (quick: ``rig`` only); the build's time is an extra
 import json
 import sys
 import time
-import warnings
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
-
+from timing import without_range_warnings  # noqa: E402
 
 import wetclutch.wcdata  # noqa: E402
 from wetclutch.calibration import fit_surface, flooded_samples, surface_dataset  # noqa: E402
 from wetclutch.simulate import (  # noqa: E402  # noqa: E402
     RPM,
-    FrictionRangeWarning,
     case2,
     preset,  # noqa: E402
 )
@@ -90,21 +88,8 @@ def _run(quick: bool) -> dict:
 
 
 def run(quick: bool = False) -> dict:
-    """The benchmark's result (``run_all.py``'s contract), the friction's range warnings
-    silenced for its duration only.
-
-    Parameters
-    ----------
-    quick : bool
-        The small case.
-
-    Returns
-    -------
-    dict
-    """
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", FrictionRangeWarning)
-        return _run(quick)
+    """The benchmark's result (``run_all.py``'s contract; quick: the small case)."""
+    return without_range_warnings(_run, quick)
 
 
 if __name__ == "__main__":

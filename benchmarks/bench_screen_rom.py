@@ -23,19 +23,18 @@ import json
 import sys
 import tempfile
 import time
-import warnings
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 sys.path.insert(0, str(ROOT / "datasets"))
-
 import _threads  # noqa: E402,F401  (one BLAS thread, before numpy)
 import numpy as np  # noqa: E402
 from bench_rom import friction as pooled_fit  # noqa: E402
+from timing import without_range_warnings  # noqa: E402
 
 from generate import FRICTION  # noqa: E402
-from wetclutch.simulate import PRESETS, FrictionRangeWarning  # noqa: E402
+from wetclutch.simulate import PRESETS  # noqa: E402
 from wetclutch.workflows import load_screen, run_screen  # noqa: E402
 from wetclutch.workflows._screen import _config  # noqa: E402
 from wetclutch.workflows._screen_rom import CHUNK, LIMITS, rom_duty, runner  # noqa: E402
@@ -158,21 +157,8 @@ def _run(quick: bool) -> dict:
 
 
 def run(quick: bool = False) -> dict:
-    """The benchmark's result (``run_all.py``'s contract), the friction's range warnings
-    silenced for its duration only.
-
-    Parameters
-    ----------
-    quick : bool
-        The small case.
-
-    Returns
-    -------
-    dict
-    """
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", FrictionRangeWarning)
-        return _run(quick)
+    """The benchmark's result (``run_all.py``'s contract; quick: the small case)."""
+    return without_range_warnings(_run, quick)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 """The timer and the equal-accuracy tuning the benchmarks share, all in this process."""
 
 import time
+import warnings
 from collections.abc import Callable, Iterable
 
 
@@ -65,3 +66,13 @@ def first_within(ladder: Iterable, error: Callable[[object], float], target: flo
         if err <= target:
             return setting, err, tried
     raise RuntimeError(f"no setting meets {target:g}: tried {tried}")
+
+
+def without_range_warnings(func: Callable, *args):
+    """``func(*args)`` with the friction's range warnings silenced for that call only (a
+    benchmark's deliberate extrapolation, not the later benchmarks' warnings)."""
+    from wetclutch.simulate import FrictionRangeWarning  # the package after _threads' setup
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FrictionRangeWarning)
+        return func(*args)
