@@ -52,6 +52,16 @@ def has_sump(preset_name: str, effects: dict | None) -> bool:
     return "sump_heating" in (preset(preset_name).effects if effects is None else effects)
 
 
+def advection_acts(model: str, preset_name: str, effects: dict | None) -> bool:
+    """Whether the grid's advection scheme can change a case: only the axisymmetric model
+    advects the interface oil flow, and only with ``interface_cooling_flow`` on (the sector
+    model's grooves have their own upwind scheme, the A.12 flow is the axisymmetric model's)."""
+    from wetclutch.simulate._clutch import preset
+
+    on = preset(preset_name).effects if effects is None else effects
+    return model == "axisym" and "interface_cooling_flow" in on
+
+
 @lru_cache(maxsize=2)
 def _load(name: str) -> xr.Dataset:
     return xr.load_dataset(HERE / name)
