@@ -1,7 +1,10 @@
+import fcntl
 import hashlib
 import json
+import os
 import sys
 import textwrap
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -31,19 +34,59 @@ def manifest() -> list[dict]:
     return json.loads((DATASETS / "manifest.json").read_text())
 
 
+def _source_hash() -> str:
+    """The package's source and the numerical libraries' versions: what a cached fixture's
+    value depends on besides its own input files."""
+    import numpy
+    import scipy
+
+    h = hashlib.sha256(f"{numpy.__version__} {scipy.__version__}".encode())
+    for path in sorted((ROOT / "wetclutch").rglob("*.py")):
+        h.update(path.relative_to(ROOT).as_posix().encode() + path.read_bytes())
+    return h.hexdigest()
+
+
+def cached_netcdf(config: pytest.Config, tmp_path_factory: pytest.TempPathFactory, name: str,
+                  inputs: list[Path], build: Callable[[Path], None]) -> Path:
+    """The netCDF file ``build(path)`` writes, made once for every process of a test run and
+    kept between runs (in pytest's cache folder when it has one), keyed by the sha256 of the
+    input files and of the package's source: the test workers and the slow pass share what
+    one of them computed. Written to a temporary name and renamed, under a lock, so a worker
+    never reads half a file."""
+    h = hashlib.sha256(_source_hash().encode())
+    for path in inputs:
+        h.update(path.read_bytes())
+    cache = getattr(config, "cache", None)
+    folder = (cache.mkdir("wetclutch-fixtures") if cache is not None
+              else tmp_path_factory.getbasetemp().parent)
+    path = Path(folder) / f"{name}-{h.hexdigest()[:20]}.nc"
+    with open(Path(folder) / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not path.exists():
+            part = path.with_suffix(f".part{os.getpid()}")
+            build(part)
+            os.replace(part, path)
+    return path
+
+
+def _pin_on_disc(manifest: list[dict]) -> list[Path]:
+    return [DATASETS / e["path"] for e in manifest if e["kind"] == "pin_on_disc"
+            and e["material"] == "bronze_normal" and e["fluid"] == "lsc_fluid"]
+
+
 @pytest.fixture(scope="session")
-def pooled_fit_file(tmp_path_factory, manifest) -> Path:
+def pooled_fit_file(request, tmp_path_factory, manifest) -> Path:
     """The pooled Eq. 7.1 fit of the shipped bronze_normal/lsc_fluid sweeps, as a netCDF."""
     from wetclutch import wcdata
     from wetclutch.calibration._friction import fit_surface, flooded_samples, surface_dataset
 
-    datasets = [wcdata.read("pin_on_disc", DATASETS / e["path"]) for e in manifest
-                if e["kind"] == "pin_on_disc" and e["material"] == "bronze_normal"
-                and e["fluid"] == "lsc_fluid"]
-    path = tmp_path_factory.mktemp("pooled") / "fit.nc"
-    surface_dataset(fit_surface(flooded_samples(datasets)), material="bronze_normal",
-                    fluid="lsc_fluid", pressure=None, parents=[]).to_netcdf(path)
-    return path
+    def build(path: Path) -> None:
+        datasets = [wcdata.read("pin_on_disc", f) for f in _pin_on_disc(manifest)]
+        surface_dataset(fit_surface(flooded_samples(datasets)), material="bronze_normal",
+                        fluid="lsc_fluid", pressure=None, parents=[]).to_netcdf(path)
+
+    return cached_netcdf(request.config, tmp_path_factory, "pooled_fit", _pin_on_disc(manifest),
+                         build)
 
 
 @pytest.fixture
@@ -56,19 +99,28 @@ def cli(capsys):
     return run
 
 
+TOPOGRAPHY = DATASETS / "raw" / "topo_bronze_normal.opd"
+
+
 @pytest.fixture(scope="session")
-def bronze():
+def bronze(request, tmp_path_factory):
     """Flow factors of the shipped bronze_normal topography, elastic, E* of paper E."""
+    import xarray as xr
+
     from wetclutch import wcdata
     from wetclutch.calibration._roughness import level_plane
     from wetclutch.simulate.film._contact import PAPER_E_CONTACT_MODULUS
     from wetclutch.simulate.film._flow_factors import flow_factor_table
 
-    topo = wcdata.read("topography", DATASETS / "raw" / "topo_bronze_normal.opd")
-    x, y = topo["x"].values, topo["y"].values
-    z = level_plane(topo["height"].values, x, y)
-    return flow_factor_table(z, float(x[1] - x[0]), float(y[1] - y[0]),
-                             PAPER_E_CONTACT_MODULUS)
+    def build(path: Path) -> None:
+        topo = wcdata.read("topography", TOPOGRAPHY)
+        x, y = topo["x"].values, topo["y"].values
+        z = level_plane(topo["height"].values, x, y)
+        flow_factor_table(z, float(x[1] - x[0]), float(y[1] - y[0]),
+                          PAPER_E_CONTACT_MODULUS).to_netcdf(path)
+
+    return xr.load_dataset(cached_netcdf(request.config, tmp_path_factory, "bronze_flow",
+                                         [TOPOGRAPHY], build))
 
 
 def install(where: Path, dist: str, entries: dict[str, str], modules: dict[str, str],
