@@ -4,6 +4,7 @@ import json
 import os
 import sys
 import textwrap
+import tomllib
 from collections.abc import Callable
 from pathlib import Path
 
@@ -41,8 +42,10 @@ def _source_hash() -> str:
     import scipy
 
     h = hashlib.sha256(f"{numpy.__version__} {scipy.__version__}".encode())
-    for path in sorted((ROOT / "wetclutch").rglob("*.py")):
-        h.update(path.relative_to(ROOT).as_posix().encode() + path.read_bytes())
+    setuptools = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    for folder in sorted(set(setuptools["package-dir"].values())):   # the root and its parts
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            h.update(path.relative_to(ROOT).as_posix().encode() + path.read_bytes())
     return h.hexdigest()
 
 
