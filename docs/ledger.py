@@ -6,6 +6,12 @@ writes them. Run from the repository root::
 
     python docs/ledger.py --run     # run the ledger's tests, then write the ledger's page
     python docs/ledger.py           # write the page's table from docs/ledger_figures.json
+    python docs/ledger.py --check   # after the default and the slow pass: every claim measured
+
+Each whole test run (the default pass, ``pytest -m slow``) leaves the figures it measured in
+``.pytest_cache/wetclutch-ledger/``; ``--check`` (CI runs it after both passes) fails, naming
+the claim, when a claim was measured by neither: its test was skipped, failed (a failing
+test's figure is never recorded), or did not record.
 
 The table lives in the documentation's evidence page (``docs/evidence.md``, between the
 ``ledger`` markers); a test checks that it is this script's rendering of the committed figures,
@@ -255,8 +261,38 @@ def tests_of_claims() -> list[str]:
                   if "ledger(" in p.read_text() and p.name != "test_ledger.py")
 
 
+MEASURED = ROOT / ".pytest_cache" / "wetclutch-ledger"
+
+
+def check(measured: list[Path], claims: list[str] | None = None) -> list[str]:
+    """The claims no run measured, one line each, naming the test that should have.
+
+    Parameters
+    ----------
+    measured : list of pathlib.Path
+        The figure files of the runs (``.pytest_cache/wetclutch-ledger/*.json``, or a
+        ``pytest --ledger`` file).
+    claims : list of str, optional
+        The claims to find (default: every claim of the ledger).
+
+    Returns
+    -------
+    list of str
+        Empty when every claim was measured.
+    """
+    seen: dict = {}
+    for path in measured:
+        seen.update(json.loads(path.read_text()))
+    committed = json.loads(FIGURES.read_text()) if FIGURES.is_file() else {}
+    return [f"{c}: not measured (its test {committed.get(c, {}).get('test', '?')} was skipped, "
+            f"failed or did not record)"
+            for c in (claims if claims is not None else [c for c, _, _ in CLAIMS])
+            if c not in seen]
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the ledger's tests (``--run``) and write the evidence page's table.
+    """Run the ledger's tests (``--run``) and write the evidence page's table, or check that
+    the test runs measured every claim (``--check``).
 
     Parameters
     ----------
@@ -266,15 +302,29 @@ def main(argv: list[str] | None = None) -> int:
     Returns
     -------
     int
-        0, or pytest's exit code when the tests fail.
+        0; pytest's exit code when the tests fail (the page is then not written); 1 when
+        ``--check`` finds a claim no run measured.
     """
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--run", action="store_true", help="run the ledger's tests first")
+    parser.add_argument("--check", nargs="*", type=Path, metavar="FIGURES.json",
+                        help="fail naming each claim no run measured (default: the runs' "
+                             "files in .pytest_cache/wetclutch-ledger)")
     args = parser.parse_args(argv)
+    if args.check is not None:
+        files = args.check or sorted(MEASURED.glob("*.json"))
+        problems = check(files) if files else ["no test run left its figures in "
+                                               f"{MEASURED.relative_to(ROOT)}"]
+        for line in problems:
+            print(f"ledger: {line}", file=sys.stderr)
+        if not problems:
+            print(f"ledger: all {len(CLAIMS)} claims measured by "
+                  f"{', '.join(f.stem for f in files)}")
+        return 1 if problems else 0
     if args.run:
         code = subprocess.call([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
                                 "--ledger", str(FIGURES), *tests_of_claims()], cwd=ROOT)
-        if code not in (0, 1):   # 1: a failing test; its figure is still recorded
+        if code != 0:   # a failing run writes no figure and no page
             return code
     figures = json.loads(FIGURES.read_text())
     missing = [c for c, _, _ in CLAIMS if c not in figures]

@@ -178,13 +178,30 @@ def pytest_addoption(parser):
                      help="write the figures the ledger's tests measured (docs/ledger.py)")
 
 
+# what a test recorded, kept aside until the test has passed (or failed as its strict xfail
+# expects: a miss of a thesis number is a measured figure): a failing test's figure is never
+# written, and its claim counts as not measured
+PENDING = pytest.StashKey[dict]()
+
+
 @pytest.fixture
 def ledger(request):
     """``ledger(claim, text, **numbers)``: the figure a test measured for a ledger claim."""
+    pending = request.node.stash.setdefault(PENDING, {})
+
     def record(claim: str, text: str, **numbers: float) -> None:
-        FIGURES[claim] = {"text": text, "test": request.node.nodeid.split("[")[0],
+        pending[claim] = {"text": text, "test": request.node.nodeid.split("[")[0],
                           "numbers": {k: float(v) for k, v in numbers.items()}}
     return record
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    report = outcome.get_result()
+    if report.when == "call" and (report.passed or hasattr(report, "wasxfail")
+                                  and report.skipped):
+        FIGURES.update(item.stash.get(PENDING, {}))
 
 
 def roundoff(x: float, below: float) -> str:
@@ -200,38 +217,53 @@ def pytest_testnodedown(node, error):
     FIGURES.update(json.loads(getattr(node, "workeroutput", {}).get("ledger_figures", "{}")))
 
 
+def _write(path: Path, figures: dict) -> None:
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(dict(sorted(figures.items())), indent=1) + "\n")
+    tmp.replace(path)
+
+
+def _whole_run(config: pytest.Config) -> bool:
+    """A run of the whole suite (the default pass or ``-m slow``), not of chosen files or
+    keywords (work in progress)."""
+    return not (config.option.file_or_dir or config.option.keyword
+                or config.option.deselect)
+
+
 def pytest_sessionfinish(session):
     if hasattr(session.config, "workeroutput"):   # an xdist worker: the controller checks
         session.config.workeroutput["ledger_figures"] = json.dumps(FIGURES)
         return
-    path = session.config.getoption("--ledger")
-    if not FIGURES:
-        return
+    config = session.config
     committed = ROOT / "docs" / "ledger_figures.json"
-    if not path:
-        # a whole run (the default one, or -m slow) re-measures its ledger figures: the page's
-        # must still hold; a run of chosen files or keywords is work in progress
-        opts = session.config.option
-        if opts.file_or_dir or opts.keyword or not committed.is_file():
+    path = config.getoption("--ledger")
+    if path:
+        if session.testsfailed:   # the page is never written from a failing run
+            config.pluginmanager.get_plugin("terminalreporter").write_line(
+                f"ledger: {session.testsfailed} test(s) failed: {path} not written", red=True)
             return
-        old = json.loads(committed.read_text())
-        drift = [f"{c}: docs/evidence.md {old[c]['text']!r}, now {f['text']!r}"
-                 for c, f in FIGURES.items()
-                 if c in old and old[c]["text"] != f["text"]]
-        if drift:
-            reporter = session.config.pluginmanager.get_plugin("terminalreporter")
-            reporter.write_line("ledger figures drifted (run python docs/ledger.py --run):",
-                                red=True)
-            for line in drift:
-                reporter.write_line("  " + line, red=True)
-            session.exitstatus = pytest.ExitCode.TESTS_FAILED
+        path = Path(path)
+        _write(path, {**(json.loads(path.read_text()) if path.is_file() else {}), **FIGURES})
         return
-    path = Path(path)
-    figures = json.loads(path.read_text()) if path.is_file() else {}
-    figures.update(FIGURES)
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(dict(sorted(figures.items())), indent=1) + "\n")
-    tmp.replace(path)
+    if not _whole_run(config):
+        return
+    # each whole run leaves what it measured for ``docs/ledger.py --check`` (after both passes)
+    measured = docs_module("ledger").MEASURED
+    measured.mkdir(parents=True, exist_ok=True)
+    _write(measured / f"{(config.option.markexpr or 'all').replace(' ', '_')}.json", FIGURES)
+    if not committed.is_file():
+        return
+    # a whole run re-measures its ledger figures: the page's must still hold
+    old = json.loads(committed.read_text())
+    drift = [f"{c}: docs/evidence.md {old[c]['text']!r}, now {f['text']!r}"
+             for c, f in FIGURES.items() if c in old and old[c]["text"] != f["text"]]
+    if drift:
+        reporter = config.pluginmanager.get_plugin("terminalreporter")
+        reporter.write_line("ledger figures drifted (run python docs/ledger.py --run):",
+                            red=True)
+        for line in drift:
+            reporter.write_line("  " + line, red=True)
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
 
 
 def clutch_toml(preset: str, path: Path) -> Path:

@@ -6,6 +6,7 @@ scripts' output between markers; the README points to them and repeats none of t
 
 import ast
 import json
+import os
 import re
 import subprocess
 import sys
@@ -80,3 +81,57 @@ def test_the_readme_repeats_no_ledger_figure():
     long_figures = [f["text"] for f in figures.values() if len(f["text"]) > 30]
     assert [t for t in long_figures if t in readme] == []
     assert not re.search(r"\| claim \| evidence \| measured \| test \|", readme)
+
+
+PLANT = '''
+import pytest
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if item.originalname == {skip!r}:
+            item.add_marker(pytest.mark.skip(reason="planted skip"))
+        if item.originalname == {fail!r}:
+            test = item.obj
+
+            def failing(**kwargs):
+                test(**kwargs)   # records its figure, then fails
+                raise AssertionError("planted failure")
+
+            item.obj = failing
+'''
+HERTZ = "test_hertz_sphere_with_dc_fft"
+WESTERGAARD = "test_wavy_surface_partial_contact_as_westergaard"
+
+
+def _planted_run(tmp_path, skip: str = "", fail: str = "") -> tuple[subprocess.CompletedProcess,
+                                                                      object]:
+    """The two contact claims' tests run as the ledger runs them, one planted to skip or to
+    fail after recording its figure; returns the run and its figures' file."""
+    (tmp_path / "plant.py").write_text(PLANT.format(skip=skip, fail=fail))
+    figures = tmp_path / "figures.json"
+    run = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-n", "0", "-p", "no:cacheprovider", "-p", "plant",
+         "--ledger", str(figures), f"tests/test_contact.py::{HERTZ}",
+         f"tests/test_contact.py::{WESTERGAARD}"],
+        cwd=ROOT, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(tmp_path)})
+    return run, figures
+
+
+def test_a_skipped_ledger_test_fails_the_check_naming_its_claim(tmp_path):
+    run, figures = _planted_run(tmp_path, skip=WESTERGAARD)
+    assert run.returncode == 0 and " skipped" in run.stdout, run.stdout + run.stderr
+    claims = ["contact_hertz", "contact_westergaard"]
+    problems = ledger.check([figures], claims)
+    assert len(problems) == 1 and problems[0].startswith("contact_westergaard: not measured")
+    assert WESTERGAARD in problems[0]
+    assert ledger.check([figures], ["contact_hertz"]) == []
+    cli = subprocess.run([sys.executable, str(ROOT / "docs" / "ledger.py"), "--check",
+                          str(figures)], capture_output=True, text=True)
+    assert cli.returncode == 1 and "contact_westergaard: not measured" in cli.stderr
+
+
+def test_a_failing_ledger_test_writes_no_figure(tmp_path):
+    run, figures = _planted_run(tmp_path, fail=HERTZ)
+    assert run.returncode == 1 and "planted failure" in run.stdout, run.stdout + run.stderr
+    assert "not written" in run.stdout and not figures.exists()
