@@ -69,6 +69,9 @@ def cached_netcdf(config: pytest.Config, tmp_path_factory: pytest.TempPathFactor
             part = path.with_suffix(f".part{os.getpid()}")
             build(part)
             os.replace(part, path)
+            for stale in Path(folder).glob(f"{name}-*.nc"):   # made from other inputs
+                if stale != path:
+                    stale.unlink()
     return path
 
 
