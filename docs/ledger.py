@@ -69,9 +69,11 @@ CLAIMS = [
     ("paper_e_hydrodynamic_share", "paper E: hydrodynamic torque 'less than 3 %' of the total, "
      "less at the higher load (an upper bound: its 'at most 1.5 Nm' is not a value to meet)",
      "thesis, friction ours"),
-    ("paper_e_core_35", "paper E, 20 kN, 4 s: core 'around 35 degC'", "thesis, friction ours"),
-    ("paper_e_contact_41", "paper E, 20 kN, 4 s: contact 'above 41 degC'",
+    ("paper_e_core_35", "paper E, 20 kN, 4 s: core 'around 35 degC' while the contact is "
+     "'above 41 degC' (no start stated: the core at the start from which ours passes 41)",
      "thesis, friction ours"),
+    ("paper_e_contact_41", "paper E, 20 kN, 4 s: contact 'above 41 degC' (unsupported as a "
+     "check: paper E states no start temperature)", "thesis, friction ours"),
     ("rig_lsc_temperature_25kN", "`rig` with the `lsc_fluid` truth, Case 1, 25.3 kN: "
      "'almost 110 degC'", "thesis, not independent"),
     ("rt_fig_6_4", "the generated bronze_normal topography: Rt as Fig. 6.4's 308 um",
@@ -180,6 +182,9 @@ CHOSEN = [
      "before the comparison (workflows/_thesis.py)"),
     ("the statistic of each quoted torque", "'about 45 Nm': the run's mean; 'over 110 Nm': its "
      "maximum", "the words: a level during the run, and a value the torque exceeds"),
+    ("paper E's start", "30 degC (Table E.1's test, 10 and 20 kN)", "paper E states no start "
+     "(its oil properties are given at 40 degC, a reference); chosen below Fig. E.6's core of "
+     "'around 35 degC': the 35 and 41 degC are compared at the start from which ours passes 41"),
     ("section A.4's start", "the lowest start in 75-110 degC at which `paper_a` passes 160 "
      "degC; 'over 160' checked from 110 degC", "the thesis states no start temperature"),
 ]

@@ -14,13 +14,19 @@ from wetclutch.simulate._friction import Friction
 from wetclutch.simulate.film._flow_factors import FlowFactors
 from wetclutch.simulate.thermal import _axisym as thermal_axisym
 from wetclutch.simulate.thermal import _sector as thermal_sector3d
+from wetclutch.workflows import _thesis as thesis
 
 from .conftest import roundoff
 
+# Paper E states no start temperature (Table E.1 gives the oil's properties at 40 degC, a
+# reference, not a start): a chosen constant (docs/ledger.py CHOSEN), below Fig. E.6's core of
+# about 35 degC after 4 s. Fig. E.6's absolute temperatures are therefore compared at a start
+# of their own (``start_for_41``), not at this one.
+PAPER_E_START = 30.0
 
-def paper_e_duty(force, start=30.0, seconds=10.0):
-    """Table E.1's test: 0 -> 100 rpm in 10 s at constant force; 30 degC start (Fig. E.6:
-    the core at about 35 degC after 4 s at 20 kN)."""
+
+def paper_e_duty(force, start=PAPER_E_START, seconds=10.0):
+    """Table E.1's test: 0 -> 100 rpm in 10 s at constant force, from ``start`` [degC]."""
     return DutyCycle(np.array([0.0, seconds]), np.array([0.0, 100.0 * seconds / 10]) * RPM,
                      np.full(2, force), start, "paper_e")
 
@@ -122,16 +128,11 @@ def at_four_seconds(run):
 
 
 @pytest.mark.parametrize("name", ["contact", "film"])
-def test_pads_run_hotter_than_the_core_after_four_seconds(runs, name, ledger):
-    """Fig. E.6 / Fig. 8.7 (20 kN, 4 s): "the temperature in the core disc is around 35 degC"
-    (about X = X +- 5 K, the convention of ``wetclutch.workflows._thesis.WORDS``); the pads hotter
-    than the core, the grooves cooler than the pads."""
+def test_pads_run_hotter_than_the_core_after_four_seconds(runs, name):
+    """Fig. E.6 / Fig. 8.7 (20 kN, 4 s): the pads hotter than the core, the grooves cooler
+    than the pads (true from any start; the absolute 35 and 41 degC are the next tests')."""
     r = runs[20e3][name]
     s, i = r.series, at_four_seconds(r)
-    if name == "film":
-        ledger("paper_e_core_35", f"core {s['core_temperature_mean'][i]:.1f} degC (limit 30 "
-               f"to 40), pads {s['pad_temperature_mean'][i]:.1f} degC")
-    assert s["core_temperature_mean"][i] == pytest.approx(35.0, abs=5.0)
     assert s["pad_temperature_mean"][i] > s["core_temperature_mean"][i]
     if name == "contact":
         surface = r.disc_fields[4.0][0]
@@ -139,16 +140,67 @@ def test_pads_run_hotter_than_the_core_after_four_seconds(runs, name, ledger):
         assert surface[pads].mean() > surface[~pads].mean()   # grooves cooler than the pads
 
 
-@pytest.mark.xfail(strict=True, reason="thesis Fig. 8.7 (E.6), 20 kN after 4 s: the contact "
-                   "region above 41 degC; ours: hottest pad 38.8 degC (touching), 38.6 (film)")
-@pytest.mark.parametrize("name", ["contact", "film"])
-def test_the_contact_region_is_above_41_degrees_after_four_seconds(runs, name, ledger):
-    r = runs[20e3][name]
-    if name == "film":
-        hottest = r.series["pad_temperature_max"][at_four_seconds(r)]
-        ledger("paper_e_contact_41", f"hottest pad {hottest:.1f} degC (limit above 41: "
-               "**misses**, strict xfail)")
-    assert r.series["pad_temperature_max"][at_four_seconds(r)] > 41.0
+# the start's root is wanted far below the 5 K of the thesis' "about" (workflows/_thesis.py)
+START_TOLERANCE = 0.01   # K
+
+
+@pytest.fixture(scope="module")
+def start_for_41(mu, bronze):
+    """The start [degC] from which the hottest pad (the film's full paper E model) passes
+    41 degC after 4 s at 20 kN, and that run's series. The hottest pad rises with the start
+    at a slope near 1 (a warmer start lowers the friction a little), so the secant converges
+    in a few 4-s runs."""
+    cfg = preset("paper_e")
+    film = cfg.with_effects({**cfg.effects, "hydrodynamic_torque": {}})
+    ff = FlowFactors(bronze)
+
+    def run(start):
+        return thermal_sector3d.simulate_sector(film, paper_e_duty(20e3, start, 4.0), mu,
+                                                flow_factors=ff).series
+
+    def excess(s):
+        return s["pad_temperature_max"][-1] - 41.0
+
+    a, b = PAPER_E_START, PAPER_E_START + 5.0
+    fa, sb = excess(run(a)), run(b)
+    for _ in range(8):   # the secant: finds the start, asserts nothing
+        fb = excess(sb)
+        if abs(fb) < START_TOLERANCE:
+            break
+        a, b, fa = b, b - fb * (b - a) / (fb - fa), fb
+        sb = run(b)
+    return b, sb
+
+
+def test_the_contact_region_passes_41_degrees_from_a_start_the_thesis_does_not_state(
+        runs, start_for_41, ledger):
+    """Fig. 8.7 (E.6), 20 kN after 4 s: "the highest temperature in the contact region is
+    above 41 degC". Paper E states no start, so this is no check of ours: the ledger states the
+    start from which ours passes it, and what it gives from the chosen start."""
+    start, s = start_for_41
+    chosen = runs[20e3]["film"].series["pad_temperature_max"][at_four_seconds(runs[20e3]["film"])]
+    ledger("paper_e_contact_41", f"unsupported (no start stated): hottest pad {chosen:.1f} degC "
+           f"from the chosen {PAPER_E_START:.0f} degC; passes 41 from a start of {start:.1f} "
+           "degC", start=start, chosen=chosen)
+    assert s["pad_temperature_max"][-1] == pytest.approx(41.0, abs=START_TOLERANCE)
+    # the text says ours misses 41 from the chosen start
+    assert chosen < 41.0
+
+
+def test_the_core_is_about_35_degrees_where_the_contact_passes_41(start_for_41, ledger):
+    """Fig. 8.7 (E.6), 20 kN after 4 s: the core "around 35 degC" with the contact "above
+    41 degC". With no start stated, the two hold together from some start if and only if, at
+    the lowest start from which the contact passes 41, the core is not above 'about 35' (at
+    most 40 degC, the thesis' words as ``workflows/_thesis.py`` reads them): a higher start
+    warms both. Equivalently the hottest pad exceeds the core by more than 1 K, a figure no
+    start decides."""
+    start, s = start_for_41
+    core = s["core_temperature_mean"][-1]
+    high = thesis.limits(thesis.quoted("ch8_fig8_7_core_temperature"))[1]
+    ledger("paper_e_core_35", f"core {core:.1f} degC where the hottest pad passes 41 (from "
+           f"{start:.1f} degC; limit at most {high:.0f}), pads {s['pad_temperature_mean'][-1]:.1f}"
+           " degC", core=core, start=start)
+    assert core <= high
 
 
 def test_against_the_axisymmetric_model(runs):
