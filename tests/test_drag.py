@@ -52,9 +52,14 @@ def test_full_film_is_the_closed_form_and_linear(ledger):
     eta = 0.0296  # Pa s: the rig's fluid at 40 degC (Table 6.1)
     closed = math.pi * eta * omega * (CFG.r_out**4 - CFG.r_in**4) / (2 * h)
     worst = float(np.max(np.abs(ds["drag_torque"].values / closed - 1)))
-    assert worst < 5e-3   # at each of 50 speeds: linear in speed with the closed form's slope
-    ledger("drag_full_film", f"largest relative difference {roundoff(worst, 1e-10)} over "
-           "10-500 rad/s (tolerance 0.5 %)", worst=worst)
+    # the model evaluates this product in another order: about 10 roundings of eps / 2 each,
+    # those of r_o^4 and r_i^4 amplified by their difference's condition number
+    ro4, ri4 = CFG.r_out**4, CFG.r_in**4
+    bound = 10 * np.finfo(float).eps * (ro4 + ri4) / (ro4 - ri4)
+    assert worst < bound   # at each of 50 speeds: linear in speed with the closed form's slope
+    ledger("drag_full_film", f"largest relative difference {roundoff(worst, bound)} over "
+           f"10-500 rad/s (limit {bound:.0e}: ten roundings at the r^4 difference's condition)",
+           worst=worst)
 
 
 def test_the_groove_pattern_homogenized():
@@ -94,17 +99,24 @@ def test_the_flow_demand_solves_the_radial_momentum_balance(ledger):
     0.3 rho omega^2 r of the closed form; and dp/dr of the demanded flux integrated over r
     returns to the edge pressure."""
     rho, eta, omega, h, r, grad = 870.0, 0.03, 300.0, 0.1e-3, 0.05, -2.0e5
-    n = 2000
-    z = np.linspace(0, h, n + 1)
-    dz = h / n
-    inner = z[1:-1]
-    lap = (np.diag(np.full(n - 1, -2.0)) + np.diag(np.ones(n - 2), 1)
-           + np.diag(np.ones(n - 2), -1)) / dz**2
-    u = np.linalg.solve(eta * lap, grad - rho * omega**2 * r * inner**2 / h**2)
-    flux = np.trapezoid(np.concatenate([[0], u, [0]]), z)
+
+    def flux_of(n):
+        z = np.linspace(0, h, n + 1)
+        dz = h / n
+        inner = z[1:-1]
+        lap = (np.diag(np.full(n - 1, -2.0)) + np.diag(np.ones(n - 2), 1)
+               + np.diag(np.ones(n - 2), -1)) / dz**2
+        u = np.linalg.solve(eta * lap, grad - rho * omega**2 * r * inner**2 / h**2)
+        return np.trapezoid(np.concatenate([[0], u, [0]]), z)
+
+    flux = flux_of(2000)
     closed = h**3 * (-grad + 0.3 * rho * omega**2 * r) / (12 * eta)
     profile = abs(flux / closed - 1)
-    assert profile < 1e-5   # second-order: (h/n)^2 below it
+    # the profile is a quartic in z, so the difference scheme's and the trapezoid's errors are
+    # exactly second order: Richardson's estimate from 1000 cells is the error, to the solve's
+    # round-off (relative: eps times the Laplacian's condition number, about n^2)
+    richardson = abs(flux_of(1000) - flux) / 3 / abs(closed)
+    assert profile == pytest.approx(richardson, abs=2000**2 * np.finfo(float).eps)
 
     gap = DragGap.smooth(CFG.r_in, CFG.r_out, h)
     factors = DragFactors(1.0, 0.0, contact_angle=30.0)
@@ -117,7 +129,8 @@ def test_the_flow_demand_solves_the_radial_momentum_balance(ledger):
     capillary = factors.capillary_pressure(h)
     assert edge == pytest.approx(capillary, rel=1e-9)
     ledger("drag_demand", f"flux of a 2000-cell profile within {profile:.0e} of the closed form "
-           "(tolerance 1e-5); the edge pressure to 1e-9", profile=profile)
+           "(Richardson's second-order estimate, to n^2 eps); the edge pressure to 1e-9",
+           profile=profile)
 
 
 def test_breakup_moves_up_with_oil_flow():
