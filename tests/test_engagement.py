@@ -22,7 +22,7 @@ from wetclutch.simulate._duty import RPM, DutyCycle
 from wetclutch.simulate._friction import Friction, FrictionRangeWarning
 from wetclutch.simulate._run import run as simulate_run
 from wetclutch.simulate.engagement._from_fits import engage
-from wetclutch.simulate.engagement._model import Apply, DriveLine, Engagement, run
+from wetclutch.simulate.engagement._model import LOCKUP, Apply, DriveLine, Engagement, run
 from wetclutch.simulate.film._asperity import GreenwoodWilliamson, TableContact, contact_separation
 from wetclutch.simulate.film._flow_factors import FlowFactors
 from wetclutch.simulate.film._squeeze import Lining, Pad, annulus, annulus_integral, pad_integral
@@ -34,6 +34,18 @@ ROOT = Path(__file__).resolve().parents[1]
 CFG = preset("rig")
 # asperities of 0.1 um: no contact load above a micrometre, so the film alone carries the force
 NO_CONTACT = GreenwoodWilliamson(1e-7, 1e9, 1e-4, 1e9)
+
+
+# The integrator's tolerances (simulate/engagement/_model.py): Radau accepts a step whose error
+# estimate is within atol + rtol |y| in the RMS norm over the 7 states, so one state's error
+# reaches sqrt(7) of its scale; the squeeze contracts a separation error (d(dh)/dt =
+# -3 c h^2 dh), so earlier steps' errors decay and a sample's stays within one step's.
+RTOL, ATOL_SEPARATION, STATES = 1e-7, 1e-10, 7
+
+
+def radau_error(h: np.ndarray) -> np.ndarray:
+    """The separation error Radau's tolerance allows [m]."""
+    return math.sqrt(STATES) * (ATOL_SEPARATION + RTOL * np.abs(h))
 
 
 def constant(mu: float):
@@ -58,10 +70,13 @@ def test_rigid_smooth_annulus_follows_the_closed_form(ledger):
     t, h = squeeze_only(Lining(None), force, h0, 1.0).T
     exact = (1 / h0**2 + 4 * force * t / (3 * math.pi * eta * k_g)) ** -0.5
     assert h[-1] < 0.2 * h0          # the film really thinned
-    worst = float(np.max(np.abs(h / exact - 1)))
+    error = np.abs(h / exact - 1)
+    worst = float(error.max())
+    allowed = radau_error(h) / h
     ledger("engagement_squeeze", f"largest relative difference {roundoff(worst, 1e-5)} over a "
-           "5x thinning (tolerance 1 %)", worst=worst)
-    assert worst < 0.01
+           f"5x thinning (limit at each sample Radau's tolerance, {allowed.max():.0e} at the "
+           "thinnest)", worst=worst)
+    assert np.all(error <= allowed)
 
 
 def test_permeable_lining_follows_the_quadrature_and_its_limit(ledger):
@@ -74,10 +89,16 @@ def test_permeable_lining_follows_the_quadrature_and_its_limit(ledger):
     t, h = t[film], h[film]
     expected = [quad(lambda x: 3 * math.pi * eta * k_g / (2 * force * (x**3 + 12 * K * d)),
                      hk, h0)[0] for hk in h[1:]]
-    worst = float(np.max(np.abs(t[1:] - expected) / t[1:]))
+    error = np.abs(t[1:] - expected) / t[1:]
+    worst = float(error.max())
+    # a separation error dh is a time error dh / |dh/dt| (the rate of the closed form), plus
+    # quad's relative tolerance (1.49e-8)
+    rate = 2 * force * (h[1:]**3 + 12 * K * d) / (3 * math.pi * eta * k_g)
+    allowed = radau_error(h[1:]) / (rate * t[1:]) + 1.49e-8
     ledger("engagement_darcy", f"largest relative difference in time {roundoff(worst, 1e-3)} "
-           "(tolerance 1 %)", worst=worst)
-    assert worst < 0.01
+           "(limit at each sample Radau's separation tolerance over the closing rate)",
+           worst=worst)
+    assert np.all(error <= allowed)
     # below h^3 = 12 K d the lining's flow dominates: the rate varies by at most the factor
     # (1 + h^3 / 12 K d) between the film and zero thickness
     rate = -np.gradient(h, t)
@@ -134,9 +155,12 @@ def test_energy_kinetic_lost_equals_friction_and_viscous_heat(friction, bronze, 
     lost = ds.attrs["kinetic_energy_lost"]
     assert lost == pytest.approx(0.5 * 0.05 * (1500 * RPM) ** 2, rel=1e-6)  # all of it: stopped
     error = abs(ds.attrs["energy_dissipated"] / lost - 1)
+    # lock-up takes the last 0.1 % of the slip off without heat, LOCKUP^2 of the kinetic
+    # energy; around it the energy states' tolerance (RMS norm: sqrt(7) of rtol + atol 1e-8 e0)
     ledger("engagement_energy", f"relative difference {roundoff(error, 1e-5)} with the "
-           "thermal model on (tolerance 0.5 %)", error=error)
-    assert error < 0.005
+           "thermal model on (limit LOCKUP^2 = 1e-6 + Radau's energy tolerance 3e-7)",
+           error=error)
+    assert error == pytest.approx(LOCKUP**2, abs=math.sqrt(STATES) * (RTOL + 1e-8))
     # the heat the thermal core received (its own ledger) is the heat dissipated
     assert ds.attrs["energy_to_thermal_model"] == pytest.approx(ds.attrs["energy_dissipated"],
                                                                 rel=1e-6)
@@ -232,8 +256,9 @@ def test_a_drive_torque_above_the_capacity_keeps_the_clutch_slipping(friction, b
     # 200 N m on the flywheel against a clutch that holds about 50 N m: no stick after lock-up
     ds = sae2(friction, bronze, drive=DriveLine(0.05, 1500 * RPM, inertia_2=0.05,
                                                  drive_torque=200.0), duration=0.6)
-    capacity = 0.1 * 2e6 * CFG.net_area * 0.05
-    assert 200.0 * 0.05 / 0.1 > 3 * capacity      # the share asked of the clutch is far above
+    # sticking, both inertias would turn at 200 / 0.1 rad/s2: the clutch would carry the second
+    # one's 0.05 x 200 / 0.1 = 100 N m; what it carried stays below that, so it slips on
+    assert ds["torque"].values.max() < 0.05 * 200.0 / 0.1
     assert ds["slip_speed"].values[-1] > 0
 
 
