@@ -47,20 +47,46 @@ def _inputs(duty, dt=0.1):
     return t, force, slip, np.full(t.size, duty.start_temperature)
 
 
-@pytest.mark.parametrize("name", ["rig", "paper_a"])
-def test_held_out_duties_within_the_acceptance(roms, name, ledger):
+def time_step_errors(rom, duty, mu):
+    """The full model's own error on a duty: its torque (rms over the mean) and thermocouple
+    (largest) at the reduced model's step against half that step."""
+    cfg, dt = preset(rom.attrs["preset"]), rom.attrs["time_step"]
+    coarse = full_model(cfg, duty, mu, dt=dt).series
+    fine = full_model(cfg, duty, mu, dt=dt / 2).series
+    dM = coarse["torque"] - fine["torque"][::2]
+    return (float(np.sqrt(np.mean(dM**2)) / np.mean(np.abs(coarse["torque"]))),
+            float(np.max(np.abs(coarse["temperature"] - fine["temperature"][::2]))))
+
+
+@pytest.mark.parametrize("name", ["rig", pytest.param("paper_a", marks=pytest.mark.xfail(
+    strict=True, reason="paper_a's Case 2 at 85 degC: torque rms 3.6e-5 above the full model's "
+    "time-step error 2.2e-5, thermocouple 0.094 K above the a-priori bound 0.016 K plus the "
+    "time-step error 0.008 K; what the bound leaves out (the bilinear flow term, the friction "
+    "feedback, van Leer's corrections) dominates there"))])
+def test_held_out_duties_within_the_acceptance(roms, friction, name, ledger):
     """The issue's acceptance: torque rms under 2 % of the mean torque and the thermocouple
     within 1 K of the full model, on Cases 1 and 2 at forces and a temperature the reduction
-    did not see."""
-    report = check(roms[name], held_out(roms[name]))
+    did not see. Beyond the acceptance the error must be within the reduction's own estimate:
+    the thermocouple within the truncation's a-priori bound (the frozen linear part) plus the
+    full model's time-step error (the sump's step differs by order dt), the torque (the
+    bound has no torque output) within that time-step error, on each duty."""
+    rom = roms[name]
+    duties = held_out(rom)
+    report = check(rom, duties)
     assert report["torque_rms_rel"] < 0.02
     assert report["thermocouple_max_abs"] < 1.0
-    assert len(report["duties"]) == 4 and report["states"] == roms[name].attrs["states"]
+    assert len(report["duties"]) == 4 and report["states"] == rom.attrs["states"]
+    steps = [time_step_errors(rom, d, Friction(friction)) for d in duties]
     ledger(f"rom_{name}", f"{report['states']} states: torque rms "
            f"{100 * report['torque_rms_rel']:.1g} %, thermocouple within "
            f"{report['thermocouple_max_abs']:.1g} K of the full model on 4 held-out duties "
-           "(limits 2 %, 1 K)", torque=report["torque_rms_rel"],
-           thermocouple=report["thermocouple_max_abs"])
+           "(limits 2 %, 1 K; each duty within the truncation's a-priori bound "
+           f"{rom.attrs['bound']:.3f} K and the full model's time-step error"
+           + ("" if name == "rig" else ": **misses**, strict xfail") + ")",
+           torque=report["torque_rms_rel"], thermocouple=report["thermocouple_max_abs"])
+    for row, (torque, thermocouple) in zip(report["duties"], steps, strict=True):
+        assert row["torque_rms_rel"] <= torque, row
+        assert row["thermocouple_max_abs"] <= rom.attrs["bound"] + thermocouple, row
 
 
 def test_untruncated_system_is_the_full_model_within_its_time_error(friction):
@@ -157,7 +183,7 @@ def test_fmu_validates_and_matches_the_rom(roms, request, tmp_path, ledger, whic
            "(limits 1e-6)")
 
 
-def test_inverse_force_gives_the_target_torque(roms, cli, tmp_path, ledger):
+def test_inverse_force_gives_the_target_torque(roms, friction, cli, tmp_path, ledger):
     """A target torque profile (Case 2's slip, a torque rising and falling), its force from
     the reduced model, and the full model driven by that force: within 3 % rms of the
     target (the issue's limit)."""
@@ -176,9 +202,25 @@ def test_inverse_force_gives_the_target_torque(roms, cli, tmp_path, ledger):
     assert result["torque_rms_rel"] < 0.03
     force = np.loadtxt(tmp_path / "force.csv", delimiter=",", skiprows=1)
     assert force.shape == (301, 4) and np.all(force[:, 1] > 0)
+    # The reduced model meets the target at every step; the first sample is the first step's
+    # (a rate: 0.1 s's target, not 0 s's), and the full model on the same force departs from
+    # the reduced one by the reduction's torque error, within the full model's time-step error
+    # (previous test). The rms of the sum is within the sum of the rms (Minkowski).
+    time, wanted, rpm = np.loadtxt(target, delimiter=",", skiprows=1, usecols=(0, 1, 2)).T
+    t, reduced, full = force[:, 0], force[:, 2], force[:, 3]
+    torque = np.interp(t, time, wanted)
+    # a friction surface is inverted in closed form: each step's torque is its target to
+    # round-off (1e-12 relative: the pressure solve's few operations)
+    assert np.all(np.abs(reduced[1:] / torque[1:] - 1) < 1e-12)
+    first = abs(reduced[0] - torque[0]) / np.sqrt(t.size) / np.mean(torque)
+    duty = DutyCycle(t, np.interp(t, time, rpm) * RPM, force[:, 1], 80.0)
+    steps, _ = time_step_errors(roms["rig"], duty, Friction(friction))
+    assert np.sqrt(np.mean((full - reduced) ** 2)) / np.mean(torque) <= steps
     ledger("rom_inverse", f"the full model on the inverted force follows the target within "
-           f"{100 * result['torque_rms_rel']:.2f} % rms (limit 3 %)",
+           f"{100 * result['torque_rms_rel']:.2f} % rms (limit 3 %; and the first sample's "
+           f"{100 * first:.2f} % plus the full model's time-step error)",
            rms=result["torque_rms_rel"])
+    assert result["torque_rms_rel"] <= first + steps
 
 
 def test_inverse_above_capacity_names_the_first_time(roms, cli, tmp_path):
