@@ -22,6 +22,30 @@ def matrix(request, manifest):
     return fluid, fit_matrix(s, material="bronze_normal", fluid=fluid, parents=[])
 
 
+def a13_fit(v: np.ndarray, mu: np.ndarray) -> tuple[np.ndarray, float]:
+    """Eq. A.13 (``C1 tanh(C2 v) + C3 v^0.1 + C4``, C2 in its documented 0.05..2000 s/m) fitted
+    by an implementation of its own, not ``fit_cell``'s: linear least squares in C1, C3, C4 at
+    each C2 of a log grid, refined by a bounded scalar search. Returns C1..C4 and the rmse
+    over samples minus 4."""
+    from scipy.optimize import minimize_scalar
+
+    def design(c2):
+        return np.column_stack([np.tanh(c2 * v), np.abs(v) ** 0.1, np.ones_like(v)])
+
+    def rss(log_c2):
+        a = design(np.exp(log_c2))
+        r = a @ np.linalg.lstsq(a, mu, rcond=None)[0] - mu
+        return float(r @ r)
+
+    grid = np.linspace(np.log(0.05), np.log(2000.0), 200)
+    k = int(np.argmin([rss(g) for g in grid]))
+    best = minimize_scalar(rss, bounds=(grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]),
+                           method="bounded", options={"xatol": 1e-10})
+    c2 = float(np.exp(best.x))
+    c1, c3, c4 = np.linalg.lstsq(design(c2), mu, rcond=None)[0]
+    return np.array([c1, c2, c3, c4]), float(np.sqrt(best.fun / (v.size - 4)))
+
+
 def noise(p):
     load = p * np.pi * generate.PIN_DIAMETER**2 / 4
     return np.hypot(generate.FORCE_NOISE, generate.FORCE_RESOLUTION / np.sqrt(12)) / load
@@ -36,7 +60,8 @@ def test_cells_cover_the_measured_range(matrix):
 
 def test_cell_rmse_is_noise_plus_model_form_error(matrix, manifest):
     """Each cell's rmse is the noise plus A.13's own form error, nothing more: the form error is
-    what the same cell fit leaves on the noiseless truth at the cell's samples. The rmse of n
+    what A.13 fitted to the noiseless truth at the cell's samples leaves (``a13_fit``, not the
+    fit under test), the noise the generator's (``noise``). The rmse of n
     samples scatters by at most 1 / sqrt(2 n) of itself (the sample variance of Gaussian noise;
     the form error's cross term only lowers it), so each cell is held to 3 / sqrt(2 n). (The
     form error's size is not a claim: comparable to the noise for lsc_fluid, larger for atf.)"""
@@ -54,7 +79,7 @@ def test_cell_rmse_is_noise_plus_model_form_error(matrix, manifest):
                 continue
             sel = at_p & (s.T >= Tc - width / 2) & (s.T < Tc + width / 2)
             exact = generate.friction_truth(s.v[sel], s.T[sel], p, fluid, "bronze_normal")
-            form_rmse = fit_cell(s.v[sel], exact)[3]
+            form_rmse = a13_fit(s.v[sel], exact)[1]
             expected = np.sqrt(noise(p) ** 2 + form_rmse**2)
             assert ds["rmse"].values[ip, it] == pytest.approx(
                 expected, rel=3 / np.sqrt(2 * sel.sum())), (p, Tc)
@@ -113,14 +138,14 @@ def test_rules_shape_frozen_and_c4_shifted_outside(matrix):
 def test_fitted_c4_slope_matches_the_truth_temperature_slope(manifest):
     """lsc_fluid only: atf's cells are model-form limited (see the rmse test). The slope is a
     line through the outermost SLOPE_CELLS cells' curves at SLOPE_SPEED, averaged over the
-    pressures. Two parts of its error, each derived: A.13's form error, what the same fit
-    makes of the noiseless truth at the same samples; and the noise, each cell's prediction
+    pressures. Two parts of its error, each derived: A.13's form error, what A.13 fitted to
+    the noiseless truth at the same samples makes of it (``a13_fit``, not the fit under test,
+    through the same rule: coefficients averaged over the pressures, the curve read at
+    SLOPE_SPEED, a line over the cells); and the noise, each cell's prediction
     scattering by about sigma sqrt(4 / n) (four parameters; the mean leverage, an upper bound
     at mid-range speeds), through the mean over the pressures and the line's fit. The fitted
     slope is within 3 sigma of the noiseless one, and so within |form| + 3 sigma of the
     truth's."""
-    import dataclasses
-
     from wetclutch.calibration._matrix import SLOPE_CELLS, SLOPE_SPEED
 
     datasets = [wcdata.read("pin_on_disc", DATASETS / e["path"]) for e in manifest
@@ -128,11 +153,15 @@ def test_fitted_c4_slope_matches_the_truth_temperature_slope(manifest):
                 and e["fluid"] == "lsc_fluid"]
     s = flooded_samples(datasets)
     ds = fit_matrix(s, material="m", fluid="f", parents=[])
-    exact = dataclasses.replace(s, mu=generate.friction_truth(s.v, s.T, s.p, "lsc_fluid",
-                                                              "bronze_normal"))
-    noiseless = fit_matrix(exact, material="m", fluid="f", parents=[]).attrs["C4_slope_high"]
+    exact = generate.friction_truth(s.v, s.T, s.p, "lsc_fluid", "bronze_normal")
     T = ds["temperature"].values[-SLOPE_CELLS:]
     P = ds["pressure"].values
+    width = ds.attrs["temperature_bin_width"]
+    C = np.array([[a13_fit(s.v[sel], exact[sel])[0] for sel in
+                   ((np.abs(s.p - p) < 0.1 * p) & (s.T >= Tc - width / 2) & (s.T < Tc + width / 2)
+                    for Tc in T)] for p in P])
+    noiseless = np.polyfit(T, friction_curve_a13(SLOPE_SPEED, np.moveaxis(C.mean(axis=0), -1, 0)),
+                           1)[0]
     true_slope = np.polyfit(T, generate.friction_truth(SLOPE_SPEED, T, 6e6, "lsc_fluid",
                                                        "bronze_normal"), 1)[0]
     cell = noise(P)[:, None] * np.sqrt(4 / ds["count"].values[:, -SLOPE_CELLS:])
