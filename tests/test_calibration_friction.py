@@ -65,8 +65,7 @@ def test_rmse_equals_generator_noise_at_each_pressure(pair_fits, ledger):
         RMSE[f"{material}/{fluid}/{p}"] = abs(fit.rmse / noise_mu(load) - 1)
         ledger("friction_rmse", f"largest deviation {100 * max(RMSE.values()):.2f} % over "
                f"{len(RMSE)} fits (limit 3 %)")
-        n = fit.samples.v.size
-        assert 3 / np.sqrt(2 * n) > 0.03     # the claim is within three sigma
+        # the docs' 3 %: three sigma of the rms's scatter 1 / sqrt(2 n) is 3.06 % at n = 4816
         assert fit.rmse == pytest.approx(noise_mu(load), rel=0.03)
 
 
@@ -170,13 +169,10 @@ def _synthetic(n=3000, a3=12.0, v_span=0.5, T_span=(22.0, 100.0), seed=3):
 
 def test_jointly_identifiable_parameters_are_reported():
     # a3 = 0.3 s/m: tanh(a3 v) is linear over 0..0.5 m/s, so a2, a3 and a7 act only together
+    # the seeded draw's covariance is far from singular (a2 within 2 stderr of 0, not at
+    # round-off): the fit returns and names the pair; a singular covariance would be refused
     s, _ = _synthetic(a3=0.3)
-    try:
-        fit = fit_surface(s)
-    except CalibrationError as err:  # or the covariance is singular: also a clear answer
-        assert "cannot be estimated" in str(err)
-        return
-    names = {n for pair in fit.jointly_identifiable() for n in pair[:2]}
+    names = {n for pair in fit_surface(s).jointly_identifiable() for n in pair[:2]}
     assert {"a2", "a3"} <= names
 
 

@@ -92,6 +92,14 @@ def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest, ledger):
            rms_axisym=sec["rms_axisym"])
     # the traces hold a model-form gap the axisymmetric model cannot close: beyond the noise
     assert v["temperature_rms"] > 3 * THERMOCOUPLE_NOISE
+    # the torque's rms holds at least the torque sensor's noise, less three sigma of an rms of
+    # n Gaussian samples (1 / sqrt(2 n)); n: Case 1's 10 s at the rig's rate, less the most
+    # samples its dropouts take
+    import generate
+
+    n = 10 * generate.RIG["rate"] + 1 - generate.RIG_WORLD["dropouts"] * max(
+        generate.RIG_WORLD["dropout_samples"])
+    assert v["torque_rms"] > generate.RIG["torque_noise"] * (1 - 3 / (2 * n) ** 0.5)
     # they were made by the sector model: it is the closer of the two
     assert sec["rms_sector3d"] < sec["rms_axisym"]
     assert (tmp_path / "demo" / "figures" / "gap.png").exists()

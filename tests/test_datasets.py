@@ -125,7 +125,8 @@ def test_permeability_logs_carry_darcy_flow(manifest):
     rho, eta = generate.water_properties(float(ds["inlet_temperature"][sel].mean()), 2e5)
     k = mdot * eta * spec["flow_length"] / (area * rho * 2e5)
     assert k == pytest.approx(entry["truth"]["K_apparent"], rel=0.03)
-    assert entry["truth"]["K_apparent"] == pytest.approx(5e-13)
+    # sealed and without a surface layer's groove, all the flow is the bulk's (Eq. C.3)
+    assert k == pytest.approx(entry["truth"]["K_bulk"], rel=0.03)
 
 
 def test_topography_roughness_as_documented(manifest):
@@ -146,10 +147,21 @@ def test_compression_lining_deflects_less_than_the_machine_precision(manifest):
     entry = next(e for e in manifest if e["path"].endswith("compression_bronze_normal.csv"))
     ds = wcdata.read("compression", DATASETS / entry["path"])
     c = generate.COMPRESSION
-    p_max = c["max_load"] / c["specimen_area"]
-    assert p_max == pytest.approx(5.7e6, rel=0.001)  # 1 kN <-> 5.7 MPa (section 6.1)
-    lining = generate.lining_strain(p_max, "bronze_normal") * c["lining_thickness"]
-    assert lining < 1e-6 < c["displacement_noise"] * 2
+    load, empty = ds["load"].values, ds["load_empty"].values
+    # section 6.1: 1 kN <-> 5.7 MPa, to the thesis' last digit
+    assert load.max() / ds.attrs["specimen_area"] == pytest.approx(5.7e6, abs=0.05e6)
+    # the lining's shortening at the top of the load: the specimen's reading less the empty
+    # machine's, each averaged over the readings above 98 % of the load
+    top, top_empty = load > 0.98 * load.max(), empty > 0.98 * empty.max()
+    shortening = ds["displacement"].values[top].mean() - \
+        ds["displacement_empty"].values[top_empty].mean()
+    stderr = np.hypot(ds["displacement"].values[top].std(ddof=1) / np.sqrt(top.sum()),
+                      ds["displacement_empty"].values[top_empty].std(ddof=1)
+                      / np.sqrt(top_empty.sum()))
+    lining = generate.lining_strain(c["max_load"] / c["specimen_area"], "bronze_normal") \
+        * c["lining_thickness"]
+    assert shortening == pytest.approx(lining, abs=3 * stderr)
+    assert shortening < 4e-6   # below the Dartec's stated +-4 um (section 6.1)
     assert ds.sizes["sample"] == ds.sizes["sample_empty"] == 2 * c["samples_per_branch"] + 1
 
 

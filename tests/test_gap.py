@@ -103,7 +103,12 @@ def generator_floor(traces) -> float:
 
 
 def test_every_library_effect_is_in_one_fixed_list():
-    assert sorted(NAMED + NOT_ADDED) == sorted(HIDDEN)
+    """Every built-in effect of the library is hidden once, and fixed as named or not added."""
+    from wetclutch.simulate.thermal.effects._registry import BUILTIN
+
+    library = sorted(effect.name for effect in BUILTIN)
+    assert sorted(HIDDEN) == library
+    assert sorted(NAMED + NOT_ADDED) == library
 
 
 @pytest.mark.slow   # one gap workflow per library effect: CI's second pass (-m slow)
@@ -236,17 +241,16 @@ def test_gap_cli_on_netcdf_files(gap_run):
     report = json.loads((root / "gap.json").read_text())
     assert report["metric"].startswith("g_k") and report["preset"] == "rig"
     # the shipped traces' world has the lining's film (datasets/README.md): the candidate is
-    # weighed, and either verdict is physics
-    assert "hydrodynamic_torque" in (report["added"] + report["rejected"]
-                                     + report["not_identifiable"])
+    # the one physics the two traces' gap names
+    assert report["added"] == ["hydrodynamic_torque"]
     assert (root / "gap.png").stat().st_size > 10_000
     import hashlib
     assert report["friction_sha256"] == hashlib.sha256((root / "fit.nc").read_bytes()).hexdigest()
-    # what a discovered term left: an installable package, or nothing
-    package = root / "discovered"
-    assert package.exists() == bool(report["discovered"])
-    if report["discovered"]:
-        assert any(package.rglob("pyproject.toml"))
+    # the world is richer than paper A's model with the film (the grooves' oil, the rig's
+    # sensors): a term is discovered past the film, and left as an installable package (its
+    # channel, interface or boundary heat, is a near-tie: not asserted)
+    assert report["discovered"]
+    assert any((root / "discovered").rglob("pyproject.toml"))
 
 
 def test_simulate_band_from_a_gap_result(gap_run, cli, tmp_path):

@@ -54,6 +54,10 @@ def test_energy_balance_from_separate_fluxes(name, duty, ledger):
                + " relative (Case 1, paper_a; limit 1e-9)")
         ledger("energy_raw", f"{100 * raw:.2f} % of the heat generated at dt = 0.1 s (BDF2's "
                "lag in the stored heat, first order in dt)", raw=raw)
+        # the raw residual is bdf2_stored's lag term, to the discrete balance's 1e-9 of net
+        E = s["energy_absorbed"]
+        assert raw * gen == pytest.approx(abs(0.5 * (E[-1] - E[-2]) - 0.5 * E[1]),
+                                          abs=1e-9 * abs(net))
     assert net == pytest.approx(bdf2_stored(s["energy_absorbed"]), rel=1e-9)
     # every term is there: the balance is not carried by one of them
     assert s["energy_absorbed"][-1] > 0 and s["energy_boundary"][-1] > 0
