@@ -29,7 +29,7 @@ from wetclutch.simulate.drag._model import (
 from wetclutch.wcdata import read
 from wetclutch.wcdata._store import Store
 
-from .conftest import DATASETS, roundoff
+from .conftest import DATASETS
 
 CFG = preset("rig")
 RPMS = np.arange(0.0, 5001.0, 50.0)
@@ -57,9 +57,8 @@ def test_full_film_is_the_closed_form_and_linear(ledger):
     ro4, ri4 = CFG.r_out**4, CFG.r_in**4
     bound = 10 * np.finfo(float).eps * (ro4 + ri4) / (ro4 - ri4)
     assert worst < bound   # at each of 50 speeds: linear in speed with the closed form's slope
-    ledger("drag_full_film", f"largest relative difference {roundoff(worst, bound)} over "
-           f"10-500 rad/s (limit {bound:.0e}: ten roundings at the r^4 difference's condition)",
-           worst=worst)
+    ledger("drag_full_film", f"largest relative difference below {bound:.1e} over 10-500 rad/s "
+           "(the limit: ten roundings at the r^4 difference's condition)", worst=worst)
 
 
 def test_the_groove_pattern_homogenized():
