@@ -454,6 +454,7 @@ def test_the_dropped_film_is_measured(roms, bronze, cli, tmp_path, ledger):
         reports.append(json.loads(out.read_text()))
     alone, film = reports
     assert alone["torque_rms_rel"] < film["torque_rms_rel"] < 0.03
+    assert film["thermocouple_max_abs"] < 1.0   # the acceptance's 1 K, as the text states
     ledger("rom_film_dropped", f"with the film on the bronze_normal flow factors in the full "
            f"model: torque rms {100 * film['torque_rms_rel']:.2g} % (the reduction alone "
            f"{100 * alone['torque_rms_rel']:.1g} %), thermocouple within "

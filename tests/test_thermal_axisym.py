@@ -175,6 +175,7 @@ def test_time_step_convergence_is_second_order(time_step_errors, ledger):
     ledger("time_order", f"orders {orders[0]:.2f}, {orders[1]:.2f} (limit 1.8); "
            f"{errs[-1]:.4f} K at 0.1 s")
     assert np.all(orders > 1.8), orders
+    assert errs[-1] < 0.035   # the docs' figure for the default step (previous test)
 
 
 def test_grid_convergence_of_the_thermocouple():
