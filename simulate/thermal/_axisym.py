@@ -15,6 +15,33 @@ temperature follows from continuity of temperature and flux (the heat split betw
 T_f = (G1 T1 + G2 T2 + Q) / (G1 + G2), G = k A / (dz / 2) of each neighbour, so the separator cell
 receives G1 / (G1 + G2) of Q and the lining cell the rest.
 
+Two interface temperatures (ours; the thesis has one)
+-----------------------------------------------------
+An effect's ``interface_contact`` hook (``interface_contact_conductance``) puts a contact
+conductance h_c [W m-2 K-1] between the separator's surface T_S and the lining's T_L, over the
+annulus (the nominal area: conduction crosses the whole annulus here, and contact conductances
+are tabulated per apparent area). The heat is generated in the contact itself, between the
+asperities of both surfaces, so it enters at a plane midway through the contact's resistance
+(nothing places it nearer either side): per ring, plate cell --G1-- T_S --2 h_c A-- T_c (Q)
+--2 h_c A-- T_L --G2-- lining cell. Eliminating the surfaces leaves today's formulas with
+G_i' = (1 / G_i + 1 / (2 h_c A))^-1 in place of G_i: T_c = (G1' T1 + G2' T2 + Q) / (G1' + G2'),
+and Q is split by the resistances each side presents at that plane (its half cell's and half the
+contact's), G1' / (G1' + G2') to the separator, the cells coupled through G1' G2' / (G1' + G2')
+(in the factorised matrix: h_c is fixed for the run). The surfaces are T_S = T1 + (G1' / G1)
+(T_c - T1) and T_L alike; the jump T_S - T_L is the heat crossing the contact over h_c A. As
+h_c grows, G_i' = G_i (1 - G_i / (2 h_c A)) + O(h_c^-2): the results tend to the one-temperature
+model's as O(1 / h_c), and without the effect the code path is the one-temperature model's. A
+fixed split by the sides' whole-thickness resistances would hold at steady state only, would not
+tend to that model however large h_c, and would ignore that early in an engagement the heat
+reaches only a thin skin of either side. The friction sees T_c: the temperature where the heat
+is generated, in the boundary film whose chemistry sets mu (the one interface temperature of
+the model without the effect); the thermocouple's profile in the separator ends at the
+separator's own surface T_S. The heat still enters the cells whole and the coupling is
+symmetric, so the energy account is unchanged. An effect's ``heat_split`` hook moves a share of
+Q from the separator's cell to the lining's on top of that split (a generic discrepancy
+channel); the separator's surface is then its cell's temperature plus the heat it receives over
+G1.
+
 Interface cooling flow (Eqs. A.9-A.12, consistent form)
 -------------------------------------------------------
 Eq. A.9 as printed advects with rho c_p u_oil r dT/dr, u_oil = Q_oil / (h_mean 2 pi r): r / h_mean
@@ -216,6 +243,16 @@ class Operator:
     boundary_share : dict of str to numpy.ndarray
         ``"faces"``, ``"r_in"``, ``"r_out"`` -> each cell's share of that boundary's area
         [1].
+    i_sep, i_lin : numpy.ndarray
+        Flat indices of the steel plate's and of the lining's cell at each ring of the
+        interfaces (``i_sd`` and ``i_fl``, swapped where the plate lies above, a pack's odd
+        interfaces).
+    g_sep : numpy.ndarray
+        The steel plate's half-cell conductance at each ring [W K-1].
+    contact_share : numpy.ndarray or None
+        With a contact conductance, ``G_sep' / G_sep`` per ring: the share of the contact
+        temperature's rise above the plate's cell that the plate's own surface sees [1];
+        None: the surfaces touch.
     """
 
     C: np.ndarray               # heat capacity per cell [J/K], flattened (z-major)
@@ -229,12 +266,18 @@ class Operator:
     W: sp.csr_matrix            # cells -> film temperature without the source term (nr x n)
     D: sp.csr_matrix            # upwind difference along r (nr x nr)
     boundary_share: dict        # "faces", "r_in", "r_out" -> share of each cell of its area
+    i_sep: np.ndarray           # the steel plate's interface cells (i_sd or i_fl per ring)
+    i_lin: np.ndarray           # the lining's
+    g_sep: np.ndarray           # the plate's half-cell conductance per ring [W/K]
+    contact_share: np.ndarray | None = None   # G_sep' / G_sep with a contact conductance
 
 
 def assemble(cfg: ClutchConfig, g: Grid, alpha_z: float = 0.0,
-             alpha_top: float | None = None) -> Operator:
+             alpha_top: float | None = None, h_c: float | None = None) -> Operator:
     """The operator of grid ``g`` with outer axial faces at heat transfer coefficient
-    ``alpha_z`` [W m-2 K-1] (0: insulated), the top face at ``alpha_top`` where given.
+    ``alpha_z`` [W m-2 K-1] (0: insulated), the top face at ``alpha_top`` where given, and a
+    contact conductance ``h_c`` [W m-2 K-1] at the interfaces where given (the module
+    docstring's two interface temperatures).
 
     Eq. A.3 by finite volumes, harmonic conductances between layers (Eq. A.8); axial faces
     insulated (Eq. A.2) or ``-k dT/dn = alpha_z (T - T_amb)`` (Eq. E.3 with the
@@ -252,6 +295,9 @@ def assemble(cfg: ClutchConfig, g: Grid, alpha_z: float = 0.0,
     alpha_top : float, optional
         Heat transfer coefficient of the top face (a pack's end member) [W m-2 K-1];
         default ``alpha_z``.
+    h_c : float, optional
+        Contact conductance between the two surfaces of every interface [W m-2 K-1] over the
+        annulus; None: the surfaces touch.
 
     Returns
     -------
@@ -275,8 +321,12 @@ def assemble(cfg: ClutchConfig, g: Grid, alpha_z: float = 0.0,
         G = g.k[j] * 2 * np.pi * g.r_faces[1:-1] * g.dz[j] / dr
         for i in range(nr - 1):
             couple(idx[j, i], idx[j, i + 1], G[i])
+    below = np.array(g.interface_faces) - 1
     for j in range(nz - 1):
-        G = ring / (g.dz[j] / (2 * g.k[j]) + g.dz[j + 1] / (2 * g.k[j + 1]))
+        if h_c is not None and j in below:   # the contact's 1 / h_c between the half cells
+            G = ring / (g.dz[j] / (2 * g.k[j]) + 1 / h_c + g.dz[j + 1] / (2 * g.k[j + 1]))
+        else:
+            G = ring / (g.dz[j] / (2 * g.k[j]) + g.dz[j + 1] / (2 * g.k[j + 1]))
         for i in range(nr):
             couple(idx[j, i], idx[j + 1, i], G[i])
     K = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
@@ -295,9 +345,15 @@ def assemble(cfg: ClutchConfig, g: Grid, alpha_z: float = 0.0,
         elif cfg.alpha_r > 0:
             bG[face, idx[:, i]] = area / (1 / cfg.alpha_r + h / g.k)
 
-    below = np.array(g.interface_faces) - 1
     G1 = (g.k[below] / (g.dz[below] / 2))[:, None] * ring
     G2 = (g.k[below + 1] / (g.dz[below + 1] / 2))[:, None] * ring
+    plate_below = np.repeat(g.layer[below] == 0, nr)
+    g_sep = np.where(plate_below, G1.ravel(), G2.ravel())
+    share = None
+    if h_c is not None:   # each half cell in series with half the contact's resistance
+        H = 2 * h_c * ring
+        G1, G2 = G1 * H / (G1 + H), G2 * H / (G2 + H)
+        share = np.where(plate_below, G1.ravel(), G2.ravel()) / g_sep
     w_sd = (G1 / (G1 + G2)).ravel()
     i_sd, i_fl = idx[below].ravel(), idx[below + 1].ravel()
     m = w_sd.size
@@ -305,12 +361,14 @@ def assemble(cfg: ClutchConfig, g: Grid, alpha_z: float = 0.0,
     E = sp.csr_matrix((np.r_[w_sd, 1 - w_sd], (np.r_[i_sd, i_fl], np.r_[ar, ar])), shape=(n, m))
     W = sp.csr_matrix((np.r_[w_sd, 1 - w_sd], (np.r_[ar, ar], np.r_[i_sd, i_fl])), shape=(m, n))
     D = sp.csr_matrix(sp.block_diag([sp.eye(nr) - sp.eye(nr, k=-1)] * below.size))
-    share = {name: np.zeros(n) for name in ("faces", "r_in", "r_out")}
-    share["faces"][idx[[0, -1]]] = ring
-    share["r_in"][idx[:, 0]] = g.dz
-    share["r_out"][idx[:, -1]] = g.dz
-    share = {name: x / x.sum() for name, x in share.items()}
-    return Operator(C, K, bG, w_sd, (G1 + G2).ravel(), i_sd, i_fl, E, W, D, share)
+    areas = {name: np.zeros(n) for name in ("faces", "r_in", "r_out")}
+    areas["faces"][idx[[0, -1]]] = ring
+    areas["r_in"][idx[:, 0]] = g.dz
+    areas["r_out"][idx[:, -1]] = g.dz
+    areas = {name: x / x.sum() for name, x in areas.items()}
+    return Operator(C, K, bG, w_sd, (G1 + G2).ravel(), i_sd, i_fl, E, W, D, areas,
+                    np.where(plate_below, i_sd, i_fl), np.where(plate_below, i_fl, i_sd),
+                    g_sep, share)
 
 
 def thermocouple_weights(cfg: ClutchConfig, g: Grid):
@@ -492,22 +550,23 @@ class AxisymModel(core.ThermalModel):
         return slice(k * nr, (k + 1) * nr), idx, np.r_[0.0, zs]
 
     def prepare(self, eff) -> None:
-        """Assemble the operator for the run: the axial faces' coefficient, the oil's heat
-        capacity and the advection operator of the interface flow.
+        """Assemble the operator for the run: the axial faces' coefficient, the contact
+        conductance, the oil's heat capacity and the advection operator of the interface flow.
 
         Parameters
         ----------
         eff : wetclutch.simulate.thermal._core.ActiveEffects
-            The simulation's effects (their ``axial_faces`` and the context).
+            The simulation's effects (their ``axial_faces``, ``interface_contact`` and the
+            context).
         """
         g, pack = self.grid, self.cfg.pack
-        alpha_z = eff.axial_faces()[0]
+        alpha_z, h_c = eff.axial_faces()[0], eff.interface_contact()
         if pack is None:
-            self.op = op = assemble(self.cfg, g, alpha_z)
+            self.op = op = assemble(self.cfg, g, alpha_z, h_c=h_c)
         else:
             alphas = [alpha_z if a is None else a for a in (pack.piston_alpha,
                                                             pack.end_plate_alpha)]
-            self.op = op = assemble(self.cfg, g, *alphas)
+            self.op = op = assemble(self.cfg, g, *alphas, h_c=h_c)
         self.C, self.boundary_G, self.boundary_share = op.C, op.boundary_G, op.boundary_share
         self.n = op.C.size
         self.T0 = eff.ctx.start_temperature
@@ -738,6 +797,50 @@ class AxisymModel(core.ThermalModel):
             Interface temperature of each ring [degC].
         """
         return self._film(T) + (heat_b + heat_f) / self.op.g_sum
+
+    def shift_source(self, moved: np.ndarray) -> np.ndarray:
+        """The source [W] of every cell of heat moved across the contact.
+
+        Parameters
+        ----------
+        moved : numpy.ndarray
+            Heat of each ring [W] moved from the steel plate's side to the lining's
+            (``StepLoad.heat_shift``).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``-moved`` at the plate's interface cells, ``+moved`` at the lining's.
+        """
+        vec = np.zeros(self.n)
+        vec[self.op.i_sep] = -moved
+        vec[self.op.i_lin] = moved
+        return vec
+
+    def separator_surface(self, T, surface, moved) -> np.ndarray:
+        """The steel plate's own surface temperature at each ring, where the two sides of the
+        contact differ: ``T_cell + q / G``, q the heat the contact passes into the plate's
+        interface cell and G that cell's half-cell conductance.
+
+        Parameters
+        ----------
+        T : numpy.ndarray
+            Temperatures of every cell [degC], flattened z-major.
+        surface : numpy.ndarray
+            Contact temperature of each ring [degC] (:meth:`surface`).
+        moved : numpy.ndarray or None
+            Heat of each ring moved to the lining's side [W] (``StepLoad.heat_shift``).
+
+        Returns
+        -------
+        numpy.ndarray
+            The plate's surface temperature of each ring [degC].
+        """
+        op = self.op
+        cell = T[op.i_sep]
+        rise = surface - cell if op.contact_share is None else \
+            op.contact_share * (surface - cell)
+        return cell + rise if moved is None else cell + rise - moved / op.g_sep
 
     def contact_temperature(self, T, surface) -> np.ndarray:
         """Contact (and film) temperature of each ring: the interface temperature itself.

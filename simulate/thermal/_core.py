@@ -231,7 +231,8 @@ class ActiveEffects:
     ------
     InputError
         An effect that supports the model but needs a hook the model does not call, two
-        effects supplying the ``film``, ``axial_faces`` or ``reservoir`` hook, or a plugin's
+        effects supplying the ``film``, ``axial_faces``, ``reservoir`` or
+        ``interface_contact`` hook, or a plugin's
         ``setup`` hook that fails or returns other parameters.
     """
 
@@ -261,7 +262,7 @@ class ActiveEffects:
             self.params[name] = params
             for hook, func in hooks.items():
                 self._hooks[hook].append((name, func, params))
-        for hook in ("film", "axial_faces", "reservoir"):
+        for hook in ("film", "axial_faces", "reservoir", "interface_contact"):
             if len(self._hooks[hook]) > 1:
                 names = " and ".join(n for n, _, _ in self._hooks[hook])
                 raise InputError(f"effects {names} both supply the {hook!r} hook; use one")
@@ -391,6 +392,37 @@ class ActiveEffects:
             A hook whose value does not broadcast to the interface elements.
         """
         return self._summed("interface_heat", step)
+
+    def heat_split(self, step: Step) -> np.ndarray | None:
+        """Share [1] of every interface element's heat the ``heat_split`` hooks move from the
+        separator's side to the lining's.
+
+        Parameters
+        ----------
+        step : Step
+            The step being taken.
+
+        Returns
+        -------
+        numpy.ndarray or None
+            The hooks' shares summed [1]; None without such a hook.
+
+        Raises
+        ------
+        InputError
+            A hook whose value does not broadcast to the interface elements.
+        """
+        return self._summed("heat_split", step)
+
+    def interface_contact(self) -> float | None:
+        """Contact conductance [W m-2 K-1] between the separator's and the lining's surfaces,
+        of the ``interface_contact`` hook; None: the surfaces touch (one temperature).
+
+        Returns
+        -------
+        float or None
+        """
+        return float(self._one("interface_contact")) if self.has("interface_contact") else None
 
     def interface_flow(self, step: Step) -> float | None:
         """Oil flow [m3 s-1] radially through the interface, of the ``interface_flow`` hooks.
@@ -581,6 +613,9 @@ class StepLoad:
     oil_flow : numpy.ndarray or None
         Oil flow through each interface [m3 s-1] (a pack's interface flow, one per
         interface); None: the ``interface_flow`` hooks at the whole step.
+    heat_shift : numpy.ndarray or None
+        Heat of each element [W] moved from the separator's side to the lining's (the
+        ``heat_split`` hooks' share of ``heat_b + heat_f``); None without such a hook.
     """
 
     heat_b: np.ndarray
@@ -594,6 +629,7 @@ class StepLoad:
     interface_torque: np.ndarray | None = None
     interface_force: np.ndarray | None = None
     oil_flow: np.ndarray | None = None
+    heat_shift: np.ndarray | None = None
 
     @property
     def torque(self) -> float:
@@ -605,7 +641,8 @@ def interface_load(eff: ActiveEffects, mu: MuFunc, st: Step, area: np.ndarray,
                    contact_area: float) -> StepLoad:
     """One interface's load in a step: boundary friction at the step's slip and contact
     pressure after the film's share, the film's shear and the effects' shear and interface heat,
-    all at the end of the step. It sets the step's contact ``pressure``.
+    all at the end of the step, and the heat the ``heat_split`` hooks move across the
+    contact. It sets the step's contact ``pressure``.
 
     Parameters
     ----------
@@ -638,11 +675,13 @@ def interface_load(eff: ActiveEffects, mu: MuFunc, st: Step, area: np.ndarray,
     extra_source = eff.interface_heat(st)
     if extra_source is not None:
         heat_b = heat_b + extra_source
-    return StepLoad(heat_b, film.shear * v * area if film else np.zeros(v.size),
-                    float(mu_e @ r_area) * st.pressure,
+    heat_f = film.shear * v * area if film else np.zeros(v.size)
+    split = eff.heat_split(st)
+    return StepLoad(heat_b, heat_f, float(mu_e @ r_area) * st.pressure,
                     float(film.shear @ r_area) if film else 0.0,
                     None if shear is None else float(shear @ r_area),
-                    float(st.weights @ mu_e), film)
+                    float(st.weights @ mu_e), film,
+                    heat_shift=None if split is None else split * (heat_b + heat_f))
 
 
 def duty_load(eff: ActiveEffects, mu: MuFunc, model) -> Callable[[Step], StepLoad]:
@@ -898,6 +937,8 @@ def _advance(run: _Run, st: Step, ld: StepLoad) -> tuple[Advance, np.ndarray, fl
     heat_b, heat_f, film = ld.heat_b, ld.heat_f, ld.film
     T_ref = np.array([run.t_amb, run.t_amb, run.T0, st.rim_temperature])
     source, extra_heat = boundary_source(model, eff, st, T_ref)
+    if ld.heat_shift is not None:
+        source = source + model.shift_source(ld.heat_shift)
     q_oil = ld.oil_flow if ld.oil_flow is not None else eff.interface_flow(st)
     adv = model.advance(run.T, run.T_prev, st, heat_b, heat_f, film, q_oil, source)
     run.T_prev, run.T = run.T, adv.T
@@ -919,7 +960,11 @@ def _advance(run: _Run, st: Step, ld: StepLoad) -> tuple[Advance, np.ndarray, fl
                           st.index == 1 or not run.implicit, st.ratio)
         run.T_sump_prev, run.T_sump = run.T_sump, float(
             (hist + to_sump * model.copies / run.capacity) * dt / coef)
-    node = model.node(T, surface)
+    # the thermocouple sits in the separator: its profile ends at the separator's own surface,
+    # which differs from the contact's where the two sides have temperatures of their own
+    two_sided = ld.heat_shift is not None or eff.has("interface_contact")
+    node = model.node(T, model.separator_surface(T, surface, ld.heat_shift) if two_sided
+                      else surface)
     run.reading = eff.sensor(run.reading, node, dt)
     return adv, surface, node
 

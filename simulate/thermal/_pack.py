@@ -239,6 +239,8 @@ def pack_load(eff: ActiveEffects, mu: MuFunc, model):
             float(np.mean([p.friction_mean for p in parts])),
             _combined_film([p.film for p in parts]),
             interface_torque=np.array([p.torque for p in parts]), interface_force=forces,
-            oil_flow=np.array([eff.interface_flow(sub) for sub in subs]) if flows else None)
+            oil_flow=np.array([eff.interface_flow(sub) for sub in subs]) if flows else None,
+            heat_shift=None if parts[0].heat_shift is None else np.concatenate(
+                [p.heat_shift for p in parts]))
 
     return load

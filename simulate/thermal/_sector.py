@@ -66,6 +66,15 @@ corrected by sweeps x += P^-1 (b - A x) on it until the correction is below ``SO
 contraction slower than ``SLOW`` per sweep factorises the step's matrix anew. Pads touching,
 every step after the first is one exact solve.
 
+Two interface temperatures (ours; the thesis has one)
+-----------------------------------------------------
+A contact conductance h_c between the separator's and the lining's surfaces (an effect's
+``interface_contact`` hook) acts on the pads touching exactly as in the axisymmetric model
+(``wetclutch.simulate.thermal``: the heat generated midway through the contact's resistance,
+each half cell in series with half of it, per pad cell's area), in the factorised matrix; the
+groove tops (oil against the separator) keep their conduction. With a film the film's own
+conduction (E.23) between its two surfaces is the contact's, so the two are refused together.
+
 Equation, table, figure and paper (A-E) numbers are those of Marklund (2008).
 """
 
@@ -304,10 +313,12 @@ class _System:
     g_sd: np.ndarray            # separator half-cell conductance of each interface cell
     g_fd: np.ndarray            # friction-disc half-cell conductance of each interface cell
     boundary_share: dict        # "faces", "r_in", "r_out" -> share of each cell of its area
+    g_half_sd: np.ndarray       # the separator's half-cell conductance alone, (nr, nt)
+    contact_share: np.ndarray | None = None   # g_sd / g_half_sd with a contact conductance
 
 
 def _assemble(cfg: ClutchConfig, g: SectorGrid, with_film: bool, rho_cp_oil: float,
-              alpha_z: float) -> _System:
+              alpha_z: float, h_c: float | None = None) -> _System:
     nz_sd, nr, nt = g.n_sd, g.r.size, g.theta.size
     nz_fd = g.z.size - nz_sd
     idx_sd = np.arange(nz_sd * nr).reshape(nz_sd, nr)
@@ -351,8 +362,14 @@ def _assemble(cfg: ClutchConfig, g: SectorGrid, with_film: bool, rho_cp_oil: flo
     half_z = dz_fd / (2 * k_fd)
     b.couple(idx_fd[:-1], idx_fd[1:], area[None] / (half_z[:-1] + half_z[1:]))
     # interface: separator's last cell against the disc's first
-    g_sd = k_z[nz_sd - 1] * area / (dz[nz_sd - 1] / 2)
+    g_sd = g_half_sd = k_z[nz_sd - 1] * area / (dz[nz_sd - 1] / 2)
     g_fd = k_fd[0] * area / (dz[nz_sd] / 2)
+    contact_share = None
+    if h_c is not None:   # on the pads each half cell in series with half the contact's 1 / h_c
+        H = 2 * h_c * area
+        g_sd = np.where(g.pad, g_sd * H / (g_sd + H), g_sd)
+        g_fd = np.where(g.pad, g_fd * H / (g_fd + H), g_fd)
+        contact_share = g_sd / g_half_sd
     sep = np.broadcast_to(idx_sd[-1][:, None], (nr, nt))
     series = g_sd * g_fd / (g_sd + g_fd)
     # every cell touches the separator through the two half cells, except pads with a film
@@ -391,7 +408,8 @@ def _assemble(cfg: ClutchConfig, g: SectorGrid, with_film: bool, rho_cp_oil: flo
     q = dz[nz_sd + layers][:, None] * r_mid * dth[cols][None, :]   # A_cs per unit ubar
     share = {name: x / x.sum() for name, x in share.items()}
     return _System(C, K.tocsr(), bG, idx_sd, idx_fd, film, cells, q,
-                   g_sd / (g_sd + g_fd), g_sd + g_fd, g_sd, g_fd, share)
+                   g_sd / (g_sd + g_fd), g_sd + g_fd, g_sd, g_fd, share, g_half_sd,
+                   contact_share)
 
 
 def _film_operators(g: SectorGrid, idx_sd, idx_fd, n_solid, g_sd, g_fd, cfg) -> dict:
@@ -642,15 +660,22 @@ class SectorModel(core.ThermalModel):
         ------
         ValueError
             Flow factors given for a disc without grooves.
+        InputError
+            A contact conductance (``interface_contact``) with a film.
         """
         if eff.ctx.flow_factors is not None and self.pattern is None:
             raise ValueError("the film from flow factors is solved on the pads of the groove "
                              "pattern: use grooves=True")
         g, ctx = self.g, eff.ctx
+        h_c = eff.interface_contact()
+        if h_c is not None and eff.has("film"):
+            raise InputError("a contact conductance and a film on the pads of the sector model: "
+                             "the film's conduction (Eq. E.23) between its two surfaces is "
+                             "the contact's; use one of them")
         self.T0 = ctx.start_temperature
         self.rho_oil = ctx.oil_density
         self.sys = sysm = _assemble(self.cfg, g, eff.has("film"), self.rho_oil * ctx.fluid.cp,
-                                    eff.axial_faces()[0])
+                                    eff.axial_faces()[0], h_c)
         self.C, self.boundary_G, self.boundary_share = sysm.C, sysm.boundary_G, \
             sysm.boundary_share
         self.n = sysm.C.size
@@ -675,8 +700,13 @@ class SectorModel(core.ThermalModel):
         self._heat_split = sp.csr_matrix(
             (np.r_[sysm.w_sd[pad], 1 - sysm.w_sd[pad]], (np.r_[self.sep[pad], self.top[pad]],
                                                         np.r_[k, k])), shape=(n, k.size))
-        C = sp.diags(self.C)
+        # heat moved across the contact (``heat_split``): from the separator's side of each pad
+        # (its cell, or the film's separator surface) to the lining's
         f = sysm.film
+        sides = (self.sep[pad], self.top[pad]) if f is None else (f["ib"][pad], f["ia"][pad])
+        self._shift = sp.csr_matrix((np.r_[-np.ones(k.size), np.ones(k.size)],
+                                     (np.r_[sides], np.r_[k, k])), shape=(n, k.size))
+        C = sp.diags(self.C)
         # the terms of the step matrix, as _solve's coefficients take them
         self._matrix = _StepMatrix([sysm.K, C] if f is None else
                                    [sysm.K + f["walls"], C, f["cond"], f["adv"][1],
@@ -896,6 +926,8 @@ class SectorModel(core.ThermalModel):
         source, _ = core.boundary_source(self, self._eff, st, np.array(
             [self._t_amb, self._t_amb, self.T0, self.T0]))
         net = source + self._heat_split @ ld.heat_b - self.sys.K @ T
+        if ld.heat_shift is not None:
+            net += self.shift_source(ld.heat_shift)
         gr = self._groove
         if gr is not None:
             u = self._groove_velocity(st.slip, st.separator_speed, self._groove_temperature(T))
@@ -1035,6 +1067,54 @@ class SectorModel(core.ThermalModel):
         else:
             Ts[pad] = 0.5 * (T[sysm.film["ia"][pad]] + T[sysm.film["ib"][pad]])
         return Ts
+
+    def shift_source(self, moved: np.ndarray) -> np.ndarray:
+        """The source [W] of every unknown of heat moved across the contact.
+
+        Parameters
+        ----------
+        moved : numpy.ndarray
+            Heat of each pad cell [W] moved from the separator's side to the lining's
+            (``StepLoad.heat_shift``).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``-moved`` at the separator's side of each pad (its cell, or the film's separator
+            surface), ``+moved`` at the lining's.
+        """
+        return self._shift @ moved
+
+    def separator_surface(self, T, surface, moved) -> np.ndarray:
+        """The separator's own surface temperatures (nr, nt), where the two sides of the
+        contact differ: on the pads touching, ``T_sep + q / G``, q the heat the contact passes
+        into the separator's cell and G its half-cell conductance; elsewhere, and with a film
+        (whose unknowns take the moved heat), ``surface``.
+
+        Parameters
+        ----------
+        T : numpy.ndarray
+            Temperatures of every unknown [degC] (separator, friction disc, film).
+        surface : numpy.ndarray
+            (nr, ntheta) interface temperatures [degC] (:meth:`surface`).
+        moved : numpy.ndarray or None
+            Heat of each pad cell moved to the lining's side [W] (``StepLoad.heat_shift``).
+
+        Returns
+        -------
+        numpy.ndarray
+            (nr, ntheta) temperatures [degC].
+        """
+        sysm, pad = self.sys, self.g.pad
+        if sysm.film is not None:
+            return surface
+        cell = T[self.sep[pad]]
+        rise = surface[pad] - cell
+        if sysm.contact_share is not None:
+            rise = sysm.contact_share[pad] * rise
+        out = surface.copy()
+        out[pad] = cell + rise if moved is None else cell + rise - moved / sysm.g_half_sd[pad]
+        return out
 
     def contact_temperature(self, T, surface) -> np.ndarray:
         """Contact temperature of each pad cell.

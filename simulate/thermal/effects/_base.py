@@ -25,6 +25,14 @@ parameter values, ``ctx`` the :class:`~wetclutch.simulate.thermal.Context` of th
 ``interface_heat(params, ctx, step) -> heat``
     Heat [W] added at (positive) or removed from (negative) every interface element, split
     between the solids as the friction heat is; counted in ``energy_generated``.
+``heat_split(params, ctx, step) -> share``
+    Share [1] of every interface element's heat moved from the separator's side of the contact
+    to the lining's (negative: to the separator's), beyond the split the conduction makes; the
+    two surfaces then differ (the moved heat over each side's half-cell conductance).
+``interface_contact(params, ctx) -> h_c``
+    Contact conductance [W m-2 K-1] between the separator's and the lining's surfaces over the
+    nominal area of the contact, the heat generated midway through it (in the factorised
+    operator, so fixed for the run; the thermal models' docstrings give the network).
 ``interface_flow(params, ctx, step) -> float``
     Oil flow [m3 s-1] radially through the interface, advected by the model in its implicit
     operator (the model removes exactly rho c_p Q (T_out - T_in)).
@@ -51,7 +59,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 HOOKS = ("setup", "friction_temperature", "friction", "film", "torque", "interface_heat",
-         "interface_flow", "axial_faces", "boundary_heat", "reservoir", "sensor")
+         "heat_split", "interface_contact", "interface_flow", "axial_faces", "boundary_heat",
+         "reservoir", "sensor")
 MODELS = ("axisym", "sector3d")
 # the hooks each thermal model calls (the sector model's grooves carry its oil, so it has no
 # interface flow)

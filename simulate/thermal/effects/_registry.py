@@ -16,6 +16,9 @@ from importlib import metadata
 
 from wetclutch.simulate.thermal.effects import _axial_heat_loss as axial_heat_loss
 from wetclutch.simulate.thermal.effects import _hydrodynamic_torque as hydrodynamic_torque
+from wetclutch.simulate.thermal.effects import (
+    _interface_contact_conductance as interface_contact_conductance,
+)
 from wetclutch.simulate.thermal.effects import _interface_cooling_flow as interface_cooling_flow
 from wetclutch.simulate.thermal.effects import _load_dependent_friction as load_dependent_friction
 from wetclutch.simulate.thermal.effects import _sump_heating as sump_heating
@@ -29,7 +32,7 @@ from wetclutch.wcdata import Field, InputError, nearest, value_of
 GROUP = "wetclutch.effects"
 BUILTIN = tuple(m.EFFECT for m in (
     temperature_dependent_friction, interface_cooling_flow, sump_heating, axial_heat_loss,
-    hydrodynamic_torque, load_dependent_friction, thermocouple_lag))
+    hydrodynamic_torque, load_dependent_friction, thermocouple_lag, interface_contact_conductance))
 
 
 
