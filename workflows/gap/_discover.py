@@ -2,7 +2,8 @@
 
 When the gap is above twice the noise floor, :func:`propose` fits the
 generic terms of ``wetclutch.simulate.thermal.effects`` (a friction multiplier, an interface heat
-loss, a face heat loss, a radial redistribution of the contact pressure, a sensor term), each
+loss, a face heat loss, a share of the interface heat moved between the two sides of the contact,
+a radial redistribution of the contact pressure, a sensor term), each
 a sum of ``xi_d`` and ``xi_d^2`` over normalised drivers ``d``:
 
 1. **Dictionary.** For every channel, the residual's sensitivity to each coefficient (one
@@ -44,7 +45,7 @@ from wetclutch.simulate.thermal.effects import (
 )
 from wetclutch.workflows.gap import _model as g
 
-PROBE = {"friction": 0.01, "interface_heat": 100.0, "boundary_heat": 100.0,
+PROBE = {"friction": 0.01, "interface_heat": 100.0, "boundary_heat": 100.0, "heat_split": 0.01,
          "pressure_distribution": 0.05, "sensor": 0.1}
 TERMS = 2
 TRIES = 3
@@ -283,6 +284,8 @@ def describe(channel: str, values: dict, cfg: ClutchConfig) -> str:
             parts.append({"friction": f"a friction factor {100 * end:+.2g} %",
                           "interface_heat": f"an interface heat loss of {end:.3g} W/m2K",
                           "boundary_heat": f"a face heat loss of {end:.3g} W/m2K",
+                          "heat_split": f"{100 * end:+.2g} % of the interface heat moved from "
+                                        "the separator's side to the lining's",
                           "sensor": f"a reading offset of {end:+.3g} K"}[channel])
         elif channel == "friction" and c2 == 0.0:
             parts.append(f"a friction term {'rising' if slope > 0 else 'falling'} "
@@ -294,6 +297,9 @@ def describe(channel: str, values: dict, cfg: ClutchConfig) -> str:
             parts.append(f"an interface heat loss of {end:.3g} W/m2K x (T - T_start) {where}")
         elif channel == "boundary_heat":
             parts.append(f"a face heat loss of {end:.3g} W/m2K x (T - T_start) {where}")
+        elif channel == "heat_split":
+            parts.append(f"{100 * end:+.2g} % of the interface heat moved from the separator's "
+                         f"side to the lining's {where}")
         else:
             parts.append(f"a thermocouple reading {end:+.3g} K off {where}")
     return " plus ".join(parts) or "no term"

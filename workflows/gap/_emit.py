@@ -46,6 +46,11 @@ HOOK_SOURCE = {
     return {"faces": float(term(params, ctx, step) * step.area.sum()
                            * (step.interface_temperature_mean - ctx.start_temperature))}
 '''),
+    "heat_split": ('heat_split', '''def heat_split(params, ctx, step):
+    """Share [1] of each interface element's heat moved from the separator's side to the
+    lining's: f."""
+    return np.full(step.area.shape, term(params, ctx, step))
+'''),
     "sensor": ('sensor', '''def sensor(params, ctx, previous, value, dt):
     """The thermocouple's reading plus f [K]."""
     return value + term(params, ctx, ctx.step)

@@ -16,6 +16,11 @@ leaves the others zero. It acts in one channel:
 ``boundary_heat``
     A loss ``f (T_mean - T_start)`` [W m-2 K-1 x K] over the contact area, leaving through the
     axial faces; ``T_mean`` the mean contact temperature.
+``heat_split``
+    A share ``f`` [1] of every interface element's heat moved from the separator's side of the
+    contact to the lining's (negative: to the separator's), on top of the split the conduction
+    makes: the two sides of the interface at temperatures of their own, as a contact
+    conductance makes them (``interface_contact_conductance``), in generic form.
 ``pressure_distribution``
     The contact pressure redistributed over the radius at the same axial force:
     ``s(r) = 1 + c1 eta + c2 (eta^2 - <eta^2>)``, ``eta = (r - r_mean) / (r_out - r_in)``
@@ -41,7 +46,8 @@ import numpy as np
 from wetclutch.simulate.thermal.effects._base import Effect, Param
 from wetclutch.simulate.thermal.effects._registry import register
 
-CHANNELS = ("friction", "interface_heat", "boundary_heat", "pressure_distribution", "sensor")
+CHANNELS = ("friction", "interface_heat", "boundary_heat", "heat_split", "pressure_distribution",
+            "sensor")
 # driver -> (units, words, value at a step)
 DRIVERS: dict[str, tuple[str, str, Callable]] = {
     "slip_speed": ("rad s-1", "slip speed", lambda st, ctx: st.slip),
@@ -61,6 +67,8 @@ SPEC = {
     "friction": ("1", 0.5, tuple(DRIVERS)),
     "interface_heat": ("W m-2 K-1", 2e4, tuple(DRIVERS)),
     "boundary_heat": ("W m-2 K-1", 2e4, tuple(DRIVERS)),
+    # half the heat moved either way: far beyond what a plausible contact conductance moves
+    "heat_split": ("1", 0.5, tuple(DRIVERS)),
     "pressure_distribution": ("1", 3.0, ("radius",)),
     # a constant reading offset is the thermocouple-bias nuisance, not physics
     "sensor": ("K", 20.0, ("interface_temperature", "temperature_rate", "time")),
@@ -183,6 +191,9 @@ def _hooks(channel: str) -> dict[str, Callable]:
     if channel == "interface_heat":
         return {"interface_heat": lambda params, ctx, step: -f(params, ctx, step) * step.area
                 * (step.interface_temperature - ctx.start_temperature)}
+    if channel == "heat_split":
+        return {"heat_split": lambda params, ctx, step: np.full(step.area.shape,
+                                                                 f(params, ctx, step))}
     if channel == "boundary_heat":
         return {"boundary_heat": lambda params, ctx, step: {"faces": float(
             f(params, ctx, step) * step.area.sum()
