@@ -17,7 +17,7 @@ receives G1 / (G1 + G2) of Q and the lining cell the rest.
 
 Two interface temperatures (ours; the thesis has one)
 -----------------------------------------------------
-An effect's ``interface_contact`` hook (``interface_contact_conductance``) puts a contact
+An effect's ``interface_contact`` hook (the built-in contact conductance) puts a contact
 conductance h_c [W m-2 K-1] between the separator's surface T_S and the lining's T_L, over the
 annulus (the nominal area: conduction crosses the whole annulus here, and contact conductances
 are tabulated per apparent area). The heat is generated in the contact itself, between the
