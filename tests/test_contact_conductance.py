@@ -190,13 +190,12 @@ def _balance(s) -> float:
 HEAT_SPLIT = {"constant_1": 0.05, "constant_scale": 1.0}
 
 
-@pytest.mark.parametrize("extra", [{CONTACT: {"h_c": 5e3}},
-                                   {"discrepancy_heat_split": HEAT_SPLIT},
+@pytest.mark.parametrize("extra", [{"discrepancy_heat_split": HEAT_SPLIT},
                                    {CONTACT: {"h_c": 5e3}, "discrepancy_heat_split": HEAT_SPLIT}])
-def test_energy_account_closes_with_two_interface_temperatures(extra):
-    """BDF2's discrete conservation to 1e-9 relative (as without the effects): the heat enters
-    the cells whole, the contact's coupling is symmetric and the moved heat leaves one cell for
-    the other; on the rig preset (interface flow, sump, faces) in the axisymmetric model and on
+def test_energy_account_closes_with_heat_moved_across_the_contact(extra):
+    """BDF2's discrete conservation to 1e-9 relative (as without the channel; the contact
+    conductance alone: the models' energy tests): the moved heat leaves one cell for the
+    other; on the rig preset (interface flow, sump, faces) in the axisymmetric model and on
     paper E's grooves in the sector model."""
     discrepancy_effect("heat_split")
     cfg = preset("rig")

@@ -29,14 +29,15 @@ def without(name, effect, **params):
     return chosen
 
 
-def test_seven_effects_with_bounds():
+def test_eight_effects_with_bounds():
     from wetclutch.simulate.thermal.effects._registry import SOURCES
 
     # the built-ins (other tests register effects of their own in this process)
     assert {e for e in EFFECTS if SOURCES[e] == "builtin"} == {
                             "temperature_dependent_friction", "interface_cooling_flow",
                             "sump_heating", "axial_heat_loss", "hydrodynamic_torque",
-                            "load_dependent_friction", "thermocouple_lag"}
+                            "load_dependent_friction", "thermocouple_lag",
+                            "interface_contact_conductance"}
     parsed = parse_effects("axial_heat_loss:alpha_z=1800,thermocouple_lag:tau=0.3")
     assert parsed["axial_heat_loss"]["alpha_z"] == 1800 and parsed["thermocouple_lag"]["tau"] == 0.3
     for bad in ("axial_heat_loss:alpha_z=-1", "thermocouple_lag:lag=1", "nonsense",

@@ -37,14 +37,18 @@ def bdf2_stored(E):
     return E[-1] + 0.5 * (E[-1] - E[-2]) - 0.5 * E[1]
 
 
-@pytest.mark.parametrize("name, duty", [("paper_a", case1(10300, 77)),
-                                        ("paper_a", case2(25300, 77)),
-                                        ("paper_e", case1(20000, 40))])
-def test_energy_balance_from_separate_fluxes(name, duty, ledger):
+@pytest.mark.parametrize("name, duty, extra", [
+    ("paper_a", case1(10300, 77), {}), ("paper_a", case2(25300, 77), {}),
+    ("paper_e", case1(20000, 40), {}),
+    ("rig", case1(10300, 77), {"interface_contact_conductance": {"h_c": 5e3}})])
+def test_energy_balance_from_separate_fluxes(name, duty, extra, ledger):
     """BDF2's discrete conservation (:func:`bdf2_stored`) to 1e-9 relative. The raw
     generated - (absorbed + oil + boundary) is BDF2's lag in the stored heat, first order in
-    dt: 0.25 % on Case 1 at 0.1 s steps."""
-    r = simulate(preset(name), duty, truth_mu)
+    dt: 0.25 % on Case 1 at 0.1 s steps. With two interface temperatures (a contact
+    conductance, on the rig preset's flow, sump and faces) the same: the heat enters the cells
+    whole and the contact's coupling is symmetric."""
+    cfg = preset(name)
+    r = simulate(cfg.with_effects({**cfg.effects, **extra}), duty, truth_mu)
     s = r.series
     gen = s["energy_generated"][-1]
     net = gen - s["energy_oil"][-1] - s["energy_boundary"][-1]

@@ -32,16 +32,19 @@ def mu(pooled_fit_file):
 
 @pytest.fixture(scope="module")
 def runs(mu, bronze):
-    """The paper E cases with and without the film, and the axisymmetric model beside them."""
+    """The paper E cases with and without the film, with a contact conductance between the
+    surfaces (two interface temperatures), and the axisymmetric model beside them."""
     ff = FlowFactors(bronze)
     out = {}
     for force in (10e3, 20e3):
         cfg = preset("paper_e")
         film = cfg.with_effects({**cfg.effects, "hydrodynamic_torque": {}})
+        two = cfg.with_effects({**cfg.effects, "interface_contact_conductance": {"h_c": 5e3}})
         duty = paper_e_duty(force)
         out[force] = {
             "contact": thermal_sector3d.simulate_sector(cfg, duty, mu, field_times=(4.0,)),
             "film": thermal_sector3d.simulate_sector(film, duty, mu, flow_factors=ff),
+            "two_temperatures": thermal_sector3d.simulate_sector(two, duty, mu),
             "axisym": thermal_axisym.simulate_axisym(cfg, duty, mu)}
     return out
 
@@ -78,8 +81,10 @@ def test_energy_account_closes(runs, force):
     """BDF2's discrete conservation (E_k the stored heat after step k, the first step backward
     Euler): generated - oil - boundary = E_N + (E_N - E_(N-1)) / 2 - E_1 / 2 to the linear
     solves' precision (derived in ``tests/test_thermal_axisym.py``, ``bdf2_stored``); the raw
-    account's 0.3 % is BDF2's lag in the stored heat (next test)."""
-    for name in ("contact", "film"):
+    account's 0.3 % is BDF2's lag in the stored heat (next test). A contact conductance
+    between the surfaces keeps it: the pad heat enters the cells whole and the contact's
+    coupling is symmetric."""
+    for name in ("contact", "film", "two_temperatures"):
         s = runs[force][name].series
         E = s["energy_absorbed"]
         net = s["energy_generated"][-1] - s["energy_oil"][-1] - s["energy_boundary"][-1]
