@@ -534,16 +534,17 @@ def paper_e_duty(force: float, start_temperature: float):
 def rig_readings(rng, duty, material: str, fluid: str, preset: str = "rig",
                  effects: dict | None = None, lag: float | None = None,
                  true_depth: float | None = None, noise: float = 1.0,
-                 model: str = "axisym") -> dict:
+                 model: str = "axisym", simulate=None) -> dict:
     """A rig trace from the model: ``preset`` (with ``effects`` instead of its own when
     given) and the friction truth, through the thermocouple lag and with sensor noise (the
     rig's, times ``noise``, the temperature's resolution included). With ``true_depth`` [m]
     the thermocouple sits that deep while the trace states the preset's depth; ``model`` is
-    the thermal model that makes it (``axisym`` or ``sector3d``)."""
+    the thermal model that makes it (``axisym`` or ``sector3d``), ``simulate(cfg, duty, mu,
+    dt=...)`` a simulation of the generator's own in its place."""
     from wetclutch.simulate import MODELS
     from wetclutch.simulate import preset as clutch
 
-    simulate = MODELS[model]
+    simulate = simulate or MODELS[model]
 
     cfg = clutch(preset)
     chosen = dict(cfg.effects if effects is None else effects)

@@ -24,6 +24,13 @@ those terms or of a library effect:
 ``deep_thermocouple``
     The thermocouple sits ``size`` m below the interface while the trace states the preset's
     depth; channel ``sensor``, driver ``temperature_rate`` (a deeper junction lags).
+``contact_conductance``
+    A contact conductance h_c = ``size`` W m-2 K-1 between the separator's and the lining's
+    surfaces, the heat generated midway through 1 / h_c. Made by the generator's own
+    two-temperature model (:class:`ContactLayerModel`: two thin layers of conductance 2 h_c
+    each either side of the interface in the grid), not by the library's
+    ``interface_contact_conductance``, which it matches to the thin layers' heat capacity;
+    channel ``heat_split`` (the library effect names it too), driver ``constant``.
 
 The effects are registered in the calling process only (``hidden_<name>``); the workflow is
 given the built-in library as its candidates, so it cannot pick them.
@@ -35,15 +42,56 @@ import numpy as np
 
 import generate
 
-SCENARIOS = ("friction_drift", "coning", "oil_cooling", "windage", "deep_thermocouple")
+SCENARIOS = ("friction_drift", "coning", "oil_cooling", "windage", "deep_thermocouple",
+             "contact_conductance")
 CHANNEL = {"friction_drift": "friction", "coning": "pressure_distribution",
            "oil_cooling": "interface_heat", "windage": "boundary_heat",
-           "deep_thermocouple": "sensor"}
+           "deep_thermocouple": "sensor", "contact_conductance": "heat_split"}
 DRIVER = {"friction_drift": "sliding_distance", "coning": "radius",
           "oil_cooling": "slip_speed", "windage": "slip_speed",
-          "deep_thermocouple": "temperature_rate"}
+          "deep_thermocouple": "temperature_rate", "contact_conductance": "constant"}
 S_DRIFT = 10.0       # m
 SLIP_REF = 10.0      # rad/s
+CONTACT_LAYER = 1e-6  # m, each thin layer of ContactLayerModel: 1e-3 of the separator's capacity
+
+
+def contact_grid(cfg, h_c: float, delta: float = CONTACT_LAYER):
+    """The axisymmetric grid of ``cfg`` with a layer ``delta`` thick on either side of the
+    interface, of conductivity 2 h_c delta: from the interface face to each side's first cell
+    of its own material the resistance is delta / (2 h_c delta) = 1 / (2 h_c) more, half the
+    contact's on each side of the plane the heat enters (the layers take the heat capacity of
+    their side's material)."""
+    from wetclutch.simulate.thermal._axisym import Grid, make_grid
+
+    g = make_grid(cfg)
+    n, k_t = g.n_sd, 2 * h_c * delta
+    dz = np.r_[g.dz[:n], delta, delta, g.dz[n:]]
+    z_faces = np.r_[0.0, np.cumsum(dz)]
+    return Grid(g.r_faces, g.r, z_faces, 0.5 * (z_faces[1:] + z_faces[:-1]), dz,
+                np.r_[g.layer[:n], 0, 1, g.layer[n:]], np.r_[g.k[:n], k_t, k_t, g.k[n:]],
+                np.r_[g.rho_cp[:n], g.rho_cp[n - 1], g.rho_cp[n], g.rho_cp[n:]], n + 1)
+
+
+def contact_model(cfg, h_c: float, dt: float, delta: float = CONTACT_LAYER):
+    """The generator's two-temperature model: the axisymmetric model on :func:`contact_grid`
+    (one interface, no pack), its thermocouple placed in the separator of that grid."""
+    from wetclutch.simulate.thermal._axisym import AxisymModel, thermocouple_weights
+
+    model = AxisymModel(cfg, dt=dt)
+    model.grid = model.result_grid = g = contact_grid(cfg, h_c, delta)
+    model.weights = thermocouple_weights(cfg, g)
+    model.idx_sd = np.arange(g.n_sd * g.r.size).reshape(g.n_sd, g.r.size)
+    return model
+
+
+def contact_simulation(h_c: float):
+    """``simulate(cfg, duty, mu, dt=...)`` on :func:`contact_model` (for
+    ``generate.rig_readings``)."""
+    from wetclutch.simulate.thermal import _core as core
+
+    def simulate(cfg, duty, mu, dt):
+        return core.simulate(contact_model(cfg, h_c, dt), cfg, duty, mu)
+    return simulate
 
 
 def _mean_radius(step) -> float:
@@ -119,7 +167,7 @@ def traces(scenario: str | None, size: float, seed: int, baseline: dict,
         One of ``SCENARIOS``.
     size : float
         The scenario's size (see the module docstring; the depth [m] for
-        ``deep_thermocouple``).
+        ``deep_thermocouple``, h_c [W m-2 K-1] for ``contact_conductance``).
     seed : int
         Seed of the sensor noise.
     baseline : dict
@@ -138,13 +186,17 @@ def traces(scenario: str | None, size: float, seed: int, baseline: dict,
         In-memory rig traces (``generate.rig_dataset``).
     """
     rng = np.random.default_rng(seed)
-    effects, depth = dict(baseline), None
+    effects, depth, simulate = dict(baseline), None, None
     lag = effects.pop("thermocouple_lag", {}).get("tau")
     if scenario == "deep_thermocouple":
         depth = size
+    elif scenario == "contact_conductance":
+        if model != "axisym":
+            raise ValueError("the generator's two-temperature model is axisymmetric")
+        simulate = contact_simulation(size)
     elif scenario is not None:
         effects[hidden_effect(scenario)] = {"size": size}
     return [generate.rig_dataset(generate.rig_readings(
         rng, d, "bronze_normal", "lsc_fluid", effects=effects, lag=lag, true_depth=depth,
-        noise=noise, model=model))
+        noise=noise, model=model, simulate=simulate))
         for d in (duty_set or duties())]

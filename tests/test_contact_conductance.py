@@ -8,6 +8,7 @@ command line. (Without the effect the results are bit-identical to the one-tempe
 import copy
 import json
 
+import hidden
 import numpy as np
 import pytest
 import scipy.linalg as la
@@ -245,3 +246,44 @@ def test_contact_conductance_from_the_command_line(cli, tmp_path):
     assert json.loads(xr.load_dataset(out).attrs["effects"])[CONTACT] == {"h_c": 5e4}
     code, _, err = cli(*args, f"{CONTACT}:h_c=10")
     assert code == 2 and CONTACT in err and "outside its bounds" in err
+
+
+def test_the_generators_contact_layers_are_the_library_effect_as_they_thin():
+    """The hidden scenario's separate implementation (``datasets/hidden.py``: two thin layers
+    of conductance 2 h_c either side of the interface in the grid) against the library's
+    effect: they differ by the layers' heat capacity and the thermocouple's shift by a layer,
+    both first order in the layer's thickness delta, so a ten times thinner layer leaves a
+    tenth of the difference (within 5 %: the next order is delta / dz ~ 0.5 %, ten times
+    less), on a duty whose results are smooth in the grid (no interface flow: its reference
+    flow is renewed at discrete steps)."""
+    cfg = preset("rig")
+    cfg = cfg.with_effects({k: v for k, v in cfg.effects.items()
+                            if k in ("axial_heat_loss", "temperature_dependent_friction")})
+    duty, h_c = case1(10300, 77), 3e3
+    lib = simulate_axisym(cfg.with_effects({**cfg.effects, CONTACT: {"h_c": h_c}}), duty,
+                          truth_mu).series["temperature"]
+    off = simulate_axisym(cfg, duty, truth_mu).series["temperature"]
+    diffs = [np.max(np.abs(core.simulate(hidden.contact_model(cfg, h_c, 0.1, delta), cfg, duty,
+                                         truth_mu).series["temperature"] - lib))
+             for delta in (1e-6, 1e-7)]
+    assert diffs[0] / diffs[1] == pytest.approx(10, rel=0.05), diffs
+    assert diffs[0] < 0.05 * np.max(np.abs(lib - off))   # the effect itself is far larger
+
+
+def test_the_hidden_contact_conductance_scenario_moves_the_traces_as_the_effect_does():
+    """Rig traces with ``contact_conductance`` hidden against the same seed's null traces:
+    the temperature moves as the library effect moves the model's reading, to the two traces'
+    0.1 K resolution (each within half of it) and the generator's thin-layer difference (1e-2
+    K on the rig preset, previous test); the move itself is several resolutions."""
+    duty, h_c = case1(10300, 77), 3e3
+    rig = preset("rig").effects
+    seen = [hidden.traces(s, h_c, 0, rig, duty_set=(duty,))[0]["temperature"].values
+            for s in ("contact_conductance", None)]
+    cfg = preset("rig").with_effects({**rig, "thermocouple_lag": {
+        "tau": generate.RIG["thermocouple_lag"]}})
+    model = [simulate_axisym(c, duty, truth_mu, dt=1.0 / generate.RIG["rate"]).series[
+        "temperature"] for c in (cfg.with_effects({**cfg.effects, CONTACT: {"h_c": h_c}}), cfg)]
+    moved, expected = seen[0] - seen[1], model[0] - model[1]
+    resolution = generate.RIG["temperature_resolution"]
+    assert np.max(np.abs(moved - expected)) <= resolution + 0.02
+    assert np.max(np.abs(expected)) > 3 * resolution
