@@ -67,6 +67,9 @@ HIDDEN = {
     "load_dependent_friction": {"n": 0.15, "p_ref": P_REF},
     "hydrodynamic_torque": {"h_film": 1e-5},
     "thermocouple_lag": {"tau": 1.0},
+    # a contact of 3 kW/m2K (an oil-filled metal contact is 2e4-4e4: this is a poor one) moves
+    # the thermocouple by about 0.5 K on these duties
+    "interface_contact_conductance": {"h_c": 3e3},
 }
 
 
@@ -81,13 +84,14 @@ def true_contribution(truth, baseline, traces):
     return float(np.sqrt(np.mean(np.square(g))))
 
 
-# Fixed before the run, from each effect's size on these traces (docs/gap.md): the first five
+# Fixed before the run, from each effect's size on these traces (docs/gap.md): the first six
 # are named first and closed to the noise, the 10 um film and the 0.1 l sump stay undetected.
-NAMED = ("axial_heat_loss", "interface_cooling_flow", "load_dependent_friction",
-         "temperature_dependent_friction", "thermocouple_lag")
+NAMED = ("axial_heat_loss", "interface_contact_conductance", "interface_cooling_flow",
+         "load_dependent_friction", "temperature_dependent_friction", "thermocouple_lag")
 NOT_ADDED = ("hydrodynamic_torque", "sump_heating")
 # the hidden parameter each named effect must recover (within 3 standard errors)
 RECOVERED = {"axial_heat_loss": ("alpha_z", 2500.0), "interface_cooling_flow": ("e", 0.5),
+             "interface_contact_conductance": ("h_c", 3e3),
              "load_dependent_friction": ("n", 0.15), "thermocouple_lag": ("tau", 1.0)}
 TORQUE_NOISE = generate.RIG["torque_noise"]
 TEMPERATURE_NOISE = np.hypot(generate.RIG["temperature_noise"],
