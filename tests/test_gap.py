@@ -67,9 +67,9 @@ HIDDEN = {
     "load_dependent_friction": {"n": 0.15, "p_ref": P_REF},
     "hydrodynamic_torque": {"h_film": 1e-5},
     "thermocouple_lag": {"tau": 1.0},
-    # a contact of 3 kW/m2K (an oil-filled metal contact is 2e4-4e4: this is a poor one) moves
-    # the thermocouple by about 0.5 K on these duties
-    "interface_contact_conductance": {"h_c": 3e3},
+    # a poor contact (an oil-filled metal contact is 2e4-4e4 W/m2K) sized to about 5x the
+    # floor on these traces (3e3 gives 2x: the contribution goes as 1/h_c)
+    "interface_contact_conductance": {"h_c": 1.2e3},
 }
 
 
@@ -91,7 +91,7 @@ NAMED = ("axial_heat_loss", "interface_contact_conductance", "interface_cooling_
 NOT_ADDED = ("hydrodynamic_torque", "sump_heating")
 # the hidden parameter each named effect must recover (within 3 standard errors)
 RECOVERED = {"axial_heat_loss": ("alpha_z", 2500.0), "interface_cooling_flow": ("e", 0.5),
-             "interface_contact_conductance": ("h_c", 3e3),
+             "interface_contact_conductance": ("h_c", 1.2e3),
              "load_dependent_friction": ("n", 0.15), "thermocouple_lag": ("tau", 1.0)}
 TORQUE_NOISE = generate.RIG["torque_noise"]
 TEMPERATURE_NOISE = np.hypot(generate.RIG["temperature_noise"],
