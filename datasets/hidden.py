@@ -77,6 +77,8 @@ def contact_model(cfg, h_c: float, dt: float, delta: float = CONTACT_LAYER):
     (one interface, no pack), its thermocouple placed in the separator of that grid."""
     from wetclutch.simulate.thermal._axisym import AxisymModel, thermocouple_weights
 
+    if cfg.pack is not None:
+        raise ValueError("the generator's two-temperature model has no pack")
     model = AxisymModel(cfg, dt=dt)
     model.grid = model.result_grid = g = contact_grid(cfg, h_c, delta)
     model.weights = thermocouple_weights(cfg, g)

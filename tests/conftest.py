@@ -181,9 +181,9 @@ def pytest_addoption(parser):
                      help="write the figures the ledger's tests measured (docs/ledger.py)")
 
 
-# what a test recorded, kept aside until the test has passed (or failed as its strict xfail
-# expects: a miss of a thesis number is a measured figure): a failing test's figure is never
-# written, and its claim counts as not measured
+# what a test recorded, kept aside until the test has passed (or failed an assertion as its
+# strict xfail expects: a miss of a thesis number is a measured figure; a crash is not): a
+# failing test's figure is never written, and its claim counts as not measured
 PENDING = pytest.StashKey[dict]()
 
 
@@ -202,8 +202,11 @@ def ledger(request):
 def pytest_runtest_makereport(item, call):
     outcome = yield
     report = outcome.get_result()
-    if report.when == "call" and (report.passed or hasattr(report, "wasxfail")
-                                  and report.skipped):
+    xfail = item.get_closest_marker("xfail")
+    expected_miss = (hasattr(report, "wasxfail") and report.skipped and xfail is not None
+                     and xfail.kwargs.get("strict", False) and call.excinfo is not None
+                     and call.excinfo.errisinstance(AssertionError))
+    if report.when == "call" and (report.passed or expected_miss):
         FIGURES.update(item.stash.get(PENDING, {}))
 
 

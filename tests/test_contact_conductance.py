@@ -2,8 +2,8 @@
 lining's surfaces (``interface_contact_conductance``) and the generic ``heat_split`` channel,
 in both thermal models: the closed form of steady conduction through two slabs with a contact
 resistance, the O(1 / h_c) approach to the one-temperature model, the energy account and the
-command line. (Without the effect the results are bit-identical to the one-temperature model's:
-``tests/test_golden.py``.)"""
+command line. (Without the effect the code paths are the one-temperature model's, unchanged:
+the golden results of ``tests/test_golden.py`` hold at their tolerances, 1e-10 relative.)"""
 
 import copy
 import json
@@ -231,7 +231,7 @@ def test_a_film_and_a_contact_conductance_are_refused_in_the_sector_model():
     cfg = preset("paper_e")
     cfg = cfg.with_effects({**cfg.effects, "hydrodynamic_torque": {}, CONTACT: {}})
     duty = DutyCycle(np.array([0.0, 1.0]), np.array([0.0, 10.0]) * RPM, np.full(2, 20e3), 30.0)
-    with pytest.raises(InputError, match="film"):
+    with pytest.raises(InputError, match="a contact conductance and a film"):
         simulate_sector(cfg, duty, sector_mu)
 
 

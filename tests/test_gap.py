@@ -142,8 +142,9 @@ def test_a_hidden_effect_is_named_and_closed_to_the_noise(hidden, ledger):
     # -2/3 and 1/6 of the second differences), so sigma's is 3.89 / (4 n); 3 sigma below.
     n = sum(tr["time"].size for tr in traces)
     assert report["noise_floor"] >= (1 - 3 * np.sqrt(3.89 / 4 / n)) * floor
-    if hidden in NAMED:   # the fixed list: each at 3x the floor or more
-        assert size >= 3, size
+    if hidden in NAMED:   # the fixed list: each at 3x the floor or more (the contact sized
+        # to 5x, the size issue 42 asks it to be found at)
+        assert size >= (5 if hidden == "interface_contact_conductance" else 3), size
         assert report["added"][:1] == [hidden], report["added"]
         assert report["gap_final"] <= 2 * floor and not report["unexplained"]
         if hidden in RECOVERED:   # after the joint refit, within 3 of its standard errors

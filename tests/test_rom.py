@@ -58,35 +58,60 @@ def time_step_errors(rom, duty, mu):
             float(np.max(np.abs(coarse["temperature"] - fine["temperature"][::2]))))
 
 
-@pytest.mark.parametrize("name", ["rig", pytest.param("paper_a", marks=pytest.mark.xfail(
-    strict=True, reason="paper_a's Case 2 at 85 degC: torque rms 3.6e-5 above the full model's "
-    "time-step error 2.2e-5, thermocouple 0.094 K above the a-priori bound 0.016 K plus the "
-    "time-step error 0.008 K; what the bound leaves out (the bilinear flow term, the friction "
-    "feedback, van Leer's corrections) dominates there"))])
-def test_held_out_duties_within_the_acceptance(roms, friction, name, ledger):
+@pytest.fixture(scope="module")
+def held_out_checks(roms, friction):
+    """Per preset, once: the reduced model's check on its held-out duties and the full
+    model's time-step errors on each."""
+    done = {}
+
+    def checked(name):
+        if name not in done:
+            rom = roms[name]
+            duties = held_out(rom)
+            done[name] = (check(rom, duties),
+                          [time_step_errors(rom, d, Friction(friction)) for d in duties])
+        return done[name]
+    return checked
+
+
+def _within_the_estimate(rom, report, steps) -> list[bool]:
+    """Each duty within the reduction's own estimate: the thermocouple within the
+    truncation's a-priori bound (the frozen linear part) plus the full model's time-step error
+    (the sump's step differs by order dt), the torque (the bound has no torque output) within
+    that time-step error."""
+    return [row["torque_rms_rel"] <= torque and row["thermocouple_max_abs"]
+            <= rom.attrs["bound"] + thermocouple
+            for row, (torque, thermocouple) in zip(report["duties"], steps, strict=True)]
+
+
+@pytest.mark.parametrize("name", ["rig", "paper_a"])
+def test_held_out_duties_within_the_acceptance(roms, held_out_checks, name, ledger):
     """The issue's acceptance: torque rms under 2 % of the mean torque and the thermocouple
     within 1 K of the full model, on Cases 1 and 2 at forces and a temperature the reduction
-    did not see. Beyond the acceptance the error must be within the reduction's own estimate:
-    the thermocouple within the truncation's a-priori bound (the frozen linear part) plus the
-    full model's time-step error (the sump's step differs by order dt), the torque (the
-    bound has no torque output) within that time-step error, on each duty."""
+    did not see (the reduction's own estimate is the next test's)."""
     rom = roms[name]
-    duties = held_out(rom)
-    report = check(rom, duties)
+    report, steps = held_out_checks(name)
     assert report["torque_rms_rel"] < 0.02
     assert report["thermocouple_max_abs"] < 1.0
     assert len(report["duties"]) == 4 and report["states"] == rom.attrs["states"]
-    steps = [time_step_errors(rom, d, Friction(friction)) for d in duties]
+    within = all(_within_the_estimate(rom, report, steps))
     ledger(f"rom_{name}", f"{report['states']} states: torque rms "
            f"{100 * report['torque_rms_rel']:.1g} %, thermocouple within "
            f"{report['thermocouple_max_abs']:.1g} K of the full model on 4 held-out duties "
            "(limits 2 %, 1 K; each duty within the truncation's a-priori bound "
            f"{rom.attrs['bound']:.3f} K and the full model's time-step error"
-           + ("" if name == "rig" else ": **misses**, strict xfail") + ")",
+           + ("" if within else ": **misses**, strict xfail") + ")",
            torque=report["torque_rms_rel"], thermocouple=report["thermocouple_max_abs"])
-    for row, (torque, thermocouple) in zip(report["duties"], steps, strict=True):
-        assert row["torque_rms_rel"] <= torque, row
-        assert row["thermocouple_max_abs"] <= rom.attrs["bound"] + thermocouple, row
+
+
+@pytest.mark.parametrize("name", ["rig", pytest.param("paper_a", marks=pytest.mark.xfail(
+    strict=True, reason="paper_a's Case 2 at 85 degC: torque rms 3.6e-5 above the full model's "
+    "time-step error 2.2e-5, thermocouple 0.094 K above the a-priori bound 0.016 K plus the "
+    "time-step error 0.008 K; what the bound leaves out (the bilinear flow term, the friction "
+    "feedback, van Leer's corrections) dominates there"))])
+def test_held_out_duties_within_the_reductions_own_estimate(roms, held_out_checks, name):
+    report, steps = held_out_checks(name)
+    assert all(_within_the_estimate(roms[name], report, steps)), report["duties"]
 
 
 def test_untruncated_system_is_the_full_model_within_its_time_error(friction):

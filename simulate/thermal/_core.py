@@ -421,8 +421,19 @@ class ActiveEffects:
         Returns
         -------
         float or None
+
+        Raises
+        ------
+        InputError
+            A hook's value that is not positive and finite.
         """
-        return float(self._one("interface_contact")) if self.has("interface_contact") else None
+        if not self.has("interface_contact"):
+            return None
+        h_c = float(self._one("interface_contact"))
+        if not (np.isfinite(h_c) and h_c > 0):   # a plugin's value: 1 / h_c is a resistance
+            raise InputError(f"the interface_contact hook gave h_c = {h_c!r} W m-2 K-1: a "
+                             "contact conductance must be positive and finite")
+        return h_c
 
     def interface_flow(self, step: Step) -> float | None:
         """Oil flow [m3 s-1] radially through the interface, of the ``interface_flow`` hooks.
