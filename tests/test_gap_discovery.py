@@ -224,3 +224,39 @@ def test_only_the_identified_combinations_of_a12_are_fitted():
     for lost in fit.not_identifiable:
         assert np.linalg.norm(list(lost["combination"].values())) == pytest.approx(1.0)
     assert gap_of(fitted, traces)[0] <= 2 * floor
+
+
+# h_c of the contact hidden by the generator's own two-temperature model (datasets/hidden.py,
+# not the library effect's code), and the effect's upper bound, where the surfaces are one
+# temperature to the noise. At the rig's noise even the effect's lower bound (1 kW/m2K) is
+# under 5x the floor on this duty set (3.4x at 1.2 kW/m2K), so the contact is hidden at half
+# the rig's noise, as the deep thermocouple is at a quarter of it
+CONTACT = (1.2e3, 0.5)
+UPPER = next(p.upper for p in registry.get("interface_contact_conductance").params
+             if p.name == "h_c")
+
+
+@pytest.fixture(scope="module")
+def contact_reports():
+    out = {}
+    for name, (h_c, noise) in (("hidden", CONTACT), ("upper", (UPPER, 1.0))):
+        traces = hidden.traces("contact_conductance", h_c, 0, RIG, noise=noise)
+        out[name] = (run(traces), generator_floor(traces, noise))
+    return out
+
+
+def test_a_contact_conductance_the_generator_hides_is_named_first_and_closed(contact_reports):
+    report, floor = contact_reports["hidden"]
+    size = np.sqrt(max(report["gap_initial"] ** 2 - floor**2, 0.0)) / floor
+    assert size >= 5, f"hidden at {size:.1f}x the floor, not the 5x asked"
+    first_term = report["discovered"][0]["channel"] if report["discovered"] else None
+    # the library's effect, or the channel that carries its physics when nothing is added
+    assert report["added"][:1] == ["interface_contact_conductance"] or (
+        not report["added"] and first_term == "heat_split"), (report["added"], first_term)
+    assert report["gap_final"] <= 2 * floor, report["gap_final"] / floor
+
+
+def test_a_contact_at_the_upper_bound_adds_nothing(contact_reports):
+    report, _ = contact_reports["upper"]
+    assert report["added"] == [] and report["discovered"] == []
+    assert not report["unexplained"]
