@@ -43,6 +43,7 @@ import xarray as xr
 from wetclutch.simulate._clutch import ClutchConfig, from_dict
 from wetclutch.simulate._duty import case1
 from wetclutch.simulate._friction import Friction
+from wetclutch.simulate.rom._lyapunov import gramians
 from wetclutch.simulate.rom._sector import groove_flow, groove_law, sector_system
 from wetclutch.simulate.thermal._axisym import AxisymModel
 from wetclutch.simulate.thermal._core import ActiveEffects, Context
@@ -251,8 +252,7 @@ def balanced_truncation(A, B, Cy, states: int | None, tolerance: float):
     bound : float
         The a-priori bound of the kept states.
     """
-    P = la.solve_continuous_lyapunov(A, -B @ B.T)
-    Q = la.solve_continuous_lyapunov(A.T, -Cy.T @ Cy)
+    P, Q = gramians(A, B, Cy)
     Lc, Lo = _gramian_factor(P), _gramian_factor(Q)
     U, s, Vh = la.svd(Lo.T @ Lc)
     tail = 2 * np.concatenate((np.cumsum(s[::-1])[::-1][1:], [0.0]))
