@@ -200,6 +200,7 @@ class Friction:
         self._excursions: dict[str, list] = {}
         self._checks = 0                      # range checks made, one per recorded evaluation
         self._outside: dict[str, int] = {}    # of which outside, by quantity
+        self._bounds: tuple | None = None
         if kind == "friction_surface":
             # by position rather than .sel per coefficient: a screen makes one per run
             names, values = [str(k) for k in ds["param"].values], ds["value"].values
@@ -234,18 +235,28 @@ class Friction:
                         "fraction": self._outside.get(name, 0) / max(self._checks, 1)})
         return out
 
+    def _limits(self) -> tuple:
+        """Per quantity: its name, the fitted range, unit and relative slack (read once: an
+        integrator checks the range at every recorded step)."""
+        if self._bounds is None:
+            a = self.ds.attrs
+            slack = SURFACE_PRESSURE_TOLERANCE if self.kind == "friction_surface" else 0.0
+            self._bounds = tuple(
+                (name, float(a[f"{q}_min"]), float(a[f"{q}_max"]), unit, tol)
+                for name, q, unit, tol in (("speed", "v", "m/s", 1e-9),
+                                           ("temperature", "T", "degC", 1e-9),
+                                           ("pressure", "p", "Pa", max(slack, 1e-9))))
+        return self._bounds
+
     def _check_range(self, v, T, p) -> None:
-        a = self.ds.attrs
         self._checks += 1
-        slack = SURFACE_PRESSURE_TOLERANCE if self.kind == "friction_surface" else 0.0
-        for name, x, lo, hi, unit, tol in (
-                ("speed", v, a["v_min"], a["v_max"], "m/s", 1e-9),
-                ("temperature", T, a["T_min"], a["T_max"], "degC", 1e-9),
-                ("pressure", p, a["p_min"], a["p_max"], "Pa", max(slack, 1e-9))):
-            x = np.asarray(x, dtype=float)
+        for (name, lo, hi, unit, tol), x in zip(self._limits(), (v, T, p), strict=True):
+            x = np.asarray(x, dtype=float).ravel()
             if not x.size:
                 continue
-            x_lo, x_hi = float(np.nanmin(x)), float(np.nanmax(x))
+            # fmin/fmax skip NaN as nanmin/nanmax do, at a fraction of their cost on the few
+            # elements of a step
+            x_lo, x_hi = float(np.fmin.reduce(x)), float(np.fmax.reduce(x))
             if x_lo >= lo - tol * abs(lo) and x_hi <= hi + tol * abs(hi):
                 continue
             self._outside[name] = self._outside.get(name, 0) + 1

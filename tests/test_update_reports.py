@@ -26,6 +26,7 @@ DATASETS = ROOT / "datasets"
 POD = "pin_on_disc"
 # what differs between two renders of the same inputs: the time they took
 VOLATILE = ("seconds",)
+KILLS = 6   # kill points of the interrupted updates
 
 
 def _keep(e: dict) -> bool:
@@ -95,11 +96,13 @@ def test_killed_updates_rerun_to_the_uninterrupted_result(tmp_path):
     total = time.monotonic() - start
     expected = _outcome(tmp_path / "ref", tmp_path / "ref_reports")
     assert expected[0] and expected[1]
-    rng = random.Random(40)   # the kill points, seeded
-    for i in range(10):
+    # the kill points, seeded and stratified: one in each sixth of the window from 0.3 s to
+    # 0.9 of the run (ten independent draws of this seed left the fifth sixth without one)
+    rng = random.Random(40)
+    for i in range(KILLS):
         store, reports = tmp_path / f"s{i}", tmp_path / f"r{i}"
         proc = _run(store, inbox, reports)
-        time.sleep(rng.uniform(0.3, 0.9 * total))
+        time.sleep(0.3 + (0.9 * total - 0.3) * (i + rng.random()) / KILLS)
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait(60)
         rerun = _run(store, inbox, reports)

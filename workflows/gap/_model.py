@@ -428,6 +428,7 @@ def fixed_residual(model: Model, traces: list[Trace], parts: list) -> np.ndarray
         The weighted residuals, torque then temperature of each trace.
     """
     k = len(traces)
+    model.prefetch(traces)
     out = []
     for tr, (_, _, nuis) in zip(traces, parts, strict=True):
         t, M, T = model.run(tr)
