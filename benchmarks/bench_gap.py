@@ -131,7 +131,8 @@ def run(quick: bool = False) -> dict:
     ----------
     quick : bool
         Two traces with load_dependent_friction hidden, two candidates; else four with
-        a friction drift hidden and the whole library.
+        a friction drift hidden and the library's effects that the previous version has
+        too.
 
     Returns
     -------
@@ -154,6 +155,9 @@ def run(quick: bool = False) -> dict:
     with previous(PREVIOUS) as old:
         old_close = old.get("wetclutch.workflows.gap.close")
         old_preset = old.get("wetclutch.simulate.preset")
+        # equal work: the candidates both versions have (an effect added since is not tried)
+        known = old.get("wetclutch.simulate.thermal.effects.EFFECTS")
+        candidates = [c for c in candidates if c in known]
 
         def peer():
             with old.active():
