@@ -32,6 +32,7 @@ samples (other duties, other seeds) inside the nominal 95 % band, pooled.
 """
 
 import argparse
+import importlib
 import json
 import re
 import sys
@@ -156,8 +157,9 @@ def run(quick: bool = False) -> dict:
         old_close = old.get("wetclutch.workflows.gap.close")
         old_preset = old.get("wetclutch.simulate.preset")
         # equal work: the candidates both versions have (an effect added since is not tried)
-        known = old.get("wetclutch.simulate.thermal.effects.EFFECTS")
-        candidates = [c for c in candidates if c in known]
+        with old.active():
+            known = importlib.import_module("wetclutch.simulate.thermal.effects").EFFECTS
+            candidates = [c for c in candidates if c in known]
 
         def peer():
             with old.active():
