@@ -165,12 +165,14 @@ def machine() -> dict:
 
 
 def revision() -> str:
-    """The checkout's commit, ``+dirty`` when its tree differs from it (untracked files too)."""
+    """The checkout's commit, ``+dirty`` when its tree differs from it (untracked files too;
+    not this script's own outputs, which an earlier run may have written)."""
     def git(*args):
-        return subprocess.run(["git", "-C", str(HERE), *args], capture_output=True, text=True,
-                              check=True).stdout.strip()
-    return git("rev-parse", "--short", "HEAD") + ("+dirty" if git("status", "--porcelain")
-                                                  else "")
+        return subprocess.run(["git", "-C", str(HERE.parent), *args], capture_output=True,
+                              text=True, check=True).stdout.strip()
+    outputs = [f":(exclude){p.relative_to(HERE.parent)}" for p in (RESULTS, PAGE)]
+    return git("rev-parse", "--short", "HEAD") + (
+        "+dirty" if git("status", "--porcelain", "--", ".", *outputs) else "")
 
 
 def _accuracy(row: dict) -> str:
