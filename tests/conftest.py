@@ -176,6 +176,21 @@ def snapshot(folder: Path) -> dict:
 FIGURES: dict[str, dict] = {}
 
 
+# The modules whose tests take longest, longest first (a worker's seconds on 2026-12-25: the
+# golden results 86, the reports 84, the reduced model 77, the engagement 49, the gap 44, then
+# 20-32 each). xdist hands out whole modules (loadscope, its reordering by test count off): these
+# start first, so that no worker is left alone with one of them at the end of the run.
+LONGEST_FIRST = ("test_golden", "test_reports", "test_rom", "test_engagement", "test_gap",
+                 "test_datasets", "test_second_order", "test_hostile_names",
+                 "test_thermal_sector3d", "test_store_integrity", "test_howto", "test_layout")
+
+
+def pytest_collection_modifyitems(config, items):
+    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+    # a stable sort: the other modules keep their order
+    items.sort(key=lambda item: rank.get(item.path.stem, len(rank)))
+
+
 def pytest_addoption(parser):
     parser.addoption("--ledger", metavar="FIGURES.json",
                      help="write the figures the ledger's tests measured (docs/ledger.py)")
