@@ -17,10 +17,15 @@ Method (each step documented on the documentation's "Closing the gap" page):
    accepted, over the parameter combinations the traces identify (``wetclutch.workflows.gap``),
    and scored by a BIC on an effective sample size (``n_eff = n (1 - rho) / (1 + rho)``,
    ``rho`` the residuals' lag-1 autocorrelation) and a two-fold hold-out over whole traces:
-   it passes when its BIC gain exceeds 10 and its held-out gap falls on both folds. When none
-   passes and the gap is above twice the floor, pairs are tried (``PAIR_BUDGET``).
+   it passes when its BIC gain exceeds 10 and its held-out gap falls on both folds (each
+   fold's fit runs from the full fit's values to the solver's tolerances). When none passes
+   and the gap is above twice the floor, pairs are tried (``PAIR_BUDGET``).
 5. **What the library does not have.** While the gap is above twice the floor, a generic
-   discrepancy term competes with the best candidate (``wetclutch.workflows.gap``).
+   discrepancy term competes with the best candidate (``wetclutch.workflows.gap``). When
+   the two are indistinguishable (BIC gains within 10, held-out gaps within their standard
+   errors on both folds) the round is ``ambiguous`` and the simpler account is taken
+   (fewer parameters; a library effect before a generic term); otherwise the term must
+   gain 10 more and hold out better beyond those errors (``_choose``).
 6. **Joint refit.** Every acceptance is followed by a refit of all accepted parameters; the
    report carries their values, standard errors, covariance and correlations.
 7. **Verdict and band.** ``unexplained`` is true when the final gap is more than twice the
@@ -56,7 +61,12 @@ from wetclutch.simulate.thermal.effects import (
     term,
 )
 from wetclutch.wcdata import InputError
-from wetclutch.workflows.gap._discover import TERMS, propose, scales
+from wetclutch.workflows.gap._discover import (
+    TERMS,
+    propose,
+    scales,
+    separating_duty_of_accounts,
+)
 from wetclutch.workflows.gap._fit import IDENTIFIED
 from wetclutch.workflows.gap._model import (
     BIC_MIN,
@@ -71,6 +81,7 @@ from wetclutch.workflows.gap._model import (
     _where,
     fit_effects,
     gap_of,
+    holdout,
     joint_refit,
     noise_floor,
     prepare,
@@ -102,21 +113,67 @@ def _score(model: Model, names: list[str], traces: list[Trace], folds: list, n_e
         return None
     gap_c = fit.gap if fit.names else gap_of(trial, traces)[0]
     d_bic = n_eff * np.log(gap_now**2 / max(gap_c**2, 1e-300)) - max(k, 1) * np.log(n_eff)
-    holds = []
     # the held-out fits refit the new parameters only (from the full fit's values), the
     # accepted ones kept: the fold scores the candidate, not a refit of the others on fewer
     # traces
-    for train, test in (folds, folds[::-1]):
-        held, _ = fit_effects(trial, names, train, fitted=fitted, noise=noise, max_nfev=15)
-        holds.append(float(1 - gap_of(held, test)[0] / gap_of(model, test)[0]))
+    held = holdout(trial, names, folds, model, fitted=fitted, noise=noise)
     return {"names": list(names), "model": trial, "fit": fit, "gap": gap_c,
-            "delta_bic": float(d_bic), "holdout": holds,
+            "delta_bic": float(d_bic), "holdout": held["improvement"], "held_out": held,
+            "k": max(k, 1),
             "values": {n: round(float(v), 6) for n, v in zip(fit.names, fit.values,
                                                              strict=True)}}
 
 
 def _passes(trial: dict) -> bool:
     return trial["delta_bic"] > BIC_MIN and min(trial["holdout"]) > HOLDOUT_MIN
+
+
+def _account(trial: dict, kind: str) -> dict:
+    entry = trial.get("entry", {})
+    return {"kind": kind, "effects": list(trial["names"]),
+            **({"channel": entry["channel"], "driver": entry["driver"],
+                "parameters": entry["parameters"]} if kind == "term"
+               else {"parameters": trial["values"]}),
+            "n_parameters": trial["k"], "delta_bic": trial["delta_bic"],
+            "holdout_gap": trial["held_out"]["gap"],
+            "holdout_noise": trial["held_out"]["noise"]}
+
+
+def _choose(best: dict | None, term: dict | None, traces: list[Trace], report: dict,
+            progress) -> dict | None:
+    """The account this round takes: the best library candidate ``best`` or the generic
+    ``term`` (each passed its own tests).
+
+    The two are indistinguishable when their BIC gains are within ``BIC_MIN`` and, on both
+    folds, their held-out gaps within the larger of the two gaps' standard errors: the round
+    is then ``ambiguous`` (both accounts reported, with the duty that would separate them)
+    and the simpler account is taken by a fixed rule: fewer parameters, and a library
+    effect before a generic term. Otherwise the term is taken only when its BIC gain is
+    larger by ``BIC_MIN`` and its held-out gap lower by more than that error on both folds.
+    Every comparison has a margin, so that round-off cannot decide it.
+    """
+    if best is None or term is None:
+        return best or term
+    a, b = best["held_out"], term["held_out"]
+    noise = [max(x, y) for x, y in zip(a["noise"], b["noise"], strict=True)]
+    better = [x - y for x, y in zip(a["gap"], b["gap"], strict=True)]   # > 0: the term's
+    if abs(term["delta_bic"] - best["delta_bic"]) < BIC_MIN and all(
+            abs(d) <= e for d, e in zip(better, noise, strict=True)):
+        chosen = term if term["k"] < best["k"] else best
+        report["ambiguous"].append({
+            "accounts": [_account(best, "effect"), _account(term, "term")],
+            "chosen": "term" if chosen is term else "effect",
+            "rule": "fewer parameters; a library effect before a generic term",
+            "separating_duty": separating_duty_of_accounts(best["model"], term["model"],
+                                                           traces)})
+        progress(f"ambiguous: {' + '.join(best['names'])} and the {term['entry']['channel']} "
+                 f"term fit alike (dBIC {best['delta_bic']:.1f} / {term['delta_bic']:.1f}); "
+                 f"took {' + '.join(chosen['names'])}")
+        return chosen
+    if term["delta_bic"] > best["delta_bic"] + BIC_MIN and all(
+            d > e for d, e in zip(better, noise, strict=True)):
+        return term
+    return best
 
 
 def _pairs(model: Model, scored: list[dict], traces: list[Trace], folds: list, n_eff: float,
@@ -176,7 +233,8 @@ def _baseline_report(cfg: ClutchConfig, model: Model, effects: dict, traces: lis
     floor, sigmas = noise_floor(parts, traces)
     report = {"metric": METRIC, "gap_initial": gap0, "gap_final": gap0, "noise_floor": floor,
               "added": [], "not_identifiable": [], "rejected": [], "steps": [],
-              "discovered": [], "parameters": {}, "covariance": {"names": [], "matrix": []},
+              "discovered": [], "ambiguous": [], "parameters": {},
+              "covariance": {"names": [], "matrix": []},
               "correlations": [], "nuisance_warnings": [], "not_identifiable_combinations": [],
               "pairs_tried": [],
               "preset": cfg.name, "model": model.model, "baseline_effects": sorted(effects),
@@ -245,8 +303,9 @@ def _add_effects(model: Model, pool: list[str], traces: list[Trace], folds: list
                 scale = scales(model, traces)
             term = propose(model, traces, floor, scale, progress=progress,
                            refit=tuple(accepted), fitted=fitted,
-                           beat=best["delta_bic"] if best else -np.inf,
-                           beat_holdout=tuple(best["holdout"]) if best else (-np.inf,) * 2)
+                           beat=best["delta_bic"] if best else -np.inf)
+        best = _choose(best, term, traces, report, progress)
+        term = term if best is term else None
         for t in scored:
             if t is not best and t["names"][0] not in report["rejected"]:
                 report["rejected"].append(t["names"][0])
@@ -354,7 +413,10 @@ def close(cfg: ClutchConfig | str | Path, traces_ds: list[xr.Dataset], mu, *,
         ``not_identifiable``, ``rejected``, ``steps`` (per effect added: the gaps before and
         after, the jointly refitted parameters and their standard errors, BIC gain, hold-out
         improvement and signature), ``discovered`` (the discrepancy terms,
-        ``propose``) and ``unexplained``; the joint refit's
+        ``propose``), ``ambiguous`` (per round where a library effect and a term fit alike:
+        both ``accounts`` with their parameters, BIC gains and held-out gaps, the one
+        ``chosen`` by the fixed ``rule`` and the ``separating_duty``) and ``unexplained``;
+        the joint refit's
         ``parameters`` (``effect.parameter`` -> ``{"value", "stderr"}``), ``covariance``
         (``names``, ``matrix``, nuisances included), ``correlations``,
         ``nuisance_warnings`` and ``not_identifiable_combinations``; ``band`` and

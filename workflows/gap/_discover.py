@@ -22,8 +22,10 @@ a sum of ``xi_d`` and ``xi_d^2`` over normalised drivers ``d``:
    gain above ``BIC_MIN`` and a lower held-out gap on both folds of whole traces. Up to ``TRIES``
    terms are tried in BIC order. The workflow (``wetclutch.workflows.gap.close``) lets a term
    compete with the best library candidate in every round while the gap is above twice the
-   floor, preferring the named effect unless the term's BIC gain is larger by ``BIC_MIN`` and
-   its held-out gap lower on both folds; at most ``TERMS`` terms.
+   floor (a term more than ``BIC_MIN`` below that candidate is not fitted), preferring the
+   named effect unless the term's BIC gain is larger by ``BIC_MIN`` and its held-out gap
+   lower on both folds beyond the gaps' standard errors; where neither margin separates
+   them the round is ambiguous and the simpler account is taken; at most ``TERMS`` terms.
 """
 
 from __future__ import annotations
@@ -190,14 +192,28 @@ def rank_terms(model: g.Model, traces: list, parts: list, n_eff: float,
     return sorted(ranked, key=lambda r: -r["delta_bic"])
 
 
-def separating_duty(model: g.Model, traces: list, a: str, b: str) -> dict:
-    """The duty of a small menu that, added to the traces, decorrelates drivers ``a`` and ``b``
-    most.
+def _menu(duty: DutyCycle) -> dict[str, DutyCycle]:
+    """Variations of ``duty`` that pull drivers apart: a cool-down dwell after it (no slip, a
+    holding load of 2 % of the force: time runs on, sliding distance and energy stand
+    still), twice the slip at half the force (the same power over twice the distance), and
+    twice the force (twice the energy over the same distance)."""
+    t, slip, force = duty.time, duty.slip_speed, duty.axial_force
+    dwell_t = np.concatenate([t, t[-1] + 1e-3 + np.linspace(0, 2 * t[-1], 20)])
+    return {
+        f"{duty.name} followed by a {2 * t[-1]:.0f} s cool-down dwell (no slip, 2 % force)":
+            DutyCycle(dwell_t, np.concatenate([slip, np.zeros(20)]),
+                      np.concatenate([force, np.full(20, 0.02 * force[-1])]),
+                      duty.start_temperature, "dwell"),
+        f"{duty.name} at twice the slip and half the force":
+            DutyCycle(t, 2 * slip, 0.5 * force, duty.start_temperature, "slip x2"),
+        f"{duty.name} at twice the force":
+            DutyCycle(t, slip, 2 * force, duty.start_temperature, "force x2"),
+    }
 
-    The menu varies the first trace's duty: a cool-down dwell after it (no slip, a holding
-    load of 2 % of the force: time runs on, sliding distance and energy stand still), twice
-    the slip at half the force (the same power over twice the distance), and twice the force
-    (twice the energy over the same distance).
+
+def separating_duty(model: g.Model, traces: list, a: str, b: str) -> dict:
+    """The duty of a small menu (``_menu`` of the first trace's duty) that, added to the
+    traces, decorrelates drivers ``a`` and ``b`` most.
 
     Parameters
     ----------
@@ -215,7 +231,6 @@ def separating_duty(model: g.Model, traces: list, a: str, b: str) -> dict:
         duty pooled) and ``correlation_now`` (on the traces alone).
     """
     cfg = for_trace(model.cfg, traces[0].dataset)
-    duty = traces[0].duty
 
     def pooled(extra):
         xa, xb = [], []
@@ -230,21 +245,40 @@ def separating_duty(model: g.Model, traces: list, a: str, b: str) -> dict:
             xb.append(d[b])
         return abs(float(np.corrcoef(np.concatenate(xa), np.concatenate(xb))[0, 1]))
 
-    t, slip, force = duty.time, duty.slip_speed, duty.axial_force
-    dwell_t = np.concatenate([t, t[-1] + 1e-3 + np.linspace(0, 2 * t[-1], 20)])
-    menu = {
-        f"{duty.name} followed by a {2 * t[-1]:.0f} s cool-down dwell (no slip, 2 % force)":
-            DutyCycle(dwell_t, np.concatenate([slip, np.zeros(20)]),
-                      np.concatenate([force, np.full(20, 0.02 * force[-1])]),
-                      duty.start_temperature, "dwell"),
-        f"{duty.name} at twice the slip and half the force":
-            DutyCycle(t, 2 * slip, 0.5 * force, duty.start_temperature, "slip x2"),
-        f"{duty.name} at twice the force":
-            DutyCycle(t, slip, 2 * force, duty.start_temperature, "force x2"),
-    }
-    scores = {k: pooled(v) for k, v in menu.items()}
+    scores = {k: pooled(v) for k, v in _menu(traces[0].duty).items()}
     best = min(scores, key=scores.get)
     return {"duty": best, "correlation": scores[best], "correlation_now": pooled(None)}
+
+
+def separating_duty_of_accounts(a: g.Model, b: g.Model, traces: list) -> dict:
+    """The duty of the same menu on which two accounts of the traces (two fitted models)
+    predict most differently: the gap formula between their torques and thermocouple
+    temperatures.
+
+    Parameters
+    ----------
+    a, b : wetclutch.workflows.gap._close.Model
+        The two accounts.
+    traces : list of wetclutch.workflows.gap._close.Trace
+        The traces (the menu varies the first one's duty).
+
+    Returns
+    -------
+    dict
+        ``duty`` (its description) and ``difference`` (the gap between the two predictions
+        on it, [-]; compare with the noise floor).
+    """
+    cfg = for_trace(a.cfg, traces[0].dataset)
+
+    def difference(duty: DutyCycle) -> float:
+        ra, rb = (_simulate(m, cfg, duty).series for m in (a, b))
+        parts = [(np.sqrt(np.mean((ra[k] - rb[k]) ** 2)) / max(np.ptp(ra[k]), 1e-300)) ** 2
+                 for k in ("torque", "temperature")]
+        return float(np.sqrt(np.mean(parts)))
+
+    scores = {k: difference(v) for k, v in _menu(traces[0].duty).items()}
+    best = max(scores, key=scores.get)
+    return {"duty": best, "difference": scores[best]}
 
 
 def describe(channel: str, values: dict, cfg: ClutchConfig) -> str:
@@ -311,8 +345,7 @@ def _scales(channel: str, scale: dict[str, float]) -> dict[str, float]:
 
 
 def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float], *,
-            beat: float = -np.inf, beat_holdout: tuple[float, ...] = (-np.inf, -np.inf),
-            refit: tuple[str, ...] = (), fitted: dict | None = None,
+            beat: float = -np.inf, refit: tuple[str, ...] = (), fitted: dict | None = None,
             progress: Callable = print) -> dict | None:
     """The best discrepancy term that passes the workflow's tests, if any (module docstring,
     steps 1-4).
@@ -328,10 +361,9 @@ def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float],
     scale : dict of str to float
         The drivers' scales (:func:`scales`).
     beat : float, optional
-        The BIC gain of the best library candidate: a term must exceed it by ``BIC_MIN``
-        (a named physical effect is preferred to a generic term that fits as well).
-    beat_holdout : tuple of float, optional
-        That candidate's hold-out improvements: a term must also do better on both folds.
+        The BIC gain of the best library candidate: a term more than ``BIC_MIN`` below it is
+        not fitted (the workflow's choice between the two, ``wetclutch.workflows.gap``, takes
+        the library effect then); one within ``BIC_MIN`` is, so that a tie can be seen.
     refit : tuple of str, optional
         The effects already accepted, refitted together with the term.
     fitted : dict, optional
@@ -343,7 +375,8 @@ def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float],
     -------
     dict or None
         ``names`` (the term's effect), ``model`` (with the term fitted), ``fit``,
-        ``delta_bic``, ``holdout``, ``fitted`` (effect -> coefficients) and ``entry`` (the
+        ``delta_bic``, ``holdout``, ``held_out`` (:func:`wetclutch.workflows.gap._model.holdout`),
+        ``k`` (its identified coefficients), ``fitted`` (effect -> coefficients) and ``entry`` (the
         ``discovered`` record: ``channel``, ``driver`` (``"A|B"`` when ambiguous, ``"A+B"``
         for a term of two drivers), ``effect``, ``description``, ``gap_before``,
         ``gap_after``, ``parameters``, ``stderr``, ``delta_bic``, ``holdout_improvement``,
@@ -352,7 +385,7 @@ def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float],
     folds = [traces[0::2], traces[1::2]]
     gap_now, parts = g.gap_of(model, traces)
     n_eff, _ = g._effective_n(parts)
-    need = max(g.BIC_MIN, beat + g.BIC_MIN)
+    need = max(g.BIC_MIN, beat - g.BIC_MIN)
     # no term fits below the noise: if even that would not gain enough, fit none
     if n_eff * np.log(gap_now**2 / floor**2) - np.log(n_eff) <= need:
         return None
@@ -372,20 +405,18 @@ def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float],
         if k <= 0:   # none of the term's coefficients is identified
             continue
         d_bic = n_eff * np.log(gap_now**2 / max(fit.gap**2, 1e-300)) - k * np.log(n_eff)
-        holds = []
-        for train, test in (folds, folds[::-1]):
-            held, _ = g.fit_effects(trial, [name], train, fitted=sub, noise=floor, max_nfev=15)
-            holds.append(float(1 - g.gap_of(held, test)[0] / g.gap_of(model, test)[0]))
+        held = g.holdout(trial, [name], folds, model, fitted=sub, noise=floor)
+        holds = held["improvement"]
         progress(f"  discrepancy {cand['channel']} ~ {' + '.join(cand['fitted'])}: gap "
                  f"{gap_now:.4f} -> {fit.gap:.4f}, dBIC {d_bic:.1f}, hold-out improvement "
                  f"{100 * min(holds):.0f} / {100 * max(holds):.0f} %")
-        if d_bic > need and min(holds) > g.HOLDOUT_MIN and all(
-                h > b for h, b in zip(holds, beat_holdout, strict=True)):
+        if d_bic > need and min(holds) > g.HOLDOUT_MIN:
             entry = _entry(model, traces, ranked, cand, trial, fit, gap_now)
             entry.update({"delta_bic": float(d_bic),
                           "holdout_improvement": float(np.mean(holds))})
             return {"names": [name], "model": trial, "fit": fit, "delta_bic": float(d_bic),
-                    "holdout": holds, "fitted": {name: cand["fitted"]}, "entry": entry}
+                    "holdout": holds, "held_out": held, "k": k,
+                    "fitted": {name: cand["fitted"]}, "entry": entry}
     return None
 
 

@@ -53,6 +53,9 @@ class SubspaceFit:
     directions : numpy.ndarray
         The identified directions in the parameters' units, one column each (``covariance``
         lies in their span).
+    converged : bool
+        Whether the fit stopped at least_squares' tolerances (1e-8 on the cost, the step and
+        the gradient), not at its largest number of evaluations.
     """
 
     names: list[str]
@@ -63,6 +66,7 @@ class SubspaceFit:
     not_identifiable: list[dict] = field(default_factory=list)
     sigma2: float = 0.0
     directions: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    converged: bool = True
 
     @property
     def stderr(self) -> np.ndarray:
@@ -164,8 +168,9 @@ def subspace_fit(residual: Callable[[np.ndarray], np.ndarray], names: list[str],
             [p[f"z{i}"].value for i in range(V.shape[1])]))), params, method="least_squares",
             x_scale="jac", max_nfev=max_nfev)
         theta = theta_of(np.array([fit.params[f"z{i}"].value for i in range(V.shape[1])]))
+        converged = bool(fit.success)
     else:
-        theta = start
+        theta, converged = start, True
     r = residual(theta)
     J = jacobian(residual, theta, lower, upper, r)
     sigma2 = _variance(r, n_eff, V.shape[1])
@@ -174,7 +179,8 @@ def subspace_fit(residual: Callable[[np.ndarray], np.ndarray], names: list[str],
         Jz = (J * width) @ V
         cov_z = sigma2 * np.linalg.pinv(Jz.T @ Jz)
         cov = (width[:, None] * V) @ cov_z @ (width[:, None] * V).T
-    return SubspaceFit(list(names), theta, cov, r, J, lost, sigma2, width[:, None] * V)
+    return SubspaceFit(list(names), theta, cov, r, J, lost, sigma2, width[:, None] * V,
+                       converged)
 
 
 def joint_covariance(J_phys: np.ndarray, directions: np.ndarray, J_nuis: np.ndarray,

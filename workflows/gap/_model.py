@@ -36,6 +36,9 @@ DETECTABLE = 3.0         # x noise floor
 BIC_MIN = 10.0
 HOLDOUT_MIN = 0.0        # each fold's held-out gap must fall below the baseline's
 UNEXPLAINED = 2.0        # x noise floor
+# a cap only: the hold-out fits run from the full fit's values to least_squares' tolerances
+# (a fixed, small count would stop them where round-off happened to lead)
+HOLDOUT_NFEV = 200
 START_SAMPLES = 5        # readings whose median starts the simulations (0.4 s at 10 Hz)
 
 
@@ -538,6 +541,46 @@ def fit_effects(model: Model, names: list[str], traces: list[Trace], *,
                        np.array([s[2] for s in specs]), np.array([s[3] for s in specs]),
                        n_eff=n_eff, noise=noise, max_nfev=max_nfev)
     return _with_values(model, specs, fit.values), fit
+
+
+def holdout(trial: Model, names: list[str], folds: list, base: Model, *,
+            fitted: dict | None, noise: float) -> dict:
+    """Two-fold hold-out over whole traces: the parameters of ``names`` refitted on each fold
+    from the full fit's values (``trial``) until converged, the other effects kept, and scored
+    on the other fold against ``base``.
+
+    Parameters
+    ----------
+    trial : wetclutch.workflows.gap._close.Model
+        The model with the candidate fitted on every trace.
+    names : list of str
+        The candidate's effects (their parameters are refitted per fold).
+    folds : list
+        The two folds of traces.
+    base : wetclutch.workflows.gap._close.Model
+        The model without the candidate.
+    fitted : dict or None
+        Effect -> the parameters fitted, where not the effect's ``fitted_params``.
+    noise : float
+        The noise floor (identifiability of the fold's fit).
+
+    Returns
+    -------
+    dict
+        Per fold held out, in order: ``improvement`` (1 - held-out gap / the base's),
+        ``gap`` (the held-out gap), ``noise`` (its standard error, ``gap / sqrt(2 n_eff)``:
+        an rms over n_eff independent samples); and ``converged`` (both fits did).
+    """
+    out: dict = {"improvement": [], "gap": [], "noise": [], "converged": True}
+    for train, test in (folds, folds[::-1]):
+        held, fit = fit_effects(trial, names, train, fitted=fitted, noise=noise,
+                                max_nfev=HOLDOUT_NFEV)
+        gap, parts = gap_of(held, test)
+        out["improvement"].append(float(1 - gap / gap_of(base, test)[0]))
+        out["gap"].append(float(gap))
+        out["noise"].append(float(gap / np.sqrt(2 * max(_effective_n(parts)[0], 1.0))))
+        out["converged"] = out["converged"] and fit.converged
+    return out
 
 
 def fit_candidate(model: Model, name: str, traces: list[Trace]) -> tuple[dict, float]:

@@ -767,6 +767,18 @@ def gap(ctx: Context) -> None:
                   [[d["channel"], d["driver"], d["description"], d.get("ambiguous_channel"),
                     (d.get("separating_duty") or {}).get("duty")] for d in found],
                   name="discovered")
+    for amb in rep.get("ambiguous", []):
+        md("These traces do not tell two accounts apart (BIC gains within 10, held-out gaps "
+           "within their errors); the simpler was taken (fewer parameters; a library effect "
+           "before a generic term):")
+        ctx.table(["account", "parameters", "BIC gain", "held-out gaps", "taken"],
+                  [[" + ".join(a["effects"]) if a["kind"] == "effect"
+                    else f"{a['channel']} term ~ {a['driver']}",
+                    ", ".join(f"{k} = {v:.4g}" for k, v in a["parameters"].items()),
+                    a["delta_bic"], " / ".join(f"{g:.4f}" for g in a["holdout_gap"]),
+                    "yes" if a["kind"] == amb["chosen"] else ""] for a in amb["accounts"]],
+                  name="ambiguous", formats=[None, None, ".1f"])
+        md(f"The duty that would separate them: {md_text(amb['separating_duty']['duty'])}.")
     md(f"Gap {rep['gap_initial']:.4f} -> {rep['gap_final']:.4f} against a noise floor of "
         f"{rep['noise_floor']:.4f}; not identifiable: "
         f"{md_text(', '.join(rep['not_identifiable']) or 'none')}; "
@@ -793,6 +805,8 @@ def gap(ctx: Context) -> None:
     ctx.numbers["gap"] = {k: rep.get(k) for k in ("preset", "gap_initial", "gap_final",
                                                   "noise_floor", "added", "unexplained",
                                                   "band_coverage")}
+    ctx.numbers["gap"]["ambiguous"] = [[" + ".join(a["effects"]) for a in amb["accounts"]]
+                                       for amb in rep.get("ambiguous", [])]
     ctx.numbers["gap"]["discovered"] = [f"{d['channel']} ~ {d['driver']}" for d in found]
     ctx.verdict(f"the {rep.get('preset', '')} model misses ".replace("  ", " ")
                 + (", ".join(rep["added"] + [f"a {d['channel']} term" for d in found])
