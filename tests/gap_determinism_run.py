@@ -10,6 +10,7 @@ JSON. The BLAS threads are the caller's (``OPENBLAS_NUM_THREADS``):
 """
 
 import json
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -50,7 +51,8 @@ def conclusions(friction: Path, seed: int) -> dict:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         report = close(preset("paper_a"), traces(seed), Friction(xr.load_dataset(friction)),
-                       progress=lambda _: None, workers=1)
+                       progress=print if os.environ.get("WETCLUTCH_GAP_LOG") else
+                       (lambda _: None), workers=1)
     return {"added": report["added"],
             "discovered": [f"{d['channel']} ~ {d['driver']}" for d in report["discovered"]],
             "ambiguous": [[" + ".join(a["effects"]) for a in amb["accounts"]]

@@ -1,3 +1,5 @@
+import contextlib
+import io
 import json
 import re
 from pathlib import Path
@@ -46,10 +48,24 @@ WORLD_EFFECTS = STRONG | {"hydrodynamic_torque", "thermocouple_lag"}
 THERMOCOUPLE_NOISE = (0.1**2 + 0.1**2 / 12) ** 0.5   # K: Gaussian 0.1 K, 0.1 K steps
 
 
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory) -> tuple[str, Path, dict]:
+    """``wetclutch demo --quiet`` once: its standard output, its folder's parent and its gap
+    report as the demo wrote it (the demo test's lab loop then changes the pair)."""
+    from wetclutch.cli import main
+
+    tmp_path = tmp_path_factory.mktemp("demo")
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(["demo", "--out", str(tmp_path / "demo"), "--quiet"])
+    assert code == 0, err.getvalue()
+    gap = tmp_path / "demo" / "reports" / "gap_bronze_normal_lsc_fluid.json"
+    return out.getvalue(), tmp_path, json.loads(gap.read_text())
+
+
 @pytest.mark.slow   # about 6 minutes: CI runs it in its second pass (-m slow)
-def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest, ledger):
-    code, out, err = cli("demo", "--out", tmp_path / "demo", "--quiet")
-    assert code == 0, err
+def test_demo_runs_the_whole_pipeline(demo, cli, manifest, ledger):
+    out, tmp_path, report = demo
     assert f"ingested {len(manifest)} shipped files" in out
     assert re.search(r"103 datasets: 3 compression, 8 drag_curve, 6 engagement_trace, "
                      r"12 permeability, 33 pin_on_disc, 38 rig_trace, 3 topography", out)
@@ -61,8 +77,6 @@ def test_demo_runs_the_whole_pipeline(cli, tmp_path, manifest, ledger):
     assert "validation, rig preset vs" in out
     assert "screen (" in out and "within limits" in out
     # the worked example: paper A's model names the axial heat loss first
-    report = json.loads((tmp_path / "demo" / "reports" / "gap_bronze_normal_lsc_fluid.json")
-                        .read_text())
     # the ledger's text holds what does not depend on round-off: the strong effects, the sensor
     # named once (the library's lag and the sensor term are a near-tie, docs/gap.md) and the
     # gap against the test's bound; the path, the film and the values are in the report and

@@ -27,6 +27,9 @@ import numpy as np
 
 IDENTIFIED = 0.25     # largest standard error of an identified direction, in bound ranges
 STEP = 1e-3           # forward-difference step, in bound ranges
+# a cap only: every fit runs to least_squares' tolerances (a small count of evaluations would
+# stop it wherever round-off had led it, and the workflow's path with it)
+MAX_NFEV = 200
 
 
 @dataclass
@@ -118,7 +121,7 @@ def _variance(r: np.ndarray, n_eff: float, p: int) -> float:
 
 def subspace_fit(residual: Callable[[np.ndarray], np.ndarray], names: list[str],
                  start: np.ndarray, lower: np.ndarray, upper: np.ndarray, *, n_eff: float,
-                 noise: float, max_nfev: int = 40) -> SubspaceFit:
+                 noise: float, max_nfev: int = MAX_NFEV) -> SubspaceFit:
     """Fit the parameter combinations the data identify (module docstring).
 
     Parameters
@@ -136,7 +139,7 @@ def subspace_fit(residual: Callable[[np.ndarray], np.ndarray], names: list[str],
         The residual vector's norm that the measurement noise alone would give (the noise
         floor, for the gap's residual vector).
     max_nfev : int, optional
-        Largest number of residual evaluations of the fit.
+        Largest number of residual evaluations of the fit (a cap: see ``converged``).
 
     Returns
     -------

@@ -20,6 +20,7 @@ from wetclutch.simulate import (
 from wetclutch.simulate.thermal.effects import get
 from wetclutch.wcdata import valid_samples
 from wetclutch.workflows.gap._fit import (
+    MAX_NFEV,
     SubspaceFit,
     correlation,
     jacobian,
@@ -36,9 +37,6 @@ DETECTABLE = 3.0         # x noise floor
 BIC_MIN = 10.0
 HOLDOUT_MIN = 0.0        # each fold's held-out gap must fall below the baseline's
 UNEXPLAINED = 2.0        # x noise floor
-# a cap only: the hold-out fits run from the full fit's values to least_squares' tolerances
-# (a fixed, small count would stop them where round-off happened to lead)
-HOLDOUT_NFEV = 200
 START_SAMPLES = 5        # readings whose median starts the simulations (0.4 s at 10 Hz)
 
 
@@ -494,7 +492,8 @@ def _with_values(model: Model, specs: list[tuple], theta) -> Model:
 
 def fit_effects(model: Model, names: list[str], traces: list[Trace], *,
                 fitted: dict | None = None, n_eff: float | None = None,
-                noise: float | None = None, max_nfev: int = 40) -> tuple[Model, SubspaceFit]:
+                noise: float | None = None, max_nfev: int = MAX_NFEV
+                ) -> tuple[Model, SubspaceFit]:
     """Fit the parameters of the effects ``names`` together on ``traces`` (nuisances fitted
     per trace at every evaluation), over the combinations the data identify
     (:func:`wetclutch.workflows.gap._fit.subspace_fit`).
@@ -573,8 +572,7 @@ def holdout(trial: Model, names: list[str], folds: list, base: Model, *,
     """
     out: dict = {"improvement": [], "gap": [], "noise": [], "converged": True}
     for train, test in (folds, folds[::-1]):
-        held, fit = fit_effects(trial, names, train, fitted=fitted, noise=noise,
-                                max_nfev=HOLDOUT_NFEV)
+        held, fit = fit_effects(trial, names, train, fitted=fitted, noise=noise)
         gap, parts = gap_of(held, test)
         out["improvement"].append(float(1 - gap / gap_of(base, test)[0]))
         out["gap"].append(float(gap))
