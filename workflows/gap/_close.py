@@ -21,11 +21,12 @@ Method (each step documented on the documentation's "Closing the gap" page):
    fold's fit runs from the full fit's values to the solver's tolerances). When none passes
    and the gap is above twice the floor, pairs are tried (``PAIR_BUDGET``).
 5. **What the library does not have.** While the gap is above twice the floor, a generic
-   discrepancy term competes with the best candidate (``wetclutch.workflows.gap``). When
-   the two are indistinguishable (BIC gains within 10, held-out gaps within their standard
-   errors on both folds) the round is ``ambiguous`` and the simpler account is taken
-   (fewer parameters; a library effect before a generic term); otherwise the term must
-   gain 10 more and hold out better beyond those errors (``_choose``).
+   discrepancy term competes with the best candidate (``wetclutch.workflows.gap``).
+   Accounts that the traces do not tell apart from the one of the largest BIC gain (BIC
+   gains within 10, held-out gaps within their standard errors on both folds) make the
+   round ``ambiguous`` and the simplest is taken (fewer parameters; a library effect before
+   a generic term); otherwise the largest gain is taken, a term over a library effect only
+   when it also holds out better beyond those errors (``_choose``).
 6. **Joint refit.** Every acceptance is followed by a refit of all accepted parameters; the
    report carries their values, standard errors, covariance and correlations.
 7. **Verdict and band.** ``unexplained`` is true when the final gap is more than twice the
@@ -108,7 +109,7 @@ def _score(model: Model, names: list[str], traces: list[Trace], folds: list, n_e
     every = [*refit, *names]
     old = len(_specs(model, list(refit), fitted))
     trial, fit = fit_effects(model, every, traces, fitted=fitted, n_eff=n_eff, noise=noise)
-    k = len(fit.names) - len(fit.not_identifiable) - old
+    k = fit.identified - old
     if len(fit.names) > old and k <= 0:
         return None
     gap_c = fit.gap if fit.names else gap_of(trial, traces)[0]
@@ -128,52 +129,77 @@ def _passes(trial: dict) -> bool:
     return trial["delta_bic"] > BIC_MIN and min(trial["holdout"]) > HOLDOUT_MIN
 
 
-def _account(trial: dict, kind: str) -> dict:
-    entry = trial.get("entry", {})
-    return {"kind": kind, "effects": list(trial["names"]),
+def _account(trial: dict) -> dict:
+    entry = trial.get("entry")
+    return {"kind": "term" if entry else "effect", "effects": list(trial["names"]),
             **({"channel": entry["channel"], "driver": entry["driver"],
-                "parameters": entry["parameters"]} if kind == "term"
+                "parameters": entry["parameters"]} if entry
                else {"parameters": trial["values"]}),
             "n_parameters": trial["k"], "delta_bic": trial["delta_bic"],
             "holdout_gap": trial["held_out"]["gap"],
             "holdout_noise": trial["held_out"]["noise"]}
 
 
-def _choose(best: dict | None, term: dict | None, traces: list[Trace], report: dict,
-            progress) -> dict | None:
-    """The account this round takes: the best library candidate ``best`` or the generic
-    ``term`` (each passed its own tests).
+def _label(trial: dict) -> str:
+    entry = trial.get("entry")
+    return f"the {entry['channel']} term" if entry else " + ".join(trial["names"])
 
-    The two are indistinguishable when their BIC gains are within ``BIC_MIN`` and, on both
-    folds, their held-out gaps within the larger of the two gaps' standard errors: the round
-    is then ``ambiguous`` (both accounts reported, with the duty that would separate them)
-    and the simpler account is taken by a fixed rule: fewer parameters, and a library
-    effect before a generic term. Otherwise the term is taken only when its BIC gain is
-    larger by ``BIC_MIN`` and its held-out gap lower by more than that error on both folds.
-    Every comparison has a margin, so that round-off cannot decide it.
+
+def _alike(a: dict, b: dict) -> bool:
+    """Whether the traces do not tell ``a`` and ``b`` apart: BIC gains within ``BIC_MIN`` and
+    on both folds held-out gaps within the larger of the two gaps' standard errors."""
+    return abs(a["delta_bic"] - b["delta_bic"]) < BIC_MIN and all(
+        abs(x - y) <= max(ex, ey) for x, y, ex, ey in zip(
+            a["held_out"]["gap"], b["held_out"]["gap"], a["held_out"]["noise"],
+            b["held_out"]["noise"], strict=True))
+
+
+def _simpler(trial: dict, order: list[str]) -> tuple:
+    """The fixed rule's key: fewer parameters, a library effect before a generic term, then
+    the candidates' order."""
+    first = trial["names"][0]
+    return (trial["k"], "entry" in trial, order.index(first) if first in order else len(order),
+            trial["names"])
+
+
+def _choose(passing: list[dict], term: dict | None, order: list[str], traces: list[Trace],
+            report: dict, progress) -> dict | None:
+    """The account this round takes among the library candidates ``passing`` and the generic
+    ``term`` (each passed its own tests); ``order`` is the candidates' order.
+
+    The accounts the traces do not tell apart from the one of the largest BIC gain
+    (``_alike``) make the round ``ambiguous``: all are reported, with the duty that would
+    separate the first two, and the simplest is taken by a fixed rule (``_simpler``: fewer
+    parameters, a library effect before a generic term). Otherwise the largest BIC gain is
+    taken, except that a generic term is taken over the best library candidate only when its
+    held-out gap is lower by more than that error on both folds. Every comparison has a
+    margin, so that round-off cannot decide it.
     """
-    if best is None or term is None:
-        return best or term
-    a, b = best["held_out"], term["held_out"]
-    noise = [max(x, y) for x, y in zip(a["noise"], b["noise"], strict=True)]
-    better = [x - y for x, y in zip(a["gap"], b["gap"], strict=True)]   # > 0: the term's
-    if abs(term["delta_bic"] - best["delta_bic"]) < BIC_MIN and all(
-            abs(d) <= e for d, e in zip(better, noise, strict=True)):
-        chosen = term if term["k"] < best["k"] else best
+    accounts = passing + ([term] if term is not None else [])
+    if not accounts:
+        return None
+    top = max(accounts, key=lambda t: t["delta_bic"])
+    tied = [t for t in accounts if t is top or _alike(top, t)]
+    if len(tied) > 1:
+        tied.sort(key=lambda t: _simpler(t, order))
+        chosen = tied[0]
         report["ambiguous"].append({
-            "accounts": [_account(best, "effect"), _account(term, "term")],
-            "chosen": "term" if chosen is term else "effect",
+            "accounts": [_account(t) for t in tied],
+            "chosen": chosen["names"],
             "rule": "fewer parameters; a library effect before a generic term",
-            "separating_duty": separating_duty_of_accounts(best["model"], term["model"],
+            "separating_duty": separating_duty_of_accounts(tied[0]["model"], tied[1]["model"],
                                                            traces)})
-        progress(f"ambiguous: {' + '.join(best['names'])} and the {term['entry']['channel']} "
-                 f"term fit alike (dBIC {best['delta_bic']:.1f} / {term['delta_bic']:.1f}); "
-                 f"took {' + '.join(chosen['names'])}")
+        gains = " / ".join(f"{t['delta_bic']:.1f}" for t in tied)
+        progress(f"ambiguous: {' and '.join(_label(t) for t in tied)} fit alike (dBIC "
+                 f"{gains}); took {_label(chosen)}")
         return chosen
-    if term["delta_bic"] > best["delta_bic"] + BIC_MIN and all(
-            d > e for d, e in zip(better, noise, strict=True)):
-        return term
-    return best
+    if top is term and passing:
+        best = max(passing, key=lambda t: t["delta_bic"])
+        if not all(y < x - max(ex, ey) for x, y, ex, ey in zip(
+                best["held_out"]["gap"], term["held_out"]["gap"], best["held_out"]["noise"],
+                term["held_out"]["noise"], strict=True)):
+            return best
+    return top
 
 
 def _pairs(model: Model, scored: list[dict], traces: list[Trace], folds: list, n_eff: float,
@@ -288,6 +314,7 @@ def _add_effects(model: Model, pool: list[str], traces: list[Trace], folds: list
     fitted: dict[str, tuple] = {}
     info: dict = {}
     scale = None
+    order = list(pool)
     while True:
         n_eff, rho = _effective_n(parts)
         scored = _score_pool(model, pool, traces, folds, n_eff, rho, gap_now, floor, fitted,
@@ -304,7 +331,7 @@ def _add_effects(model: Model, pool: list[str], traces: list[Trace], folds: list
             term = propose(model, traces, floor, scale, progress=progress,
                            refit=tuple(accepted), fitted=fitted,
                            beat=best["delta_bic"] if best else -np.inf)
-        best = _choose(best, term, traces, report, progress)
+        best = _choose(passing, term, order, traces, report, progress)
         term = term if best is term else None
         for t in scored:
             if t is not best and t["names"][0] not in report["rejected"]:

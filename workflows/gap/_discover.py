@@ -401,7 +401,7 @@ def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float],
         old = len(g._specs(model, list(refit), fitted))
         trial, fit = g.fit_effects(start, [*refit, name], traces, fitted=sub, n_eff=n_eff,
                                    noise=floor)
-        k = len(fit.names) - len(fit.not_identifiable) - old
+        k = fit.identified - old
         if k <= 0:   # none of the term's coefficients is identified
             continue
         d_bic = n_eff * np.log(gap_now**2 / max(fit.gap**2, 1e-300)) - k * np.log(n_eff)

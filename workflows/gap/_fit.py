@@ -11,7 +11,12 @@ Every fit of the gap workflow goes through :func:`subspace_fit`:
    error exceeds a quarter of the bound range (a 2-sigma interval wider than half the prior
    range) is not identified: it is held at its start and reported as a combination of the
    parameters.
-3. **Fit** (lmfit, bounded least squares) over the identified directions only.
+3. **Fit** (lmfit, bounded least squares on scipy's trust-region reflective solver) of the
+   parameters in their bounds, the directions not identified tied to their start by stiff rows
+   (a standard error of ``HELD`` x ``IDENTIFIED``). A direction that the start identified but
+   the fit's end does not (a valley the fit moved into, along which the solver would stop
+   wherever its path led) is held at its start too and the fit repeated: the fitted point is
+   then a function of the data and the start, not of round-off.
 4. **Covariance** ``sigma^2 (J_z^T J_z)^-1`` over the identified directions, with ``sigma^2``
    now the residual's variance per sample (inflated alike: a misfit widens it), mapped back
    to the parameters, and, in :func:`joint_covariance`, together with the per-trace nuisances.
@@ -27,6 +32,7 @@ import numpy as np
 
 IDENTIFIED = 0.25     # largest standard error of an identified direction, in bound ranges
 STEP = 1e-3           # forward-difference step, in bound ranges
+HELD = 1e-4           # a held direction's standard error, in units of IDENTIFIED
 # a cap only: every fit runs to least_squares' tolerances (a small count of evaluations would
 # stop it wherever round-off had led it, and the workflow's path with it)
 MAX_NFEV = 200
@@ -49,8 +55,10 @@ class SubspaceFit:
     jacobian : numpy.ndarray
         The residual's Jacobian at ``values`` with respect to the parameters (natural units).
     not_identifiable : list of dict
-        Each direction the data do not identify: ``combination`` (parameter -> coefficient of
-        the unit direction in bound ranges) and ``stderr`` (in bound ranges).
+        Each direction held at its start: ``combination`` (parameter -> coefficient of the
+        unit direction in bound ranges), ``stderr`` (in bound ranges) and ``where`` (``start``:
+        the data do not identify it; ``end``: they did at the start, but not where the fit
+        ended).
     sigma2 : float
         The residual variance per sample, inflated by ``n / n_eff``.
     directions : numpy.ndarray
@@ -70,6 +78,12 @@ class SubspaceFit:
     sigma2: float = 0.0
     directions: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     converged: bool = True
+
+    @property
+    def identified(self) -> int:
+        """The directions the data identified at the start (those fitted, and any held for
+        being flat where the fit ended)."""
+        return len(self.names) - sum(d["where"] == "start" for d in self.not_identifiable)
 
     @property
     def stderr(self) -> np.ndarray:
@@ -119,6 +133,36 @@ def _variance(r: np.ndarray, n_eff: float, p: int) -> float:
     return float(np.sum(r**2) / max(n - p, 1) * n / max(n_eff, 1.0))
 
 
+def _directions(J: np.ndarray, held: np.ndarray, sigma2: float
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The directions (bound-range units) orthogonal to the ``held`` ones, split by the SVD of
+    ``J`` over them into those identified (columns) and those not (rows), with the latter's
+    standard errors."""
+    p = J.shape[1]
+    N = np.linalg.svd(held, full_matrices=True)[2][held.shape[0]:].T if held.size else np.eye(p)
+    _, s, Vt = np.linalg.svd(J @ N, full_matrices=False)
+    se = np.sqrt(sigma2) / np.maximum(s, 1e-300)
+    keep = se < IDENTIFIED
+    return N @ Vt[keep].T, (N @ Vt[~keep].T).T, se[~keep]
+
+
+def _held_fit(residual: Callable, u0: np.ndarray, u: np.ndarray, held: np.ndarray,
+              stiff: float, max_nfev: int):
+    """Bounded least squares over ``u`` in [0, 1] (lmfit on scipy's trust-region reflective
+    solver) with the ``held`` directions tied to ``u0`` by rows of weight ``stiff``."""
+    params = lmfit.Parameters()
+    for i, value in enumerate(np.clip(u, 0.0, 1.0)):
+        params.add(f"u{i}", value=float(value), min=0.0, max=1.0)
+
+    def rows(pars: lmfit.Parameters) -> np.ndarray:
+        x = np.array([pars[f"u{i}"].value for i in range(u.size)])
+        return np.concatenate([residual(x), stiff * (held @ (x - u0))])
+
+    fit = lmfit.minimize(rows, params, method="least_squares", x_scale="jac",
+                         max_nfev=max(max_nfev, 1))
+    return np.array([fit.params[f"u{i}"].value for i in range(u.size)]), fit
+
+
 def subspace_fit(residual: Callable[[np.ndarray], np.ndarray], names: list[str],
                  start: np.ndarray, lower: np.ndarray, upper: np.ndarray, *, n_eff: float,
                  noise: float, max_nfev: int = MAX_NFEV) -> SubspaceFit:
@@ -151,31 +195,41 @@ def subspace_fit(residual: Callable[[np.ndarray], np.ndarray], names: list[str],
     if not start.size:
         return SubspaceFit([], start, np.zeros((0, 0)), r0, np.zeros((r0.size, 0)),
                            sigma2=_variance(r0, n_eff, 0))
-    J = jacobian(residual, start, lower, upper, r0) * width
+
+    def scaled(u: np.ndarray) -> np.ndarray:
+        return residual(lower + width * u)
+
     sigma2 = noise**2 / max(n_eff, 1.0)
-    _, s, Vt = np.linalg.svd(J, full_matrices=False)
-    se = np.sqrt(sigma2) / np.maximum(s, 1e-300)
-    keep = se < IDENTIFIED
-    V = Vt[keep].T
-    lost = [{"combination": dict(zip(names, map(float, v), strict=True)), "stderr": float(e)}
-            for v, e in zip(Vt[~keep], se[~keep], strict=True)]
-
-    def theta_of(z: np.ndarray) -> np.ndarray:
-        return np.clip(start + width * (V @ z), lower, upper)
-
-    if V.shape[1]:
-        params = lmfit.Parameters()
-        for i in range(V.shape[1]):
-            params.add(f"z{i}", value=0.0)
-        fit = lmfit.minimize(lambda p: residual(theta_of(np.array(
-            [p[f"z{i}"].value for i in range(V.shape[1])]))), params, method="least_squares",
-            x_scale="jac", max_nfev=max_nfev)
-        theta = theta_of(np.array([fit.params[f"z{i}"].value for i in range(V.shape[1])]))
+    u0 = (start - lower) / width
+    V, held, se = _directions(jacobian(residual, start, lower, upper, r0) * width,
+                              np.zeros((0, start.size)), sigma2)
+    stiff = np.sqrt(sigma2) / (HELD * IDENTIFIED)
+    at_start = held.shape[0]
+    u, evaluations, converged = u0, 0, True
+    theta, r, J = start, r0, None
+    # a direction that the start identifies may be flat where the fit ends (the fit moved
+    # into a valley): the solver would stop anywhere along it, so it is held at the start too
+    # and the rest refitted, until the directions fitted are those identified at the end
+    while V.shape[1]:
+        if evaluations >= max_nfev:
+            converged = False
+            break
+        u, fit = _held_fit(scaled, u0, u - held.T @ (held @ (u - u0)), held, stiff,
+                           max_nfev - evaluations)
+        evaluations += int(fit.nfev)
         converged = bool(fit.success)
-    else:
-        theta, converged = start, True
-    r = residual(theta)
-    J = jacobian(residual, theta, lower, upper, r)
+        theta = lower + width * u
+        r = residual(theta)
+        J = jacobian(residual, theta, lower, upper, r)
+        V, flat, se_flat = _directions(J * width, held, sigma2)
+        if not flat.size:
+            break
+        held, se = np.vstack([held, flat]), np.concatenate([se, se_flat])
+    lost = [{"combination": dict(zip(names, map(float, v), strict=True)), "stderr": float(e),
+             "where": "start" if i < at_start else "end"}
+            for i, (v, e) in enumerate(zip(held, se, strict=True))]
+    if J is None:
+        J = jacobian(residual, theta, lower, upper, r)
     sigma2 = _variance(r, n_eff, V.shape[1])
     cov = np.zeros((theta.size, theta.size))
     if V.shape[1]:

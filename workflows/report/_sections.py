@@ -768,15 +768,15 @@ def gap(ctx: Context) -> None:
                     (d.get("separating_duty") or {}).get("duty")] for d in found],
                   name="discovered")
     for amb in rep.get("ambiguous", []):
-        md("These traces do not tell two accounts apart (BIC gains within 10, held-out gaps "
-           "within their errors); the simpler was taken (fewer parameters; a library effect "
+        md("These traces do not tell these accounts apart (BIC gains within 10, held-out gaps "
+           "within their errors); the simplest was taken (fewer parameters; a library effect "
            "before a generic term):")
         ctx.table(["account", "parameters", "BIC gain", "held-out gaps", "taken"],
                   [[" + ".join(a["effects"]) if a["kind"] == "effect"
                     else f"{a['channel']} term ~ {a['driver']}",
                     ", ".join(f"{k} = {v:.4g}" for k, v in a["parameters"].items()),
                     a["delta_bic"], " / ".join(f"{g:.4f}" for g in a["holdout_gap"]),
-                    "yes" if a["kind"] == amb["chosen"] else ""] for a in amb["accounts"]],
+                    "yes" if a["effects"] == amb["chosen"] else ""] for a in amb["accounts"]],
                   name="ambiguous", formats=[None, None, ".1f"])
         md(f"The duty that would separate them: {md_text(amb['separating_duty']['duty'])}.")
     md(f"Gap {rep['gap_initial']:.4f} -> {rep['gap_final']:.4f} against a noise floor of "
