@@ -1,7 +1,10 @@
 import contextlib
 import io
 import json
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -63,6 +66,30 @@ def demo(tmp_path_factory) -> tuple[str, Path, dict]:
     return out.getvalue(), tmp_path, json.loads(gap.read_text())
 
 
+@pytest.mark.slow   # about 5 minutes (one gap run, one process)
+def test_the_demo_gap_conclusions_do_not_rest_on_round_off_or_threads(demo):
+    """The demo's gap example rerun on its store with every trace variable moved by round-off
+    (1e-12 relative, seeded) and the BLAS on one thread (the demo: the machine's default, two
+    on CI's two cores; its simulations in a pool of two): the same lists. The whole protocol
+    (10 draws, one and two threads) is benchmarks/study_gap_determinism.py."""
+    from tests.gap_determinism_run import lists
+
+    _, tmp_path, report = demo
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
+           "MKL_NUM_THREADS": "1"}
+    run = subprocess.run([sys.executable, str(ROOT / "tests" / "gap_determinism_run.py"),
+                          str(tmp_path / "demo" / "store"), "0"], capture_output=True,
+                         text=True, env=env, cwd=ROOT)
+    assert run.returncode == 0, run.stderr[-3000:]
+    got, want = json.loads(run.stdout.splitlines()[-1]), lists(report)
+    for key in ("added", "discovered", "ambiguous"):
+        assert got[key] == want[key], (key, got[key], want[key])
+    # the same path: each fit stops at a relative change of its cost of 1e-8 (least_squares'
+    # ftol), which moves the gap, the cost's square root, by ~5e-9 per fit; 1e-6 allows for
+    # the path's tens of fits, and a changed path moves it by far more
+    assert got["gap_final"] == pytest.approx(want["gap_final"], rel=1e-6)
+
+
 @pytest.mark.slow   # about 6 minutes: CI runs it in its second pass (-m slow)
 def test_demo_runs_the_whole_pipeline(demo, cli, manifest, ledger):
     out, tmp_path, report = demo
@@ -77,24 +104,26 @@ def test_demo_runs_the_whole_pipeline(demo, cli, manifest, ledger):
     assert "validation, rig preset vs" in out
     assert "screen (" in out and "within limits" in out
     # the worked example: paper A's model names the axial heat loss first
-    # the ledger's text holds what does not depend on round-off: the strong effects, the sensor
-    # named once (the library's lag and the sensor term are a near-tie, docs/gap.md) and the
-    # gap against the test's bound; the path, the film and the values are in the report and
-    # the ledger's numbers
+    # the ledger's text holds the conclusions (round-off does not move them: the test above)
+    # and the gap against the test's bound; the path and the values are in the report and the
+    # ledger's numbers
     added, sensor = set(report["added"]), [d["channel"] for d in report["discovered"]]
     sensor_accounts = ("thermocouple_lag" in added) + len(sensor)
     foreign = ", ".join(sorted(added - WORLD_EFFECTS)) or "nothing"
     ledger("demo_gap", f"names {' and '.join(sorted(STRONG & added))}, the thermocouple's "
            f"dynamics {'once' if sensor_accounts == 1 else f'{sensor_accounts} times'} (the "
-           f"library's lag or a sensor term) and {foreign}"
+           f"library's lag, a sensor term), the film "
+           f"{'too' if 'hydrodynamic_torque' in added else 'not'}, and {foreign}"
            f" the world lacks; gap {report['gap_initial']:.3f} -> "
            + ("at most" if report["gap_final"] <= 2 * report["noise_floor"] else "over")
            + f" twice the noise floor {report['noise_floor']:.4f}",
            gap_initial=report["gap_initial"], gap_final=report["gap_final"],
            noise_floor=report["noise_floor"])
-    # the strong ones named, nothing the world does not have; the sensor's physics named once
+    # the strong ones named, nothing the world does not have; the sensor's physics named (the
+    # library's lag for the contact, the generic sensor term for the junction's depth and lag:
+    # either, or both)
     assert STRONG <= set(report["added"]) <= WORLD_EFFECTS
-    assert sensor in ([], ["sensor"]) and ("thermocouple_lag" in report["added"]) != bool(sensor)
+    assert sensor in ([], ["sensor"]) and sensor_accounts >= 1
     assert report["gap_final"] <= 2 * report["noise_floor"] and not report["unexplained"]
     summary = json.loads((tmp_path / "demo" / "reports" / "demo_summary.json").read_text())
     v, sec = summary["validation"], summary["sector"]

@@ -15,6 +15,7 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+import xarray as xr
 
 from wetclutch.calibration import (
     calibrate_drag,
@@ -457,6 +458,32 @@ def _pooled_surface(store: Store, material: str, fluid: str):
     return store.open(rec.id)
 
 
+def gap_example_inputs(store: Store, material: str = "bronze_normal",
+                       fluid: str = "lsc_fluid") -> tuple[xr.Dataset, list[xr.Dataset]]:
+    """The gap workflow's worked example's inputs, as :func:`close_the_gap_example` takes them:
+    the pair's pooled friction surface and its single-pair rig traces but paper E's, in the
+    store's order (which decides the hold-out's folds).
+
+    Parameters
+    ----------
+    store : wetclutch.wcdata.Store
+        The demo's store.
+    material, fluid : str, optional
+        The pair (default: ``bronze_normal`` with ``lsc_fluid``).
+
+    Returns
+    -------
+    friction : xarray.Dataset
+        The ``friction_surface`` dataset.
+    traces : list of xarray.Dataset
+        The ``rig_trace`` datasets, their valid samples only.
+    """
+    return _pooled_surface(store, material, fluid), [
+        valid_samples(ds) for ds in store.open_all(kind="rig_trace", material=material,
+                                                   fluid=fluid)
+        if trace_duty_name(ds) != "paper_e"]
+
+
 def close_the_gap_example(store: Store, out: Path, *, quiet: bool = False,
                           material: str = "bronze_normal", fluid: str = "lsc_fluid") -> dict:
     """One validation simulation against a rig trace, and the worked example of the gap
@@ -484,10 +511,7 @@ def close_the_gap_example(store: Store, out: Path, *, quiet: bool = False,
     dict
         ``{"validation": {"trace", "torque_rms" [N m], "temperature_rms" [K]}}``.
     """
-    friction = _pooled_surface(store, material, fluid)
-    traces = [valid_samples(ds) for ds in store.open_all(kind="rig_trace", material=material,
-                                                         fluid=fluid)
-              if trace_duty_name(ds) != "paper_e"]
+    friction, traces = gap_example_inputs(store, material, fluid)
     trace = next(t for t in traces if trace_duty_name(t) == "case1"
                  and abs(float(t["axial_force"].mean()) - 10300) < 200)
     with warnings.catch_warnings():

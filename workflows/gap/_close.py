@@ -358,6 +358,7 @@ def _add_effects(model: Model, pool: list[str], traces: list[Trace], folds: list
                 "parameters": _effect_values(info, name), "stderr": _effect_values(
                     info, name, "stderr"), "delta_bic": best["delta_bic"],
                 "holdout_improvement": float(np.mean(best["holdout"])),
+                "holdout_converged": best["held_out"]["converged"],
                 "signature": best.get("signature"),
                 **({"pair": best["names"]} if len(best["names"]) > 1 else {})})
             report["added"].append(name)
@@ -439,10 +440,11 @@ def close(cfg: ClutchConfig | str | Path, traces_ds: list[xr.Dataset], mu, *,
         ``metric``, ``gap_initial``, ``gap_final``, ``noise_floor``, ``added``,
         ``not_identifiable``, ``rejected``, ``steps`` (per effect added: the gaps before and
         after, the jointly refitted parameters and their standard errors, BIC gain, hold-out
-        improvement and signature), ``discovered`` (the discrepancy terms,
-        ``propose``), ``ambiguous`` (per round where a library effect and a term fit alike:
-        both ``accounts`` with their parameters, BIC gains and held-out gaps, the one
-        ``chosen`` by the fixed ``rule`` and the ``separating_duty``) and ``unexplained``;
+        improvement, whether both hold-out fits converged and signature), ``discovered`` (the
+        discrepancy terms, ``propose``), ``ambiguous`` (per round where accounts fit alike:
+        the ``accounts`` with their parameters, identified parameters, BIC gains and held-out
+        gaps with their errors, the effects ``chosen`` by the fixed ``rule`` and the
+        ``separating_duty`` of the first two) and ``unexplained``;
         the joint refit's
         ``parameters`` (``effect.parameter`` -> ``{"value", "stderr"}``), ``covariance``
         (``names``, ``matrix``, nuisances included), ``correlations``,

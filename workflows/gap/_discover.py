@@ -413,7 +413,8 @@ def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float],
         if d_bic > need and min(holds) > g.HOLDOUT_MIN:
             entry = _entry(model, traces, ranked, cand, trial, fit, gap_now)
             entry.update({"delta_bic": float(d_bic),
-                          "holdout_improvement": float(np.mean(holds))})
+                          "holdout_improvement": float(np.mean(holds)),
+                          "holdout_converged": held["converged"]})
             return {"names": [name], "model": trial, "fit": fit, "delta_bic": float(d_bic),
                     "holdout": holds, "held_out": held, "k": k,
                     "fitted": {name: cand["fitted"]}, "entry": entry}
