@@ -51,6 +51,8 @@ EVIDENCE = {
                   "validation of either)",
     "same algorithm": "the same algorithm run another way (the FMU's C code in FMPy against the "
                       "Python package)",
+    "same computation": "the same computation with its inputs moved by round-off and another "
+                        "BLAS thread count (reproducibility, not validation)",
 }
 
 # (claim id, the claim as the docs make it, evidence)
@@ -164,6 +166,8 @@ CLAIMS = [
      "made it, with the rig's sensors)", "own generator"),
     ("demo_gap", "gap workflow (`paper_a`) on the six shipped bronze_normal/lsc_fluid traces",
      "richer world"),
+    ("demo_gap_round_off", "gap workflow: the demo's conclusions do not rest on round-off "
+     "(its traces moved by 1e-12, the BLAS on one thread instead of two)", "same computation"),
 ]
 
 # The constants that were chosen, and what for (the ledger says so beside the claims).
@@ -327,8 +331,11 @@ def main(argv: list[str] | None = None) -> int:
                   f"{', '.join(f.stem for f in files)}")
         return 1 if problems else 0
     if args.run:
+        # the slow cases too (the default run leaves them out): a row the run did not
+        # re-measure would be rendered from an old figure
         code = subprocess.call([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                                "--ledger", str(FIGURES), *tests_of_claims()], cwd=ROOT)
+                                "-m", "slow or not slow", "--ledger", str(FIGURES),
+                                *tests_of_claims()], cwd=ROOT)
         if code != 0:   # a failing run writes no figure and no page
             return code
     figures = json.loads(FIGURES.read_text())

@@ -62,11 +62,13 @@ def test_rmse_equals_generator_noise_at_each_pressure(pair_fits, ledger):
     material, fluid, _, fits = pair_fits
     for p, fit in fits.items():
         load = fit.samples.p.mean() * np.pi * generate.PIN_DIAMETER**2 / 4
-        RMSE[f"{material}/{fluid}/{p}"] = abs(fit.rmse / noise_mu(load) - 1)
-        ledger("friction_rmse", f"largest deviation {100 * max(RMSE.values()):.2f} % over "
-               f"{len(RMSE)} fits (limit 3 %)")
         # the docs' 3 %: three sigma of the rms's scatter 1 / sqrt(2 n) is 3.06 % at n = 4816
         assert fit.rmse == pytest.approx(noise_mu(load), rel=0.03)
+        RMSE[f"{material}/{fluid}/{p}"] = abs(fit.rmse / noise_mu(load) - 1)
+    # the row once every fit has passed (a failed one leaves the claim unmeasured)
+    if len(RMSE) == len(PAIRS) * len(generate.PRESSURES):
+        ledger("friction_rmse", f"largest deviation {100 * max(RMSE.values()):.2f} % over "
+               f"{len(RMSE)} fits (limit 3 %)")
 
 
 def test_parameters_recover_within_three_standard_errors(pair_fits, ledger):
@@ -76,11 +78,12 @@ def test_parameters_recover_within_three_standard_errors(pair_fits, ledger):
     for p, fit in fits.items():
         assert fit.jointly_identifiable() == [], p
         z = (fit.a - truth_at(material, fluid, p)) / fit.stderr
-        Z[f"{material}/{fluid}/{p}"] = float(np.abs(z).max())
-        ledger("friction_recovery", f"largest |z| {max(Z.values()):.2f} over {len(Z)} fits x 9 "
-               "coefficients (limit 3)")
         for name, zk in zip(SURFACE_PARAMS, z, strict=True):
             assert abs(zk) < 3, (p, name, zk)
+        Z[f"{material}/{fluid}/{p}"] = float(np.abs(z).max())
+    if len(Z) == len(PAIRS) * len(generate.PRESSURES):
+        ledger("friction_recovery", f"largest |z| {max(Z.values()):.2f} over {len(Z)} fits x 9 "
+               "coefficients (limit 3)")
 
 
 def test_truth_within_prediction_band_over_valid_range(pair_fits):

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from .conftest import ROOT
+from .conftest import ROOT, roundoff
 
 
 def test_help_lists_every_subcommand(cli, capsys):
@@ -67,7 +67,7 @@ def demo(tmp_path_factory) -> tuple[str, Path, dict]:
 
 
 @pytest.mark.slow   # about 5 minutes (one gap run, one process)
-def test_the_demo_gap_conclusions_do_not_rest_on_round_off_or_threads(demo):
+def test_the_demo_gap_conclusions_do_not_rest_on_round_off_or_threads(demo, ledger):
     """The demo's gap example rerun on its store with every trace variable moved by round-off
     (1e-12 relative, seeded) and the BLAS on one thread (the demo: the machine's default, two
     on CI's two cores; its simulations in a pool of two): the same lists. The whole protocol
@@ -87,7 +87,11 @@ def test_the_demo_gap_conclusions_do_not_rest_on_round_off_or_threads(demo):
     # the same path: each fit stops at a relative change of its cost of 1e-8 (least_squares'
     # ftol), which moves the gap, the cost's square root, by ~5e-9 per fit; 1e-6 allows for
     # the path's tens of fits, and a changed path moves it by far more
-    assert got["gap_final"] == pytest.approx(want["gap_final"], rel=1e-6)
+    apart = abs(got["gap_final"] / want["gap_final"] - 1)
+    ledger("demo_gap_round_off", f"the same added, discovered and ambiguous lists; final gaps "
+           f"{roundoff(apart, 1e-9)} relative apart (limit 1e-6: least_squares' ftol over the "
+           "path's fits)", apart=apart)
+    assert apart <= 1e-6
 
 
 @pytest.mark.slow   # about 6 minutes: CI runs it in its second pass (-m slow)

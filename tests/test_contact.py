@@ -143,10 +143,11 @@ def test_agrees_with_contactmechanics(hardness, ledger):
         substrate, Topography(z.T.copy(), (size, size)), external_force=4e6 * size**2,
         hardness=None if hardness is None else hardness * dx**2, pentol=5e-18)
     theirs = float((res.jac > 0).mean())
-    PEER["elastic" if hardness is None else "plastic"] = ours.contact_area_fraction / theirs - 1
-    ledger("contact_peer", "area " + ", ".join(f"{k} {100 * v:+.3f} %" for k, v in
-                                               sorted(PEER.items())) + " (limit 1 %)")
     assert ours.contact_area_fraction == pytest.approx(theirs, rel=0.01)
+    PEER["elastic" if hardness is None else "plastic"] = ours.contact_area_fraction / theirs - 1
+    if len(PEER) == 2:   # the row once both cases have passed
+        ledger("contact_peer", "area " + ", ".join(f"{k} {100 * v:+.3f} %" for k, v in
+                                                   sorted(PEER.items())) + " (limit 1 %)")
 
 
 def test_contact_cli_on_a_stored_topography(tmp_path, cli, data):

@@ -12,14 +12,16 @@ import hidden
 import numpy as np
 import pytest
 import scipy.linalg as la
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 import generate
 from wetclutch.simulate._clutch import PRESETS, from_dict, preset
 from wetclutch.simulate._duty import RPM, DutyCycle, case1
 from wetclutch.simulate.thermal import _core as core
 from wetclutch.simulate.thermal._axisym import AxisymModel, make_grid, simulate_axisym
+from wetclutch.simulate.thermal._sector import SectorModel, simulate_sector
 from wetclutch.simulate.thermal._sector import make_grid as sector_grid
-from wetclutch.simulate.thermal._sector import simulate_sector
 from wetclutch.simulate.thermal.effects import Effect, Param, discrepancy_effect, register
 from wetclutch.wcdata import InputError
 
@@ -125,6 +127,91 @@ def test_steady_two_slabs_with_a_contact_resistance_match_the_closed_form(h_c):
         T_L_model = lin[0] + 0.5 * (lin[0] - lin[1])
         jump = model.separator_surface(T, surface, None) - T_L_model
         np.testing.assert_allclose(jump, (q_l - q_s) / (2 * h_c), atol=2e-9)
+        assert abs(T_S - T_L) > 0.1     # the contact shows: the check is not of one temperature
+
+
+def _sector_steady_case(h_c: float, refine: int):
+    """paper_e's layers (steel separator, paper lining, steel core), insulated rims, both
+    axial faces at alpha = 2e4 W m-2 K-1 to 20 degC and the contact conductance h_c, for a
+    disc without grooves (pattern None, ``simulate_sector``'s ``grooves=False``: pads over
+    the whole annulus); ``refine`` multiplies the cells along z."""
+    raw = copy.deepcopy(PRESETS["paper_e"])
+    raw["boundaries"] = {"radial": "robin", "alpha_r": 0.0}
+    raw["effects"] = {"axial_heat_loss": {"alpha_z": 2e4, "T_amb": 20.0},
+                      CONTACT: {"h_c": h_c}}
+    raw["grid"]["nz"] = {k: v * refine for k, v in raw["grid"]["nz"].items()}
+    return from_dict(raw)
+
+
+@pytest.mark.parametrize("h_c", [3e3, 3e4])
+def test_steady_two_slabs_in_the_sector_model_match_the_closed_form(h_c):
+    """The sector model without grooves against the closed form of the axisymmetric test
+    above, in every cell of the separator and of the 3-D friction disc: the heat q = c F / A
+    enters midway through the contact's 1 / h_c, each side's path to the ambient (R_s, R_l:
+    half the contact, the slabs' L / k, 1 / alpha) takes q_i = (T_c - T_amb) / R_i, so
+    T_c = T_amb + q R_s R_l / (R_s + R_l) on the pads and the jump T_S - T_L is
+    (q_l - q_s) / (2 h_c). Uniform in r and theta (insulated rims, theta periodic, a uniform
+    q) the model is 1-D along z, where its finite volumes are exact for the piecewise-linear
+    profile (half cells, harmonic face conductances, the faces' and the contact's series
+    resistances), so the steady state is the closed form to the round-off (1e-9 K, as the
+    axisymmetric test) once the slowest mode has decayed below 1e-12 K (the run's length from
+    the operator's smallest eigenvalue and BDF2's amplification). Refining r, theta and z by
+    two leaves it there."""
+    c, force, slip, T_amb, dt, alpha = 0.05, 10000.0, 10.0, 20.0, 0.5, 2e4
+
+    def mu(v, T, p):
+        return c / v
+
+    for refine in (1, 2):
+        cfg = _sector_steady_case(h_c, refine)
+        q = c * force / cfg.annulus_area
+        k = {name: cfg.materials[name].k for name in cfg.thickness}
+        L = cfg.thickness
+        R_s = 1 / (2 * h_c) + L["separator"] / k["separator"] + 1 / alpha
+        R_l = 1 / (2 * h_c) + L["lining"] / k["lining"] + L["core"] / k["core"] + 1 / alpha
+        T_c = T_amb + q * R_s * R_l / (R_s + R_l)
+        q_s, q_l = (T_c - T_amb) / R_s, (T_c - T_amb) / R_l
+        T_S, T_L = T_c - q_s / (2 * h_c), T_c - q_l / (2 * h_c)
+        # refine splits the r and theta cells as _sector_steady_case's splits the z cells
+        model = SectorModel(cfg, None, dt=dt, pad_cells_r=4, pad_cells_theta=6,
+                            theta_cells=4, refine=refine)
+        duty = DutyCycle(np.array([0.0, dt]), np.full(2, slip), np.full(2, force), T_amb)
+        model.prepare_run(duty, mu)
+        # the start (T_amb everywhere) is at most T_c - T_amb from the steady state in every
+        # mode; the slowest decays by _bdf2_decay per step (K symmetric, C diagonal)
+        lam = spla.eigsh(model.sys.K, k=1, M=sp.diags(model.C), sigma=0.0,
+                         return_eigenvectors=False)[0]
+        steps = int(np.ceil(np.log(1e-12 / (T_c - T_amb)) / np.log(_bdf2_decay(lam * dt))))
+        duty = DutyCycle(np.array([0.0, dt * steps]), np.full(2, slip), np.full(2, force),
+                         T_amb)
+        t_end = float(duty.time[-1])
+        r = core.simulate(model, cfg, duty, mu, field_times=(t_end,))
+        g, sysm = r.grid, model.sys
+        sep, disc = r.fields[t_end][:g.n_sd], r.disc_fields[t_end]
+        zs, zl = L["separator"], L["separator"] + L["lining"]
+        z = g.z
+        exact = np.where(z < zs, T_amb + q_s / alpha + q_s * z / k["separator"],
+                         np.where(z < zl, T_L - q_l * (z - zs) / k["lining"],
+                                  T_L - q_l * L["lining"] / k["lining"]
+                                  - q_l * (z - zl) / k["core"]))
+        np.testing.assert_allclose(sep, np.broadcast_to(exact[:g.n_sd, None], sep.shape),
+                                   rtol=0, atol=1e-9)
+        np.testing.assert_allclose(disc, np.broadcast_to(exact[g.n_sd:, None, None],
+                                                         disc.shape), rtol=0, atol=1e-9)
+        s = r.series
+        for key in ("interface_temperature_mean", "interface_temperature_max",
+                    "pad_temperature_mean", "pad_temperature_max"):
+            assert s[key][-1] == pytest.approx(T_c, abs=1e-9), key
+        T = np.empty(model.n)
+        T[sysm.idx_sd], T[sysm.idx_fd] = sep, disc
+        surface = model.surface(T, q * model.area, np.zeros(model.area.size))
+        T_S_model = model.separator_surface(T, surface, None)
+        # the lining's surface from its own cells (linear within the layer: half a cell out)
+        T_L_model = disc[0] + 0.5 * (disc[0] - disc[1])
+        np.testing.assert_allclose(surface, T_c, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(T_S_model, T_S, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(T_S_model - T_L_model, (q_l - q_s) / (2 * h_c), rtol=0,
+                                   atol=2e-9)
         assert abs(T_S - T_L) > 0.1     # the contact shows: the check is not of one temperature
 
 

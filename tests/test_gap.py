@@ -130,11 +130,6 @@ def test_a_hidden_effect_is_named_and_closed_to_the_noise(hidden, ledger):
     floor = generator_floor(traces)
     size = true_contribution(truth, base_effects, traces) / floor
     steps = {st["effect"]: st["parameters"] for st in report["steps"]}
-    FOUND[hidden] = f"{hidden} {size:.1f}x the floor: " + (
-        f"added first, gap {report['gap_initial']:.3f} -> {report['gap_final']:.4f}"
-        if report["added"][:1] == [hidden] else f"added {report['added'] or 'nothing'}")
-    ledger("gap_hidden", "; ".join(FOUND[k] for k in sorted(FOUND)) +
-           f" (floor from the generator's noise {floor:.4f})")
     # the workflow's own estimate (second differences of the residual) must not call noise a
     # gap; it can only be higher (a model-form residual leaks into the differences). Lower
     # only by the scatter of a noise estimate from n white samples: mean((diff2 e)^2) / 6 has
@@ -159,6 +154,14 @@ def test_a_hidden_effect_is_named_and_closed_to_the_noise(hidden, ledger):
     for key in ("metric", "gap_initial", "gap_final", "noise_floor", "added",
                 "not_identifiable", "steps", "unexplained"):
         assert key in report
+    # the row is recorded by the last case to pass, once every case has: a failed case leaves
+    # the claim unmeasured (docs/ledger.py --check names it), not a row that carries its figure
+    FOUND[hidden] = f"{hidden} {size:.1f}x the floor: " + (
+        f"added first, gap {report['gap_initial']:.3f} -> {report['gap_final']:.4f}"
+        if report["added"][:1] == [hidden] else f"added {report['added'] or 'nothing'}")
+    if set(FOUND) == set(HIDDEN):
+        ledger("gap_hidden", "; ".join(FOUND[k] for k in sorted(FOUND)) +
+               f" (floor from the generator's noise {floor:.4f})")
 
 
 def test_hydrodynamic_torque_of_a_10_um_film_is_below_the_noise():
