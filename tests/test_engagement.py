@@ -27,6 +27,7 @@ from wetclutch.simulate.film._asperity import GreenwoodWilliamson, TableContact,
 from wetclutch.simulate.film._flow_factors import FlowFactors
 from wetclutch.simulate.film._squeeze import Lining, Pad, annulus, annulus_integral, pad_integral
 from wetclutch.simulate.thermal import _core as core
+from wetclutch.simulate.thermal._axisym import AxisymModel
 
 from .conftest import roundoff
 
@@ -46,6 +47,11 @@ RTOL, ATOL_SEPARATION, STATES = 1e-7, 1e-10, 7
 def radau_error(h: np.ndarray) -> np.ndarray:
     """The separation error Radau's tolerance allows [m]."""
     return math.sqrt(STATES) * (ATOL_SEPARATION + RTOL * np.abs(h))
+
+
+def log_slope(f, x: float, dx: float) -> float:
+    """|d ln f / dx| at ``x``, a central difference over ``x +- dx``."""
+    return float(np.max(np.abs(np.log(f(x + dx) / f(x - dx))))) / (2 * dx)
 
 
 def constant(mu: float):
@@ -167,7 +173,8 @@ def test_energy_kinetic_lost_equals_friction_and_viscous_heat(friction, bronze, 
 
 
 def test_steady_state_equals_the_axisymmetric_model_with_the_same_flow_factors(friction,
-                                                                               bronze, ledger):
+                                                                               bronze, flow,
+                                                                               ledger):
     # constant slip (an inertia too large to slow) and force; v <= 0.3 m/s stays in the fit
     slip, force, duration = 50 * RPM, 2e6 * CFG.net_area, 1.0
     ds = sae2(friction, bronze, drive=DriveLine(1e9, slip),
@@ -179,11 +186,38 @@ def test_steady_state_equals_the_axisymmetric_model_with_the_same_flow_factors(f
               for name, ours, theirs in (("boundary", "torque_boundary", "torque_boundary"),
                                          ("viscous", "torque_viscous", "torque_hydrodynamic"),
                                          ("separation", "separation", "separation"))}
-    shown = {k: roundoff(v, 1e-5) for k, v in errors.items()}
+    # What may part the two at the end: the engagement's separation, within Radau's
+    # tolerance; the axisymmetric model's film load (the sliding film's: the engagement's film
+    # carries load only while it is squeezed) and its force balance's tolerance (1e-6 of the
+    # force, film._reynolds.force_balance), which move its contact pressure; and the
+    # temperatures, which the squeeze's first milliseconds part (the film carries the force
+    # there, and the contact makes less heat), the hottest interface's difference standing
+    # for every ring's. Each acts through a slope: the contact table's d ln p_c / d ln s, the
+    # shear factor's, the friction's and the viscosity's in the temperature.
+    s = float(ds["separation"][-1])
+    radau = float(radau_error(s)) / s
+    contact = s * log_slope(TableContact(flow).pressure, s, 1e-6 * s)
+    shear = s * log_slope(flow.shear_factor, s, 1e-6 * s)
+    load = abs(float(axisym["film_load"][-1])) / force + 1e-6
+    hot = float(axisym["interface_temperature_max"][-1])
+    dT = abs(float(ds["interface_temperature_max"][-1]) - hot)
+    speed = AxisymModel(CFG).radius * slip   # the rings' (the engagement's are the model's)
+    mu = Friction(friction).value
+    friction_slope = log_slope(lambda T: mu(speed, np.full(speed.size, T),
+                                            np.full(speed.size, 2e6)), hot, 0.01)
+    allowed = {"boundary": contact * radau + load + friction_slope * dT,
+               "viscous": shear * (radau + load / contact)
+               + log_slope(CFG.fluid.viscosity, hot, 0.01) * dT,
+               "separation": radau + load / contact}
+    shown = {k: roundoff(v, 1e-6) for k, v in errors.items()}
+    limits = ", ".join(f"{allowed[k]:.0e}" for k in errors)
     ledger("engagement_steady", "relative differences: boundary torque {boundary}, viscous "
-           "torque {viscous}, separation {separation} (tolerance 0.5 % each)".format(**shown),
-           **errors)
-    assert max(errors.values()) < 0.005
+           "torque {viscous}, separation {separation} ".format(**shown)
+           + f"(limits {limits}: Radau's separation tolerance, the axisymmetric model's "
+           "sliding-film load and its force balance's 1e-6, and the runs' "
+           f"{dT:.0e} K temperature difference, through the contact's, the shear factor's, "
+           "the friction's and the viscosity's slopes)", **errors)
+    assert all(errors[k] <= allowed[k] for k in errors), (errors, allowed)
 
 
 LITERATURE = load(ROOT / "examples" / "engagement" / "literature.toml")

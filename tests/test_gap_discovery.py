@@ -14,6 +14,7 @@ import tomllib
 import hidden
 import numpy as np
 import pytest
+from scipy.stats import binom
 
 import generate
 from wetclutch.simulate._clutch import preset
@@ -23,6 +24,7 @@ from wetclutch.simulate.thermal.effects import _registry as registry
 from wetclutch.simulate.thermal.effects._registry import BUILTIN
 from wetclutch.workflows.gap._close import close, prepare
 from wetclutch.workflows.gap._emit import emit_all
+from wetclutch.workflows.gap._model import _effective_n
 from wetclutch.workflows.gap._predict import effects_of, predictive_band
 
 from .conftest import install
@@ -131,36 +133,54 @@ def test_null_data_nothing_added_or_discovered(null_reports):
         assert not report["unexplained"], seed
 
 
-def _coverage(report, traces) -> tuple[int, int]:
-    inside = total = 0
+def _coverage(report, traces) -> tuple[int, int, list]:
+    """Samples inside the bands, samples, and each trace's inside (1) or outside (0) series
+    of its torque and thermocouple (as ``_effective_n`` takes a trace's residuals)."""
+    inside, total, parts = 0, 0, []
     for ds in traces:
         tr = prepare([ds])[0]
         cfg = for_trace(preset("rig"), ds).with_effects(effects_of(report))
         edges = predictive_band(cfg, tr.duty, mu, report, samples=8)
         t = simulate(cfg, tr.duty, mu).time
+        held = []
         for q, measured in (("torque", tr.torque), ("temperature", tr.temperature)):
             lo = np.interp(tr.time, t, edges[f"{q}_band_low"])
             hi = np.interp(tr.time, t, edges[f"{q}_band_high"])
-            inside += int(np.sum((measured >= lo) & (measured <= hi)))
+            hit = (measured >= lo) & (measured <= hi)
+            inside += int(np.sum(hit))
             total += measured.size
-    return inside, total
+            held.append(hit.astype(float))
+        parts.append((*held, None))
+    return inside, total, parts
 
 
 def test_bands_cover_held_out_traces(scenarios, null_reports, ledger):
     """Nominal 95 % bands, on traces of other duties and seeds than the fit's."""
-    counts = np.zeros(2, int)
+    counts, parts = np.zeros(2, int), []
     for name, (report, _, noise) in scenarios.items():
         size = SIZES[name][0]
-        counts += _coverage(report, hidden.traces(name, size, 100, RIG, duty_set=HELD_OUT,
-                                                  noise=noise))
+        *count, held = _coverage(report, hidden.traces(name, size, 100, RIG,
+                                                       duty_set=HELD_OUT, noise=noise))
+        counts, parts = counts + count, parts + held
     for report, seed in null_reports:
-        counts += _coverage(report, hidden.traces(None, 0.0, 100 + seed, RIG,
-                                                  duty_set=HELD_OUT))
+        *count, held = _coverage(report, hidden.traces(None, 0.0, 100 + seed, RIG,
+                                                       duty_set=HELD_OUT))
+        counts, parts = counts + count, parts + held
     coverage = counts[0] / counts[1]
+    # Below: what bands of a true 95 % may hold by chance, the binomial's 1 % quantile. The
+    # samples are not independent (a trace leaves its band for stretches): the count is the
+    # effective one, by the workflow's own rule (n (1 - rho) / (1 + rho), rho the lag-1
+    # autocorrelation, here of the inside/outside series). Above: 98 %, a band not much wider
+    # than nominal; no interval bounds it, as the split-conformal k promises at least the
+    # nominal coverage on traces like the fit's, none on other duties.
+    n_eff, rho = _effective_n(parts)
+    n = max(int(n_eff), 1)
+    low = float(binom.ppf(0.01, n, 0.95)) / n
     ledger("gap_band", f"nominal 95 % bands hold {100 * coverage:.1f} % of {counts[1]} "
-           f"held-out samples (5 hidden effects and 3 null seeds, 2 duties each)",
-           coverage=coverage)
-    assert 0.90 <= coverage <= 0.98
+           f"held-out samples (5 hidden effects and 3 null seeds, 2 duties each; limits "
+           f"{100 * low:.1f} %, the binomial's 1 % quantile at 95 % on {n} effective samples "
+           f"(lag-1 autocorrelation {rho:.2f}), and 98 %)", coverage=coverage)
+    assert low <= coverage <= 0.98
 
 
 def test_emitted_package_reproduces_the_term(scenarios, site, tmp_path):

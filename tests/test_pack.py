@@ -73,8 +73,9 @@ def test_middle_interfaces_run_hottest(rig_packs, ledger):
 
 def test_pack_energy_account_closes(rig_packs, ledger):
     """Generated = stored + oil + boundary over the whole pack: BDF2's discrete account
-    (:func:`tests.test_thermal_axisym.bdf2_stored`) to 1e-9, the raw balance within 0.5 %
-    (BDF2's first-order lag in the stored heat); the interfaces' heat adds up to the total."""
+    (:func:`tests.test_thermal_axisym.bdf2_stored`) to 1e-9, the raw balance BDF2's
+    first-order lag in the stored heat to that 1e-9 (within the 0.5 % docs/pack.md states);
+    the interfaces' heat adds up to the total."""
     for name, result in rig_packs.items():
         s = result.series
         gen = s["energy_generated"][-1]
@@ -82,12 +83,18 @@ def test_pack_energy_account_closes(rig_packs, ledger):
         assert net == pytest.approx(bdf2_stored(s["energy_absorbed"]), rel=1e-9)
         raw = abs(net - s["energy_absorbed"][-1]) / gen
         assert raw < 0.005
+        # the raw residual is bdf2_stored's lag term (half the last step's stored heat less
+        # half the first's), to the discrete account's 1e-9 of net, as for one interface
+        E = s["energy_absorbed"]
+        assert raw * gen == pytest.approx(abs(0.5 * (E[-1] - E[-2]) - 0.5 * E[1]),
+                                          abs=1e-9 * abs(net))
         per = result.per_interface["interface_energy_generated"]
         assert per[-1].sum() == pytest.approx(gen, rel=1e-9)
         assert np.all(per[-1] > 0)
         if name == "case2":
             ledger("pack_energy", f"{100 * raw:.2f} % of the heat generated (raw, Case 2, "
-                   "6 interfaces, dt = 0.1 s; limit 0.5 %)", raw=raw)
+                   "6 interfaces, dt = 0.1 s; limit 0.5 %, and BDF2's lag in the stored heat, "
+                   "(E_N - E_(N-1) - E_1) / 2, to the discrete account's 1e-9)", raw=raw)
 
 
 def test_spline_friction_lowers_torque_by_the_recursion(ledger):

@@ -12,9 +12,11 @@ from tests.conftest import roundoff
 from wetclutch.simulate._clutch import PRESETS, from_dict, preset
 from wetclutch.simulate._duty import RPM, DutyCycle, case2
 from wetclutch.simulate._friction import Friction
-from wetclutch.simulate.rom._check import check, held_out, invert
+from wetclutch.simulate.film._flow_factors import FlowFactors
+from wetclutch.simulate.rom._check import check, config_of, held_out, invert
+from wetclutch.simulate.rom._check import full_model as full_model_of
 from wetclutch.simulate.rom._compiled import CModel
-from wetclutch.simulate.rom._reduction import Envelope, build
+from wetclutch.simulate.rom._reduction import Envelope, build, friction_of
 from wetclutch.simulate.rom._step import run as run_python
 from wetclutch.simulate.rom._step import simulate as simulate_rom
 from wetclutch.simulate.thermal._axisym import simulate_axisym as full_model
@@ -49,10 +51,11 @@ def _inputs(duty, dt=0.1):
 
 def time_step_errors(rom, duty, mu):
     """The full model's own error on a duty: its torque (rms over the mean) and thermocouple
-    (largest) at the reduced model's step against half that step."""
-    cfg, dt = preset(rom.attrs["preset"]), rom.attrs["time_step"]
-    coarse = full_model(cfg, duty, mu, dt=dt).series
-    fine = full_model(cfg, duty, mu, dt=dt / 2).series
+    (largest) at the reduced model's step against half that step (the full model ``check``
+    compares with: the axisymmetric or the sector model)."""
+    cfg, dt, model = config_of(rom), rom.attrs["time_step"], full_model_of(rom)
+    coarse = model(cfg, duty, mu, dt=dt).series
+    fine = model(cfg, duty, mu, dt=dt / 2).series
     dM = coarse["torque"] - fine["torque"][::2]
     return (float(np.sqrt(np.mean(dM**2)) / np.mean(np.abs(coarse["torque"]))),
             float(np.max(np.abs(coarse["temperature"] - fine["temperature"][::2]))))
@@ -164,7 +167,8 @@ def test_fmu_validates_and_matches_the_rom(roms, request, tmp_path, ledger, whic
     """FMPy validates the FMU and runs Case 2 in it; the FMU holds each input over its step
     (the value set before fmi2DoStep is the step's end value), so its input table is the
     duty one step ahead. It matches the reduced model in Python to 1e-6 (the issue's limit)
-    from the first step on (at the start the FMU's torque is that of no step yet, 0)."""
+    from the first step on (at the start the FMU's torque is that of no step yet, 0), and to
+    round-off: the FMU is rom_c.c, the Python model's algorithm line by line."""
     from fmpy import simulate_fmu
     from fmpy.validation import validate_fmu
 
@@ -190,6 +194,16 @@ def test_fmu_validates_and_matches_the_rom(roms, request, tmp_path, ledger, whic
                       np.max(np.abs(res["interface_temperature_max"]
                                     - ref["interface_temperature_max"])))
     assert torque < 1e-6 and temperature < 1e-6
+    # The two differ only in round-off: Gauss-Jordan's inverse against LAPACK's and other
+    # summation orders. A step's solve amplifies it by at most the step matrix's condition
+    # number, and BDF2's step is stable (an earlier step's error does not grow), so after n
+    # steps it is within n x cond x eps of the outputs' scale: relative on the torque, times
+    # the hottest temperature on the temperatures.
+    A, dt = rom["A"].values, float(t[1] - t[0])
+    cond = max(np.linalg.cond(c / dt * np.eye(A.shape[0]) - A) for c in (1.0, 1.5))
+    relative = t.size * cond * np.finfo(float).eps
+    kelvin = relative * float(np.max(ref["interface_temperature_max"]))
+    assert torque < relative and temperature < kelvin
     with pytest.raises(Exception, match="could not be set: r"):   # the sizes: constants
         simulate_fmu(str(path), stop_time=1.0, step_size=0.1, start_values={"r": 2000})
     # above the envelope's force from 10 s on: flagged from that step, and kept
@@ -204,8 +218,9 @@ def test_fmu_validates_and_matches_the_rom(roms, request, tmp_path, ledger, whic
     if which == "sector":
         return
     ledger("rom_fmu", f"FMPy's run of the FMU on Case 2 against the reduced model: torque "
-           f"{roundoff(torque, 1e-9)} relative, temperatures {roundoff(temperature, 1e-9)} K "
-           "(limits 1e-6)")
+           f"{roundoff(torque, 1e-13)} relative, temperatures {roundoff(temperature, 1e-10)} K "
+           f"(limits the issue's 1e-6; round-off, {t.size} steps x the step matrices' condition "
+           f"{cond:.0f} x eps: {relative:.0e} relative, {kelvin:.0e} K)")
 
 
 def test_inverse_force_gives_the_target_torque(roms, friction, cli, tmp_path, ledger):
@@ -452,22 +467,29 @@ def test_an_envelope_the_explicit_flow_step_cannot_carry_is_refused(friction):
 @pytest.mark.parametrize("name", ["paper_e", "rig"])
 def test_sector_rom_on_the_default_grid(friction, name, ledger):
     """The grooved sector on its default grid (about 1,600-1,900 unknowns), the issue's limits
-    on the held-out duties."""
+    on the held-out duties, and each duty within the reduction's own estimate (as the
+    axisymmetric models': the truncation's a-priori bound and the full sector model's
+    time-step error)."""
     rom = build(preset(name), friction, ENVELOPE, model_name="sector3d")
-    report = check(rom, held_out(rom))
+    duties = held_out(rom)
+    report = check(rom, duties)
+    steps = [time_step_errors(rom, d, Friction(friction)) for d in duties]
     assert report["torque_rms_rel"] < 0.02 and report["thermocouple_max_abs"] < 1.0
     ledger(f"rom_sector_{name}", f"{report['states']} states of {rom.attrs['full_states']}: "
            f"torque rms {100 * report['torque_rms_rel']:.1g} %, thermocouple within "
            f"{report['thermocouple_max_abs']:.1g} K of the full sector model on 4 held-out "
-           f"duties (limits 2 %, 1 K)",
+           "duties (limits 2 %, 1 K; each duty within the truncation's a-priori bound "
+           f"{rom.attrs['bound']:.3f} K and the full sector model's time-step error)",
            torque=report["torque_rms_rel"], thermocouple=report["thermocouple_max_abs"])
+    assert all(_within_the_estimate(rom, report, steps)), (report["duties"], steps)
 
 
 def test_the_dropped_film_is_measured(roms, bronze, cli, tmp_path, ledger):
     """With the lining's flow factors ``rom check`` runs the full model with its film
     (``hydrodynamic_torque``), which the reduced model drops: the torque error grows by what
-    the film carries, and stays within paper E's bound on the film's torque (less than 3 % of
-    the total)."""
+    the film changes in the full model, within the reduction's own error of it (the triangle
+    inequality, both ways), and stays within the issue's 2 % (so within paper E's bound on the
+    film's torque, less than 3 % of the total)."""
     rom_file, flow = tmp_path / "rom.nc", tmp_path / "flow.nc"
     roms["rig"].to_netcdf(rom_file)
     bronze.assign_attrs(kind="flow_factors").to_netcdf(flow)   # the table as a store holds it
@@ -478,12 +500,31 @@ def test_the_dropped_film_is_measured(roms, bronze, cli, tmp_path, ledger):
         assert code == 0, err
         reports.append(json.loads(out.read_text()))
     alone, film = reports
-    assert alone["torque_rms_rel"] < film["torque_rms_rel"] < 0.03
+    assert alone["torque_rms_rel"] < film["torque_rms_rel"] < 0.02
     assert film["thermocouple_max_abs"] < 1.0   # the acceptance's 1 K, as the text states
+    # What the film changes in the full model (its torque, its load on the contact, its heat),
+    # duty by duty: the error against the full model with the film is that change to within
+    # the reduction's error against the full model without it (the rms and the largest
+    # difference are norms: |a - c| - |b - c| is within |a - b|), to round-off (1e-9).
+    rom = roms["rig"]
+    cfg, mu, model = config_of(rom), friction_of(rom), full_model_of(rom)
+    with_film = cfg.with_effects({**cfg.effects, "hydrodynamic_torque":
+                                  cfg.effects.get("hydrodynamic_torque", {})})   # as check's
+    for duty, a, f in zip(held_out(rom, ("case2",)), alone["duties"], film["duties"],
+                          strict=True):
+        plain = model(cfg, duty, mu).series
+        filmed = model(with_film, duty, mu, flow_factors=FlowFactors(bronze)).series
+        mean_plain, mean_film = (np.mean(np.abs(x["torque"])) for x in (plain, filmed))
+        change = np.sqrt(np.mean((filmed["torque"] - plain["torque"]) ** 2))
+        assert abs(f["torque_rms_rel"] * mean_film - change) <= \
+            a["torque_rms_rel"] * mean_plain * (1 + 1e-9)
+        change = np.max(np.abs(filmed["temperature"] - plain["temperature"]))
+        assert abs(f["thermocouple_max_abs"] - change) <= a["thermocouple_max_abs"] * (1 + 1e-9)
     ledger("rom_film_dropped", f"with the film on the bronze_normal flow factors in the full "
            f"model: torque rms {100 * film['torque_rms_rel']:.2g} % (the reduction alone "
            f"{100 * alone['torque_rms_rel']:.1g} %), thermocouple within "
-           f"{film['thermocouple_max_abs']:.1g} K (limits 2 %, 1 K)",
+           f"{film['thermocouple_max_abs']:.1g} K (limits 2 %, 1 K; each duty the film's own "
+           "change of the full model to within the reduction's error without it)",
            torque=film["torque_rms_rel"])
 
 
