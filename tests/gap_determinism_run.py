@@ -57,8 +57,7 @@ def lists(report: dict) -> dict:
     """What must not depend on round-off, and the final gap."""
     return {"added": report["added"],
             "discovered": [f"{d['channel']} ~ {d['driver']}" for d in report["discovered"]],
-            "ambiguous": [[" + ".join(a["effects"]) for a in amb["accounts"]]
-                          for amb in report["ambiguous"]],
+            "ambiguous": [[a["label"] for a in amb["accounts"]] for amb in report["ambiguous"]],
             "gap_final": report["gap_final"]}
 
 

@@ -3,6 +3,7 @@ import io
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -53,8 +54,9 @@ THERMOCOUPLE_NOISE = (0.1**2 + 0.1**2 / 12) ** 0.5   # K: Gaussian 0.1 K, 0.1 K 
 
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory) -> tuple[str, Path, dict]:
-    """``wetclutch demo --quiet`` once: its standard output, its folder's parent and its gap
-    report as the demo wrote it (the demo test's lab loop then changes the pair)."""
+    """``wetclutch demo --quiet`` once: its standard output, its folder's parent (with a copy of
+    the store as the demo left it, ``store_after_demo``) and its gap report as the demo wrote
+    it (the demo test's lab loop then changes the pair)."""
     from wetclutch.cli import main
 
     tmp_path = tmp_path_factory.mktemp("demo")
@@ -62,6 +64,8 @@ def demo(tmp_path_factory) -> tuple[str, Path, dict]:
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         code = main(["demo", "--out", str(tmp_path / "demo"), "--quiet"])
     assert code == 0, err.getvalue()
+    # the store as the demo left it (the pipeline test's lab loop then adds to the pair)
+    shutil.copytree(tmp_path / "demo" / "store", tmp_path / "store_after_demo")
     gap = tmp_path / "demo" / "reports" / "gap_bronze_normal_lsc_fluid.json"
     return out.getvalue(), tmp_path, json.loads(gap.read_text())
 
@@ -78,7 +82,7 @@ def test_the_demo_gap_conclusions_do_not_rest_on_round_off_or_threads(demo, ledg
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
            "MKL_NUM_THREADS": "1"}
     run = subprocess.run([sys.executable, str(ROOT / "tests" / "gap_determinism_run.py"),
-                          str(tmp_path / "demo" / "store"), "0"], capture_output=True,
+                          str(tmp_path / "store_after_demo"), "0"], capture_output=True,
                          text=True, env=env, cwd=ROOT)
     assert run.returncode == 0, run.stderr[-3000:]
     got, want = json.loads(run.stdout.splitlines()[-1]), lists(report)
@@ -128,6 +132,8 @@ def test_demo_runs_the_whole_pipeline(demo, cli, manifest, ledger):
     # either, or both)
     assert STRONG <= set(report["added"]) <= WORLD_EFFECTS
     assert sensor in ([], ["sensor"]) and sensor_accounts >= 1
+    # every hold-out fit ran to the solver's tolerances, not to its cap of evaluations
+    assert all(s["holdout_converged"] for s in report["steps"] + report["discovered"])
     assert report["gap_final"] <= 2 * report["noise_floor"] and not report["unexplained"]
     summary = json.loads((tmp_path / "demo" / "reports" / "demo_summary.json").read_text())
     v, sec = summary["validation"], summary["sector"]

@@ -167,11 +167,11 @@ def gap(report: dict, json_path: str) -> str:
     json_path : str
         Where the report was written.
     """
-    ambiguous = [" or ".join(" + ".join(a["effects"]) for a in amb["accounts"])
-                 for amb in report.get("ambiguous", [])]
+    ambiguous = [f"{' or '.join(a['label'] for a in amb['accounts'])} (took "
+                 f"{amb['chosen_label']})" for amb in report.get("ambiguous", [])]
     return (f"gap {report['gap_initial']:.4f} -> {report['gap_final']:.4f} (noise floor "
             f"{report['noise_floor']:.4f}); added: {', '.join(report['added']) or 'nothing'}; "
-            + (f"ambiguous: {'; '.join(ambiguous)} (the simpler taken); " if ambiguous else "")
+            + (f"ambiguous: {'; '.join(ambiguous)}; " if ambiguous else "")
             + f"not identifiable: {', '.join(report['not_identifiable']) or 'none'}; "
             f"{'UNEXPLAINED' if report['unexplained'] else 'explained'}; wrote {json_path}")
 

@@ -22,11 +22,12 @@ Method (each step documented on the documentation's "Closing the gap" page):
    and the gap is above twice the floor, pairs are tried (``PAIR_BUDGET``).
 5. **What the library does not have.** While the gap is above twice the floor, a generic
    discrepancy term competes with the best candidate (``wetclutch.workflows.gap``).
-   Accounts that the traces do not tell apart from the one of the largest BIC gain (BIC
-   gains within 10, held-out gaps within their standard errors on both folds) make the
-   round ``ambiguous`` and the simplest is taken (fewer parameters; a library effect before
-   a generic term); otherwise the largest gain is taken, a term over a library effect only
-   when it also holds out better beyond those errors (``_choose``).
+   Among the accounts that pass, one beats another by a BIC gain larger by 10 with no fold
+   where its held-out gap is higher beyond the two gaps' standard errors, or by lower
+   held-out gaps beyond those errors on both folds with BIC gains within 10 (a generic term
+   beats a library effect only with both). The accounts no other beats are the answer; more
+   than one make the round ``ambiguous`` and the simplest is taken (fewer parameters; a
+   library effect before a generic term): ``_choose``.
 6. **Joint refit.** Every acceptance is followed by a refit of all accepted parameters; the
    report carries their values, standard errors, covariance and correlations.
 7. **Verdict and band.** ``unexplained`` is true when the final gap is more than twice the
@@ -130,28 +131,47 @@ def _passes(trial: dict) -> bool:
 
 
 def _account(trial: dict) -> dict:
-    entry = trial.get("entry")
-    return {"kind": "term" if entry else "effect", "effects": list(trial["names"]),
-            **({"channel": entry["channel"], "driver": entry["driver"],
-                "parameters": entry["parameters"]} if entry
-               else {"parameters": trial["values"]}),
+    """An account of an ambiguous round: its own parameters (not those of the effects refitted
+    with it) with their standard errors, its identified parameters, BIC gain and held-out
+    gaps with their errors."""
+    entry, fit = trial.get("entry"), trial["fit"]
+    own = {n: (float(v), float(e)) for n, v, e in zip(fit.names, fit.values, fit.stderr,
+                                                      strict=True)
+           if n.split(".", 1)[0] in trial["names"]}
+    return {"kind": "term" if entry else "effect", "label": _label(trial),
+            "effects": list(trial["names"]),
+            **({"channel": entry["channel"], "driver": entry["driver"]} if entry else {}),
+            "parameters": entry["parameters"] if entry else {n: v for n, (v, _) in own.items()},
+            "stderr": {n: e for n, (_, e) in own.items()},
             "n_parameters": trial["k"], "delta_bic": trial["delta_bic"],
             "holdout_gap": trial["held_out"]["gap"],
             "holdout_noise": trial["held_out"]["noise"]}
 
 
 def _label(trial: dict) -> str:
+    """An account as the report and the CLI name it: its effects, or a term's channel and
+    driver(s)."""
     entry = trial.get("entry")
-    return f"the {entry['channel']} term" if entry else " + ".join(trial["names"])
+    return (f"{entry['channel']} term ~ {entry['driver']}" if entry
+            else " + ".join(trial["names"]))
 
 
-def _alike(a: dict, b: dict) -> bool:
-    """Whether the traces do not tell ``a`` and ``b`` apart: BIC gains within ``BIC_MIN`` and
-    on both folds held-out gaps within the larger of the two gaps' standard errors."""
-    return abs(a["delta_bic"] - b["delta_bic"]) < BIC_MIN and all(
-        abs(x - y) <= max(ex, ey) for x, y, ex, ey in zip(
-            a["held_out"]["gap"], b["held_out"]["gap"], a["held_out"]["noise"],
-            b["held_out"]["noise"], strict=True))
+def _beats(x: dict, y: dict) -> bool:
+    """Whether the traces prefer account ``x`` to ``y``, every comparison with a margin: a
+    BIC gain larger by ``BIC_MIN`` with no fold where ``x``'s held-out gap is higher beyond
+    the larger of the two gaps' standard errors, or BIC gains within ``BIC_MIN`` and ``x``'s
+    held-out gap lower beyond that error on both folds. A generic term beats a library
+    effect only with both: the larger gain and the lower held-out gaps."""
+    errors = [max(ex, ey) for ex, ey in zip(x["held_out"]["noise"], y["held_out"]["noise"],
+                                            strict=True)]
+    lower = [gy - gx for gx, gy in zip(x["held_out"]["gap"], y["held_out"]["gap"],
+                                       strict=True)]
+    better = all(d > e for d, e in zip(lower, errors, strict=True))
+    worse = any(-d > e for d, e in zip(lower, errors, strict=True))
+    gain = x["delta_bic"] - y["delta_bic"]
+    if "entry" in x and "entry" not in y:
+        return gain >= BIC_MIN and better
+    return (gain >= BIC_MIN and not worse) or (abs(gain) < BIC_MIN and better)
 
 
 def _simpler(trial: dict, order: list[str]) -> tuple:
@@ -162,44 +182,36 @@ def _simpler(trial: dict, order: list[str]) -> tuple:
             trial["names"])
 
 
-def _choose(passing: list[dict], term: dict | None, order: list[str], traces: list[Trace],
+def _choose(passing: list[dict], terms: list[dict], order: list[str], traces: list[Trace],
             report: dict, progress) -> dict | None:
     """The account this round takes among the library candidates ``passing`` and the generic
-    ``term`` (each passed its own tests); ``order`` is the candidates' order.
+    ``terms`` (each passed its own tests); ``order`` is the candidates' order.
 
-    The accounts the traces do not tell apart from the one of the largest BIC gain
-    (``_alike``) make the round ``ambiguous``: all are reported, with the duty that would
-    separate the first two, and the simplest is taken by a fixed rule (``_simpler``: fewer
-    parameters, a library effect before a generic term). Otherwise the largest BIC gain is
-    taken, except that a generic term is taken over the best library candidate only when its
-    held-out gap is lower by more than that error on both folds. Every comparison has a
-    margin, so that round-off cannot decide it.
+    The accounts no other beats (``_beats``) are the round's answer: one is taken; several
+    (the traces do not tell them apart, or their BIC gains and held-out gaps disagree) make
+    the round ``ambiguous``: all are reported, with the duty that would separate the first
+    two, and the simplest is taken by a fixed rule (``_simpler``: fewer parameters, a library
+    effect before a generic term). Each comparison between two accounts has its margins, so
+    that round-off can decide the round only where a difference sits on a margin's edge.
     """
-    accounts = passing + ([term] if term is not None else [])
+    accounts = passing + terms
     if not accounts:
         return None
-    top = max(accounts, key=lambda t: t["delta_bic"])
-    tied = [t for t in accounts if t is top or _alike(top, t)]
+    unbeaten = [t for t in accounts if not any(_beats(o, t) for o in accounts if o is not t)]
+    # a cycle of preferences leaves none unbeaten: then none is told apart from the others
+    tied = sorted(unbeaten or accounts, key=lambda t: _simpler(t, order))
+    chosen = tied[0]
     if len(tied) > 1:
-        tied.sort(key=lambda t: _simpler(t, order))
-        chosen = tied[0]
         report["ambiguous"].append({
             "accounts": [_account(t) for t in tied],
-            "chosen": chosen["names"],
+            "chosen": chosen["names"], "chosen_label": _label(chosen),
             "rule": "fewer parameters; a library effect before a generic term",
             "separating_duty": separating_duty_of_accounts(tied[0]["model"], tied[1]["model"],
                                                            traces)})
         gains = " / ".join(f"{t['delta_bic']:.1f}" for t in tied)
-        progress(f"ambiguous: {' and '.join(_label(t) for t in tied)} fit alike (dBIC "
+        progress(f"ambiguous: {'; '.join(_label(t) for t in tied)} not told apart (dBIC "
                  f"{gains}); took {_label(chosen)}")
-        return chosen
-    if top is term and passing:
-        best = max(passing, key=lambda t: t["delta_bic"])
-        if not all(y < x - max(ex, ey) for x, y, ex, ey in zip(
-                best["held_out"]["gap"], term["held_out"]["gap"], best["held_out"]["noise"],
-                term["held_out"]["noise"], strict=True)):
-            return best
-    return top
+    return chosen
 
 
 def _pairs(model: Model, scored: list[dict], traces: list[Trace], folds: list, n_eff: float,
@@ -324,20 +336,19 @@ def _add_effects(model: Model, pool: list[str], traces: list[Trace], folds: list
             passing = _pairs(model, scored, traces, folds, n_eff, gap_now, floor, report,
                              progress, fitted, tuple(accepted))
         best = max(passing, key=lambda t: t["delta_bic"]) if passing else None
-        term = None
+        terms = []
         if gap_now > UNEXPLAINED * floor and len(report["discovered"]) < TERMS:
             if scale is None:
                 scale = scales(model, traces)
-            term = propose(model, traces, floor, scale, progress=progress,
-                           refit=tuple(accepted), fitted=fitted,
-                           beat=best["delta_bic"] if best else -np.inf)
-        best = _choose(passing, term, order, traces, report, progress)
-        term = term if best is term else None
+            terms = propose(model, traces, floor, scale, progress=progress,
+                            refit=tuple(accepted), fitted=fitted,
+                            beat=best["delta_bic"] if best else -np.inf)
+        best = _choose(passing, terms, order, traces, report, progress)
+        term = best if best is not None and "entry" in best else None
         for t in scored:
             if t is not best and t["names"][0] not in report["rejected"]:
                 report["rejected"].append(t["names"][0])
         if term is not None:
-            best = term
             fitted.update(term["fitted"])
             report["discovered"].append(term["entry"])
             progress(f"discovered: {term['entry']['description']}")

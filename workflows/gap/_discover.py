@@ -17,15 +17,13 @@ a sum of ``xi_d`` and ``xi_d^2`` over normalised drivers ``d``:
    the best is not told apart by these traces: the driver is reported as ``"A|B"``, with the
    duty (of a small menu) that decorrelates the two drivers most. Another channel within
    ``BIC_MIN`` is reported as ``ambiguous_channel``.
-4. **Refit and test.** The best term is fitted (lmfit, bounded,
-   :func:`wetclutch.workflows.gap._model.fit_effects`) and tested as the library's effects are: BIC
-   gain above ``BIC_MIN`` and a lower held-out gap on both folds of whole traces. Up to ``TRIES``
-   terms are tried in BIC order. The workflow (``wetclutch.workflows.gap.close``) lets a term
-   compete with the best library candidate in every round while the gap is above twice the
-   floor (a term more than ``BIC_MIN`` below that candidate is not fitted), preferring the
-   named effect unless the term's BIC gain is larger by ``BIC_MIN`` and its held-out gap
-   lower on both folds beyond the gaps' standard errors; where neither margin separates
-   them the round is ambiguous and the simpler account is taken; at most ``TERMS`` terms.
+4. **Refit and test.** The terms are fitted (lmfit, bounded,
+   :func:`wetclutch.workflows.gap._model.fit_effects`) in the order of their linearised BIC
+   gain, up to ``TRIES``, and tested as the library's effects are: BIC gain above ``BIC_MIN``
+   and a lower held-out gap on both folds of whole traces. The search ends at a term that
+   outgains the best library candidate by ``BIC_MIN``; the passing terms then compete with
+   the library candidates in the workflow's choice (``wetclutch.workflows.gap.close``), while
+   the gap is above twice the floor and for at most ``TERMS`` terms.
 """
 
 from __future__ import annotations
@@ -347,8 +345,7 @@ def _scales(channel: str, scale: dict[str, float]) -> dict[str, float]:
 def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float], *,
             beat: float = -np.inf, refit: tuple[str, ...] = (), fitted: dict | None = None,
             progress: Callable = print) -> dict | None:
-    """The best discrepancy term that passes the workflow's tests, if any (module docstring,
-    steps 1-4).
+    """The discrepancy terms that pass the workflow's tests (module docstring, steps 1-4).
 
     Parameters
     ----------
@@ -373,14 +370,18 @@ def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float],
 
     Returns
     -------
-    dict or None
-        ``names`` (the term's effect), ``model`` (with the term fitted), ``fit``,
-        ``delta_bic``, ``holdout``, ``held_out`` (:func:`wetclutch.workflows.gap._model.holdout`),
-        ``k`` (its identified coefficients), ``fitted`` (effect -> coefficients) and ``entry`` (the
-        ``discovered`` record: ``channel``, ``driver`` (``"A|B"`` when ambiguous, ``"A+B"``
-        for a term of two drivers), ``effect``, ``description``, ``gap_before``,
-        ``gap_after``, ``parameters``, ``stderr``, ``delta_bic``, ``holdout_improvement``,
-        ``alternatives`` and, when ambiguous, ``separating_duty`` or ``ambiguous_channel``).
+    list of dict
+        The terms that passed, in the order fitted (the terms are fitted in the order of their
+        linearised BIC gain, up to ``TRIES``, until one outgains ``beat`` by ``BIC_MIN``),
+        each with ``names`` (the term's effect), ``model`` (with the term fitted), ``fit``,
+        ``delta_bic``, ``holdout``, ``held_out``
+        (:func:`wetclutch.workflows.gap._model.holdout`), ``k`` (its identified
+        coefficients), ``fitted`` (effect -> coefficients) and ``entry`` (the ``discovered``
+        record: ``channel``, ``driver`` (``"A|B"`` when ambiguous, ``"A+B"`` for a term of
+        two drivers), ``effect``, ``description``, ``gap_before``, ``gap_after``,
+        ``parameters``, ``stderr``, ``delta_bic``, ``holdout_improvement``,
+        ``holdout_converged``, ``alternatives`` and, when ambiguous, ``separating_duty`` or
+        ``ambiguous_channel``).
     """
     folds = [traces[0::2], traces[1::2]]
     gap_now, parts = g.gap_of(model, traces)
@@ -388,12 +389,13 @@ def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float],
     need = max(g.BIC_MIN, beat - g.BIC_MIN)
     # no term fits below the noise: if even that would not gain enough, fit none
     if n_eff * np.log(gap_now**2 / floor**2) - np.log(n_eff) <= need:
-        return None
+        return []
     ranked = [r for r in rank_terms(model, traces, parts, n_eff, scale)
               if name_of(r["channel"]) not in model.effects]
+    found = []
     for cand in ranked[:TRIES]:
         if cand["delta_bic"] <= need:
-            return None
+            break
         name = name_of(cand["channel"])
         base = model.with_defaults(name, _scales(cand["channel"], scale))
         start = base.with_effect(name, g._params_for(base, name, cand["start"]))
@@ -415,10 +417,14 @@ def propose(model: g.Model, traces: list, floor: float, scale: dict[str, float],
             entry.update({"delta_bic": float(d_bic),
                           "holdout_improvement": float(np.mean(holds)),
                           "holdout_converged": held["converged"]})
-            return {"names": [name], "model": trial, "fit": fit, "delta_bic": float(d_bic),
-                    "holdout": holds, "held_out": held, "k": k,
-                    "fitted": {name: cand["fitted"]}, "entry": entry}
-    return None
+            found.append({"names": [name], "model": trial, "fit": fit,
+                          "delta_bic": float(d_bic), "holdout": holds, "held_out": held,
+                          "k": k, "fitted": {name: cand["fitted"]}, "entry": entry})
+            # one that outgains the library's best by the margin ends the search: a term
+            # within the margin does not, so that a better one behind it is still fitted
+            if d_bic >= beat + g.BIC_MIN:
+                break
+    return found
 
 
 def _entry(model, traces, ranked, cand, trial, fit, gap_now) -> dict:

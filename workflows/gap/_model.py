@@ -33,6 +33,7 @@ METRIC = ("g_k = sqrt(((rms dM/ptp M)^2 + (rms dT/ptp T)^2)/2); gap = sqrt(mean_
 TORQUE_OFFSET = 0.02     # of the trace's torque range
 TEMPERATURE_BIAS = 0.5   # K
 TIME_SHIFT = 0.2         # s
+AT_BOUND = 1e-6          # of a parameter's bound range: a value this close is at the bound
 DETECTABLE = 3.0         # x noise floor
 BIC_MIN = 10.0
 HOLDOUT_MIN = 0.0        # each fold's held-out gap must fall below the baseline's
@@ -465,16 +466,19 @@ def _params_for(model: Model, name: str, values: dict) -> dict:
 
 def _specs(model: Model, names: list[str], fitted: dict | None = None) -> list[tuple]:
     """(effect, parameter, lower, upper, start) of every parameter fitted, in order: the
-    value in the model when it is inside the bounds, else the default when it is (or 10 % into
-    the bounds)."""
+    value in the model when it is inside the bounds by more than ``AT_BOUND`` of their range,
+    else the default when it is (or 10 % into the bounds)."""
     out = []
     for name in names:
         chosen = (fitted or {}).get(name) or fitted_params(name)
         for pname in chosen:
             p = get(name).param(pname)
             now = model.effects.get(name, {}).get(pname)
-            # off a bound: an effect may be invisible at it (a lag shorter than the step)
-            start = float(now) if now is not None and p.lower < now < p.upper \
+            # off a bound: an effect may be invisible at it (a lag shorter than the step). A
+            # fit pushed against a bound ends within round-off of it (1e-10 of the range seen),
+            # an interior value farther: the margin keeps round-off from choosing the start
+            edge = AT_BOUND * (p.upper - p.lower)
+            start = float(now) if now is not None and p.lower + edge < now < p.upper - edge \
                 else _start_value(p)
             out.append((name, pname, float(p.lower), float(p.upper), start))
     return out

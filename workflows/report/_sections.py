@@ -768,14 +768,14 @@ def gap(ctx: Context) -> None:
                     (d.get("separating_duty") or {}).get("duty")] for d in found],
                   name="discovered")
     for amb in rep.get("ambiguous", []):
-        md("These traces do not tell these accounts apart (BIC gains within 10, held-out gaps "
-           "within their errors); the simplest was taken (fewer parameters; a library effect "
-           "before a generic term):")
-        ctx.table(["account", "parameters", "BIC gain", "held-out gaps", "taken"],
-                  [[" + ".join(a["effects"]) if a["kind"] == "effect"
-                    else f"{a['channel']} term ~ {a['driver']}",
+        md(f"These traces do not tell these accounts apart (BIC gains within "
+           f"{rep['thresholds']['bic']:g} or held-out gaps within their errors, or the two "
+           f"disagree); the simplest was taken ({amb['rule']}):")
+        ctx.table(["account", "parameters", "BIC gain", "held-out gaps (error)", "taken"],
+                  [[a["label"],
                     ", ".join(f"{k} = {v:.4g}" for k, v in a["parameters"].items()),
-                    a["delta_bic"], " / ".join(f"{g:.4f}" for g in a["holdout_gap"]),
+                    a["delta_bic"], " / ".join(f"{g:.4f} ({e:.4f})" for g, e in zip(
+                        a["holdout_gap"], a["holdout_noise"], strict=True)),
                     "yes" if a["effects"] == amb["chosen"] else ""] for a in amb["accounts"]],
                   name="ambiguous", formats=[None, None, ".1f"])
         md(f"The duty that would separate them: {md_text(amb['separating_duty']['duty'])}.")
@@ -805,7 +805,7 @@ def gap(ctx: Context) -> None:
     ctx.numbers["gap"] = {k: rep.get(k) for k in ("preset", "gap_initial", "gap_final",
                                                   "noise_floor", "added", "unexplained",
                                                   "band_coverage")}
-    ctx.numbers["gap"]["ambiguous"] = [[" + ".join(a["effects"]) for a in amb["accounts"]]
+    ctx.numbers["gap"]["ambiguous"] = [[a["label"] for a in amb["accounts"]]
                                        for amb in rep.get("ambiguous", [])]
     ctx.numbers["gap"]["discovered"] = [f"{d['channel']} ~ {d['driver']}" for d in found]
     ctx.verdict(f"the {rep.get('preset', '')} model misses ".replace("  ", " ")
