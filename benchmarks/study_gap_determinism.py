@@ -63,13 +63,20 @@ def main(argv: list[str] | None = None) -> int:
                       f"{run['added']}, discovered {run['discovered']}, ambiguous "
                       f"{run['ambiguous']}, gap {run['gap_final']:.10f} ({run['seconds']} s)",
                       flush=True)
+                same = summary(runs)   # after every run: a study cut short keeps what it ran
+    return 0 if same else 1
+
+
+def summary(runs: list[dict]) -> bool:
+    """Whether every run concluded the same lists; written with the runs to the study's JSON
+    and printed."""
     same = all(all(r[k] == runs[0][k] for k in KEYS) for r in runs)
     spread = max(r["gap_final"] for r in runs) / min(r["gap_final"] for r in runs) - 1
     print(f"{len(runs)} runs: {'the same lists in every run' if same else 'LISTS DIFFER'}; "
-          f"final gaps within {spread:.1e} relative")
+          f"final gaps within {spread:.1e} relative", flush=True)
     (Path(__file__).with_suffix(".json")).write_text(json.dumps(
         {"same": same, "gap_relative_spread": spread, "runs": runs}, indent=1) + "\n")
-    return 0 if same else 1
+    return same
 
 
 if __name__ == "__main__":
