@@ -61,6 +61,19 @@ def _steady_case(h_c: float, refine: int):
     return from_dict(raw)
 
 
+def _two_slabs(cfg, h_c: float, q: float, alpha: float, T_amb: float) -> tuple[float, ...]:
+    """Steady 1-D conduction from the contact's mid-plane through each side to the faces at
+    alpha: each side's resistance R_s = 1 / (2 h_c) + L_s / k_s + 1 / alpha and R_l = 1 / (2
+    h_c) + L_l / k_l + L_c / k_c + 1 / alpha takes q_i = (T_c - T_amb) / R_i; returns T_c,
+    q_s, q_l and the surfaces' T_S = T_c - q_s / (2 h_c), T_L = T_c - q_l / (2 h_c)."""
+    k, L = {name: cfg.materials[name].k for name in cfg.thickness}, cfg.thickness
+    R_s = 1 / (2 * h_c) + L["separator"] / k["separator"] + 1 / alpha
+    R_l = 1 / (2 * h_c) + L["lining"] / k["lining"] + L["core"] / k["core"] + 1 / alpha
+    T_c = T_amb + q * R_s * R_l / (R_s + R_l)
+    q_s, q_l = (T_c - T_amb) / R_s, (T_c - T_amb) / R_l
+    return T_c, q_s, q_l, T_c - q_s / (2 * h_c), T_c - q_l / (2 * h_c)
+
+
 def _bdf2_decay(z: float) -> float:
     """BDF2's largest amplification per step of a mode with lambda dt = z: the larger root of
     (3/2 + z) rho^2 - 2 rho + 1/2 = 0."""
@@ -88,13 +101,8 @@ def test_steady_two_slabs_with_a_contact_resistance_match_the_closed_form(h_c):
     for refine in (1, 2):
         cfg = _steady_case(h_c, refine)
         q = c * force / cfg.annulus_area
-        k = {name: cfg.materials[name].k for name in cfg.thickness}
-        L = cfg.thickness
-        R_s = 1 / (2 * h_c) + L["separator"] / k["separator"] + 1 / 2e4
-        R_l = 1 / (2 * h_c) + L["lining"] / k["lining"] + L["core"] / k["core"] + 1 / 2e4
-        T_c = T_amb + q * R_s * R_l / (R_s + R_l)
-        q_s, q_l = (T_c - T_amb) / R_s, (T_c - T_amb) / R_l
-        T_S, T_L = T_c - q_s / (2 * h_c), T_c - q_l / (2 * h_c)
+        k, L = {name: cfg.materials[name].k for name in cfg.thickness}, cfg.thickness
+        T_c, q_s, q_l, T_S, T_L = _two_slabs(cfg, h_c, q, 2e4, T_amb)
         # the start (T_amb everywhere) is at most T_c - T_amb from the steady state in every
         # mode; the slowest decays by _bdf2_decay per step
         model = AxisymModel(cfg, dt=dt)
@@ -165,13 +173,8 @@ def test_steady_two_slabs_in_the_sector_model_match_the_closed_form(h_c):
     for refine in (1, 2):
         cfg = _sector_steady_case(h_c, refine)
         q = c * force / cfg.annulus_area
-        k = {name: cfg.materials[name].k for name in cfg.thickness}
-        L = cfg.thickness
-        R_s = 1 / (2 * h_c) + L["separator"] / k["separator"] + 1 / alpha
-        R_l = 1 / (2 * h_c) + L["lining"] / k["lining"] + L["core"] / k["core"] + 1 / alpha
-        T_c = T_amb + q * R_s * R_l / (R_s + R_l)
-        q_s, q_l = (T_c - T_amb) / R_s, (T_c - T_amb) / R_l
-        T_S, T_L = T_c - q_s / (2 * h_c), T_c - q_l / (2 * h_c)
+        k, L = {name: cfg.materials[name].k for name in cfg.thickness}, cfg.thickness
+        T_c, q_s, q_l, T_S, T_L = _two_slabs(cfg, h_c, q, alpha, T_amb)
         # refine splits the r and theta cells as _sector_steady_case's splits the z cells
         model = SectorModel(cfg, None, dt=dt, pad_cells_r=4, pad_cells_theta=6,
                             theta_cells=4, refine=refine)
