@@ -165,7 +165,7 @@ def _held_fit(residual: Callable, u0: np.ndarray, u: np.ndarray, held: np.ndarra
 
 def subspace_fit(residual: Callable[[np.ndarray], np.ndarray], names: list[str],
                  start: np.ndarray, lower: np.ndarray, upper: np.ndarray, *, n_eff: float,
-                 noise: float, max_nfev: int = MAX_NFEV) -> SubspaceFit:
+                 noise: float) -> SubspaceFit:
     """Fit the parameter combinations the data identify (module docstring).
 
     Parameters
@@ -182,8 +182,6 @@ def subspace_fit(residual: Callable[[np.ndarray], np.ndarray], names: list[str],
     noise : float
         The residual vector's norm that the measurement noise alone would give (the noise
         floor, for the gap's residual vector).
-    max_nfev : int, optional
-        Largest number of residual evaluations of the fit (a cap: see ``converged``).
 
     Returns
     -------
@@ -211,11 +209,11 @@ def subspace_fit(residual: Callable[[np.ndarray], np.ndarray], names: list[str],
     # into a valley): the solver would stop anywhere along it, so it is held at the start too
     # and the rest refitted, until the directions fitted are those identified at the end
     while V.shape[1]:
-        if evaluations >= max_nfev:
+        if evaluations >= MAX_NFEV:
             converged = False
             break
         u, fit = _held_fit(scaled, u0, u - held.T @ (held @ (u - u0)), held, stiff,
-                           max_nfev - evaluations)
+                           MAX_NFEV - evaluations)
         evaluations += int(fit.nfev)
         converged = bool(fit.success)
         theta = lower + width * u

@@ -20,7 +20,6 @@ from wetclutch.simulate import (
 from wetclutch.simulate.thermal.effects import get
 from wetclutch.wcdata import valid_samples
 from wetclutch.workflows.gap._fit import (
-    MAX_NFEV,
     SubspaceFit,
     correlation,
     jacobian,
@@ -496,8 +495,7 @@ def _with_values(model: Model, specs: list[tuple], theta) -> Model:
 
 def fit_effects(model: Model, names: list[str], traces: list[Trace], *,
                 fitted: dict | None = None, n_eff: float | None = None,
-                noise: float | None = None, max_nfev: int = MAX_NFEV
-                ) -> tuple[Model, SubspaceFit]:
+                noise: float | None = None) -> tuple[Model, SubspaceFit]:
     """Fit the parameters of the effects ``names`` together on ``traces`` (nuisances fitted
     per trace at every evaluation), over the combinations the data identify
     (:func:`wetclutch.workflows.gap._fit.subspace_fit`).
@@ -517,8 +515,6 @@ def fit_effects(model: Model, names: list[str], traces: list[Trace], *,
     noise : float, optional
         The noise floor (default: :func:`noise_floor` of the model's residuals), against
         which identifiability is judged.
-    max_nfev : int, optional
-        Largest number of evaluations of the fit.
 
     Returns
     -------
@@ -542,7 +538,7 @@ def fit_effects(model: Model, names: list[str], traces: list[Trace], *,
 
     fit = subspace_fit(residual, [f"{s[0]}.{s[1]}" for s in specs], np.array([s[4] for s in specs]),
                        np.array([s[2] for s in specs]), np.array([s[3] for s in specs]),
-                       n_eff=n_eff, noise=noise, max_nfev=max_nfev)
+                       n_eff=n_eff, noise=noise)
     return _with_values(model, specs, fit.values), fit
 
 
